@@ -1,0 +1,73 @@
+//! Errors of the core.
+
+/// What can go wrong while building or running a simulation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CoreError {
+    /// A coordinate became NaN or infinite.
+    #[error("at t = {t:.6e} s the {what} of {dof} in subsystem \"{subsystem}\" is not finite")]
+    NonFinite {
+        /// Subsystem name.
+        subsystem: String,
+        /// Description of the coordinate.
+        dof: String,
+        /// "position" or "velocity".
+        what: &'static str,
+        /// Time (s).
+        t: f64,
+    },
+    /// Newton did not converge even after halving the step the allowed number of times.
+    #[error(
+        "the step at t = {t:.6e} s failed to converge after {halvings} halvings (last step {h:.3e} s): {reason}"
+    )]
+    StepFailed {
+        /// Time at the start of the step (s).
+        t: f64,
+        /// Last step size tried (s).
+        h: f64,
+        /// Halvings done.
+        halvings: u32,
+        /// Why the last attempt failed.
+        reason: String,
+    },
+    /// A Newton matrix block is singular.
+    #[error("singular Newton matrix in the block starting at dof {dof}")]
+    SingularJacobian {
+        /// First global dof of the block.
+        dof: usize,
+    },
+    /// The main system's mass matrix is singular at the current configuration.
+    #[error("the mass matrix of the main system is singular at t = {t:.6e} s")]
+    SingularMass {
+        /// Time (s).
+        t: f64,
+    },
+    /// The sparse solver failed.
+    #[error("sparse linear solver: {0}")]
+    Linear(String),
+    /// A force element failed.
+    #[error("force element \"{element}\": {message}")]
+    Force {
+        /// Element name.
+        element: String,
+        /// What it said.
+        message: String,
+    },
+    /// A subsystem failed.
+    #[error("subsystem \"{subsystem}\": {message}")]
+    Subsystem {
+        /// Subsystem name.
+        subsystem: String,
+        /// What it said.
+        message: String,
+    },
+    /// A saved state does not fit the model.
+    #[error("cannot restore the state: {0}")]
+    Restore(String),
+    /// An observer stopped the run.
+    #[error("observer: {0}")]
+    Observer(String),
+    /// Bad options.
+    #[error("invalid option: {0}")]
+    Options(String),
+}

@@ -1,0 +1,937 @@
+//! The simulation: model, subsystems, state and workspace, and the step.
+//!
+//! One step (each stage `(inputs) => (outputs)`):
+//! 1. `setup`: `(subsystem topology versions) => (offsets, blocks, global vectors)`; history
+//!    restarts when a version changed.
+//! 2. `predict`: `(q_n, v_n, history) => (q, v)` at `t + h`.
+//! 3. `detect`: `(q, v) => frozen contact set` (once per step).
+//! 4. `newton`: repeat `(q, v) => kinematics => forces f => residual r = M a - f =>
+//!    Jacobian c_m M + c_r R + c_k K => solve => (q, v)` until the correction is below the
+//!    tolerance; on failure the step is halved and retried.
+//! 5. `accept`: `(q, v) => state`, history shift, subsystem `end_step` (contact histories,
+//!    particle creation), non-finite check before anything is committed.
+//! 6. `observe`: read-only observers (called by [`Simulation::run_until`]).
+//!
+//! Explicit methods reuse 3, the force part of 4, and 5-6.
+
+use crate::assembly::{JacobianPolicy, JacobianSink, KrmCoeffs, LinearSolver};
+use crate::error::CoreError;
+use crate::integrate::{Method, StepStats, multistep_coefficients};
+use crate::main_system::MainSystem;
+use crate::model::Model;
+use crate::observer::StepObserver;
+use crate::state::{History, State};
+use crate::subsystem::{BodyLoads, Coords, StepContext, Subsystem};
+use std::sync::Arc;
+
+/// Scratch and caches of the step; never saved, rebuilt from model and state.
+#[derive(Default)]
+struct Workspace {
+    versions: Vec<u64>,
+    layout: Vec<usize>,
+    offsets: Vec<usize>,
+    scales: Vec<f64>,
+    sink: JacobianSink,
+    solver: LinearSolver,
+    loads: BodyLoads,
+    f: Vec<f64>,
+    r: Vec<f64>,
+    a: Vec<f64>,
+    da: Vec<f64>,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    aq: Vec<f64>,
+    av: Vec<f64>,
+    configured: bool,
+    adaptive_next: Option<f64>,
+}
+
+/// Why an attempt at a step failed (the step is then halved).
+enum Attempt {
+    Accepted { a: Vec<f64>, stats: StepStats },
+    Rejected { reason: String, stats: StepStats },
+}
+
+/// A running simulation.
+pub struct Simulation {
+    model: Arc<Model>,
+    main: MainSystem,
+    subsystems: Vec<Box<dyn Subsystem>>,
+    state: State,
+    ws: Workspace,
+}
+
+impl Simulation {
+    /// A simulation at the model's initial configuration, with extra subsystems after the main
+    /// system.
+    pub fn new(model: Arc<Model>, subsystems: Vec<Box<dyn Subsystem>>) -> Result<Self, CoreError> {
+        let o = model.options;
+        if !(o.step > 0.0 && o.step.is_finite()) {
+            return Err(CoreError::Options(format!(
+                "the step must be positive, got {} s",
+                o.step
+            )));
+        }
+        if let Some(s) = o.auto_step {
+            if !(s > 0.0 && s <= 1.0) {
+                return Err(CoreError::Options(format!(
+                    "the automatic step safety factor must be in (0, 1], got {s}"
+                )));
+            }
+        }
+        if o.adaptive.is_some() && o.method.is_explicit() {
+            return Err(CoreError::Options(format!(
+                "the adaptive step needs an implicit method, not {}",
+                o.method.name()
+            )));
+        }
+        if let Some(ad) = o.adaptive {
+            if !(ad.tolerance > 0.0 && ad.min_step > 0.0 && ad.max_step >= ad.min_step) {
+                return Err(CoreError::Options(
+                    "adaptive step: tolerance and min_step must be positive, max_step >= min_step"
+                        .into(),
+                ));
+            }
+        }
+        let main = MainSystem::new(model.clone());
+        let mut sim = Self {
+            model,
+            main,
+            subsystems,
+            state: State {
+                t: 0.0,
+                h: 0.0,
+                q: Vec::new(),
+                v: Vec::new(),
+                layout: Vec::new(),
+                history: History::default(),
+                stats: Default::default(),
+                subsystems: Vec::new(),
+            },
+            ws: Workspace::default(),
+        };
+        sim.rebuild_coordinates(true);
+        sim.state.h = sim.nominal_step();
+        Ok(sim)
+    }
+
+    /// Restores a simulation from a state made by [`Simulation::snapshot`] of the same model;
+    /// `subsystems` are freshly built from the model, as for [`Simulation::new`].
+    pub fn restore(
+        model: Arc<Model>,
+        subsystems: Vec<Box<dyn Subsystem>>,
+        state: State,
+    ) -> Result<Self, CoreError> {
+        let mut sim = Simulation::new(model, subsystems)?;
+        if state.subsystems.len() != 1 + sim.subsystems.len() {
+            return Err(CoreError::Restore(format!(
+                "the state has {} subsystems, the model {}",
+                state.subsystems.len(),
+                1 + sim.subsystems.len()
+            )));
+        }
+        sim.main.restore(&state.subsystems[0])?;
+        for (s, snap) in sim.subsystems.iter_mut().zip(&state.subsystems[1..]) {
+            s.restore(snap)?;
+        }
+        let layout: Vec<usize> = std::iter::once(sim.main.ndof())
+            .chain(sim.subsystems.iter().map(|s| s.ndof()))
+            .collect();
+        if layout != state.layout
+            || state.q.len() != layout.iter().sum::<usize>()
+            || state.v.len() != state.q.len()
+        {
+            return Err(CoreError::Restore(format!(
+                "the state's layout {:?} does not match the subsystems' dofs {:?}",
+                state.layout, layout
+            )));
+        }
+        sim.ws.versions = std::iter::once(sim.main.topology_version())
+            .chain(sim.subsystems.iter().map(|s| s.topology_version()))
+            .collect();
+        sim.state = state;
+        sim.state.subsystems.clear();
+        sim.configure();
+        Ok(sim)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+
+    /// The main system.
+    pub fn main(&self) -> &MainSystem {
+        &self.main
+    }
+
+    /// The extra subsystems, in order.
+    pub fn subsystems(&self) -> &[Box<dyn Subsystem>] {
+        &self.subsystems
+    }
+
+    /// Mutable access to the extra subsystems, for stages between steps (adding particles,
+    /// shifting a selection). A change of topology is picked up at the next step.
+    pub fn subsystems_mut(&mut self) -> &mut [Box<dyn Subsystem>] {
+        self.ws.configured = false;
+        &mut self.subsystems
+    }
+
+    /// The current state (subsystem snapshots are not filled; see [`Simulation::snapshot`]).
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Time (s).
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+
+    /// Global range of subsystem `i` (0 is the main system).
+    pub fn range(&self, i: usize) -> std::ops::Range<usize> {
+        let o = self.ws.offsets[i];
+        o..o + self.ws.layout[i]
+    }
+
+    /// The coordinates of subsystem `i` (0 is the main system).
+    pub fn coords(&self, i: usize) -> Coords<'_> {
+        let r = self.range(i);
+        Coords {
+            q: &self.state.q[r.clone()],
+            v: &self.state.v[r],
+        }
+    }
+
+    /// A complete copy of the state, with every subsystem's snapshot.
+    pub fn snapshot(&self) -> State {
+        let mut s = self.state.clone();
+        s.subsystems = std::iter::once(self.main.save())
+            .chain(self.subsystems.iter().map(|x| x.save()))
+            .collect();
+        s
+    }
+
+    /// The step size the options ask for (s): fixed, or from the stiffest subsystem element.
+    pub fn nominal_step(&self) -> f64 {
+        let o = &self.model.options;
+        if let Some(safety) = o.auto_step {
+            let w = self
+                .subsystems
+                .iter()
+                .filter_map(|s| s.max_frequency())
+                .fold(0.0, f64::max);
+            if w > 0.0 {
+                return safety * 2.0 / w;
+            }
+        }
+        o.step
+    }
+
+    // rebuilds the global vectors: unchanged subsystems keep their values, changed ones
+    // write theirs
+    fn rebuild_coordinates(&mut self, all: bool) {
+        let versions: Vec<u64> = std::iter::once(self.main.topology_version())
+            .chain(self.subsystems.iter().map(|s| s.topology_version()))
+            .collect();
+        let layout: Vec<usize> = std::iter::once(self.main.ndof())
+            .chain(self.subsystems.iter().map(|s| s.ndof()))
+            .collect();
+        let n: usize = layout.iter().sum();
+        let mut q = vec![0.0; n];
+        let mut v = vec![0.0; n];
+        let mut at = 0;
+        for i in 0..layout.len() {
+            let keep = !all
+                && self.ws.versions.get(i) == Some(&versions[i])
+                && self.state.layout.get(i) == Some(&layout[i]);
+            let dst = at..at + layout[i];
+            if keep {
+                let o: usize = self.state.layout[..i].iter().sum();
+                q[dst.clone()].copy_from_slice(&self.state.q[o..o + layout[i]]);
+                v[dst].copy_from_slice(&self.state.v[o..o + layout[i]]);
+            } else if i == 0 {
+                self.main
+                    .write_coordinates(&mut q[dst.clone()], &mut v[dst]);
+            } else {
+                self.subsystems[i - 1].write_coordinates(&mut q[dst.clone()], &mut v[dst]);
+            }
+            at += layout[i];
+        }
+        let changed = self.state.layout != layout || self.ws.versions != versions;
+        self.state.q = q;
+        self.state.v = v;
+        self.state.layout = layout;
+        self.ws.versions = versions;
+        if changed || all {
+            self.state.history.clear();
+        }
+        self.configure();
+    }
+
+    // offsets, scales, blocks and buffers for the current layout
+    fn configure(&mut self) {
+        let layout = self.state.layout.clone();
+        let n: usize = layout.iter().sum();
+        self.ws.layout = layout.clone();
+        self.ws.offsets.clear();
+        let mut at = 0;
+        for &l in &layout {
+            self.ws.offsets.push(at);
+            at += l;
+        }
+        self.ws.scales.resize(n, 1.0);
+        let mut blocks = Vec::new();
+        let mut sizes = Vec::new();
+        for i in 0..layout.len() {
+            let r = self.ws.offsets[i]..self.ws.offsets[i] + layout[i];
+            sizes.clear();
+            if i == 0 {
+                self.main.dof_scales(&mut self.ws.scales[r.clone()]);
+                self.main.diagonal_blocks(&mut sizes);
+            } else {
+                self.subsystems[i - 1].dof_scales(&mut self.ws.scales[r.clone()]);
+                self.subsystems[i - 1].diagonal_blocks(&mut sizes);
+            }
+            let mut s = r.start;
+            for &b in &sizes {
+                blocks.push((s, b));
+                s += b;
+            }
+            debug_assert_eq!(s, r.end, "diagonal blocks must cover the subsystem's dofs");
+        }
+        let full = self.model.options.jacobian == JacobianPolicy::Full;
+        self.ws.sink.configure(full, n, &blocks);
+        for b in [
+            &mut self.ws.f,
+            &mut self.ws.r,
+            &mut self.ws.a,
+            &mut self.ws.da,
+            &mut self.ws.q,
+            &mut self.ws.v,
+            &mut self.ws.aq,
+            &mut self.ws.av,
+        ] {
+            b.clear();
+            b.resize(n, 0.0);
+        }
+        self.ws.configured = true;
+    }
+
+    // (setup) picks up topology changes made by end_step or by a stage
+    fn setup(&mut self) {
+        let versions: Vec<u64> = std::iter::once(self.main.topology_version())
+            .chain(self.subsystems.iter().map(|s| s.topology_version()))
+            .collect();
+        let layout: Vec<usize> = std::iter::once(self.main.ndof())
+            .chain(self.subsystems.iter().map(|s| s.ndof()))
+            .collect();
+        if versions != self.ws.versions || layout != self.state.layout {
+            self.rebuild_coordinates(false);
+        } else if !self.ws.configured {
+            self.configure();
+        }
+    }
+
+    fn ctx(&self, t: f64, h: f64) -> StepContext {
+        StepContext {
+            t,
+            t_start: self.state.t,
+            h,
+            gravity: self.model.gravity,
+            policy: self.model.options.jacobian,
+        }
+    }
+
+    // kinematics of every subsystem at (q, v)
+    fn prepare_all(&mut self, ctx: &StepContext, q: &[f64], v: &[f64]) -> Result<(), CoreError> {
+        let ws = &self.ws;
+        let r0 = ws.offsets[0]..ws.offsets[0] + ws.layout[0];
+        self.main.prepare(
+            ctx,
+            Coords {
+                q: &q[r0.clone()],
+                v: &v[r0],
+            },
+        )?;
+        for (i, s) in self.subsystems.iter_mut().enumerate() {
+            let r = ws.offsets[i + 1]..ws.offsets[i + 1] + ws.layout[i + 1];
+            s.prepare(
+                ctx,
+                Coords {
+                    q: &q[r.clone()],
+                    v: &v[r],
+                },
+            )?;
+        }
+        Ok(())
+    }
+
+    fn detect_all(&mut self, ctx: &StepContext, q: &[f64], v: &[f64]) -> Result<(), CoreError> {
+        let ws = &self.ws;
+        for (i, s) in self.subsystems.iter_mut().enumerate() {
+            let r = ws.offsets[i + 1]..ws.offsets[i + 1] + ws.layout[i + 1];
+            s.detect(
+                ctx,
+                Coords {
+                    q: &q[r.clone()],
+                    v: &v[r],
+                },
+                &self.main,
+            )?;
+        }
+        Ok(())
+    }
+
+    // (q, v) => f, after prepare_all
+    fn forces(
+        &mut self,
+        ctx: &StepContext,
+        q: &[f64],
+        v: &[f64],
+        f: &mut [f64],
+    ) -> Result<(), CoreError> {
+        f.fill(0.0);
+        let ws = &mut self.ws;
+        ws.loads.reset(self.model.bodies.len());
+        for (i, s) in self.subsystems.iter_mut().enumerate() {
+            let r = ws.offsets[i + 1]..ws.offsets[i + 1] + ws.layout[i + 1];
+            s.load_forces(
+                ctx,
+                Coords {
+                    q: &q[r.clone()],
+                    v: &v[r.clone()],
+                },
+                &self.main,
+                &mut f[r],
+                &mut ws.loads,
+            )?;
+        }
+        let r0 = ws.offsets[0]..ws.offsets[0] + ws.layout[0];
+        self.main.load_forces(
+            ctx,
+            Coords {
+                q: &q[r0.clone()],
+                v: &v[r0.clone()],
+            },
+            &(),
+            &mut f[r0],
+            &mut ws.loads,
+        )
+    }
+
+    fn jacobian(
+        &mut self,
+        ctx: &StepContext,
+        q: &[f64],
+        v: &[f64],
+        c: KrmCoeffs,
+    ) -> Result<(), CoreError> {
+        let ws = &mut self.ws;
+        ws.sink.clear();
+        for (i, s) in self.subsystems.iter_mut().enumerate() {
+            let r = ws.offsets[i + 1]..ws.offsets[i + 1] + ws.layout[i + 1];
+            s.load_jacobian(
+                ctx,
+                Coords {
+                    q: &q[r.clone()],
+                    v: &v[r.clone()],
+                },
+                &self.main,
+                c,
+                r.start,
+                &mut ws.sink,
+            )?;
+        }
+        let r0 = ws.offsets[0]..ws.offsets[0] + ws.layout[0];
+        self.main.load_jacobian(
+            ctx,
+            Coords {
+                q: &q[r0.clone()],
+                v: &v[r0.clone()],
+            },
+            &(),
+            c,
+            r0.start,
+            &mut ws.sink,
+        )?;
+        ws.solver.factor(&ws.sink)
+    }
+
+    fn mass_times(&self, q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
+        let ws = &self.ws;
+        for i in 0..ws.layout.len() {
+            let r = ws.offsets[i]..ws.offsets[i] + ws.layout[i];
+            let x = Coords {
+                q: &q[r.clone()],
+                v: &v[r.clone()],
+            };
+            if i == 0 {
+                self.main.mass_times(x, &a[r.clone()], &mut out[r]);
+            } else {
+                self.subsystems[i - 1].mass_times(x, &a[r.clone()], &mut out[r]);
+            }
+        }
+    }
+
+    fn inverse_mass(
+        &self,
+        q: &[f64],
+        v: &[f64],
+        f: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), CoreError> {
+        let ws = &self.ws;
+        for i in 0..ws.layout.len() {
+            let r = ws.offsets[i]..ws.offsets[i] + ws.layout[i];
+            let x = Coords {
+                q: &q[r.clone()],
+                v: &v[r.clone()],
+            };
+            if i == 0 {
+                self.main
+                    .apply_inverse_mass(x, &f[r.clone()], &mut out[r])?;
+            } else {
+                self.subsystems[i - 1].apply_inverse_mass(x, &f[r.clone()], &mut out[r])?;
+            }
+        }
+        Ok(())
+    }
+
+    // names the first non-finite coordinate
+    fn check_finite(&self, q: &[f64], v: &[f64]) -> Result<(), CoreError> {
+        for (what, x) in [("position", q), ("velocity", v)] {
+            if let Some(g) = x.iter().position(|z| !z.is_finite()) {
+                let i = (0..self.ws.layout.len())
+                    .rev()
+                    .find(|&i| self.ws.offsets[i] <= g && self.ws.layout[i] > 0)
+                    .unwrap_or(0);
+                let local = g - self.ws.offsets[i];
+                let (name, dof) = if i == 0 {
+                    (self.main.name().to_string(), self.main.dof_name(local))
+                } else {
+                    let s = &self.subsystems[i - 1];
+                    (s.name().to_string(), s.dof_name(local))
+                };
+                return Err(CoreError::NonFinite {
+                    subsystem: name,
+                    dof,
+                    what,
+                    t: self.state.t,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Advances by one accepted step. On error the state is the last good one.
+    pub fn step(&mut self) -> Result<StepStats, CoreError> {
+        self.step_limited(f64::INFINITY)
+    }
+
+    /// Advances by one accepted step of at most `h_max` (s).
+    pub fn step_limited(&mut self, h_max: f64) -> Result<StepStats, CoreError> {
+        self.setup();
+        let method = self.model.options.method;
+        let nominal = self.nominal_step();
+        let mut h = self.state.h.min(nominal).min(h_max);
+        if !(h > 0.0) {
+            return Err(CoreError::Options(format!("non-positive step {h} s")));
+        }
+        let mut total = StepStats::default();
+        let mut halvings = 0;
+        loop {
+            let attempt = if method.is_explicit() {
+                self.explicit_attempt(method, h)?
+            } else {
+                self.implicit_attempt(h)?
+            };
+            match attempt {
+                Attempt::Accepted { a, stats } => {
+                    total.newton_iterations = stats.newton_iterations;
+                    total.jacobian_updates += stats.jacobian_updates;
+                    total.evaluations += stats.evaluations;
+                    total.rejected = halvings;
+                    total.h = h;
+                    let next_h = self.next_step_size(h, halvings > 0, nominal);
+                    self.accept(h, a)?;
+                    self.state.h = next_h;
+                    self.state.stats.add(&total);
+                    return Ok(total);
+                }
+                Attempt::Rejected { reason, stats } => {
+                    total.jacobian_updates += stats.jacobian_updates;
+                    total.evaluations += stats.evaluations;
+                    halvings += 1;
+                    if halvings > self.model.options.newton.max_halvings {
+                        return Err(CoreError::StepFailed {
+                            t: self.state.t,
+                            h,
+                            halvings: halvings - 1,
+                            reason,
+                        });
+                    }
+                    h *= 0.5;
+                }
+            }
+        }
+    }
+
+    // the step after an accepted one: grow back towards the nominal step after halvings, or
+    // follow the adaptive controller (which has already set ws.q)
+    fn next_step_size(&mut self, h: f64, halved: bool, nominal: f64) -> f64 {
+        if self.model.options.adaptive.is_some() {
+            return self.ws.adaptive_next.take().unwrap_or(h);
+        }
+        let hist = &mut self.state.history;
+        if halved {
+            hist.good_steps = 0;
+            return h;
+        }
+        if h < nominal {
+            hist.good_steps += 1;
+            if hist.good_steps >= 4 {
+                hist.good_steps = 0;
+                return (2.0 * h).min(nominal);
+            }
+            return h;
+        }
+        nominal
+    }
+
+    fn explicit_attempt(&mut self, method: Method, h: f64) -> Result<Attempt, CoreError> {
+        let mut f = std::mem::take(&mut self.ws.f);
+        let mut a = std::mem::take(&mut self.ws.a);
+        let mut qn = std::mem::take(&mut self.ws.q);
+        let mut vn = std::mem::take(&mut self.ws.v);
+        let mut stats = StepStats::default();
+        let t = self.state.t;
+        let result = (|| {
+            match method {
+                Method::SymplecticEuler => {
+                    let ctx = self.ctx(t, h);
+                    let (q, v) = (self.state.q.clone(), self.state.v.clone());
+                    self.prepare_all(&ctx, &q, &v)?;
+                    self.detect_all(&ctx, &q, &v)?;
+                    self.forces(&ctx, &q, &v, &mut f)?;
+                    stats.evaluations += 1;
+                    self.inverse_mass(&q, &v, &f, &mut a)?;
+                    for i in 0..q.len() {
+                        vn[i] = v[i] + h * a[i];
+                        qn[i] = q[i] + h * vn[i];
+                    }
+                }
+                _ => {
+                    // kick-drift-kick; the first step needs the acceleration at t_n
+                    if self.state.history.accel.is_none() {
+                        let ctx = self.ctx(t, h);
+                        let (q, v) = (self.state.q.clone(), self.state.v.clone());
+                        self.prepare_all(&ctx, &q, &v)?;
+                        self.detect_all(&ctx, &q, &v)?;
+                        self.forces(&ctx, &q, &v, &mut f)?;
+                        stats.evaluations += 1;
+                        self.inverse_mass(&q, &v, &f, &mut a)?;
+                        self.state.history.accel = Some(a.clone());
+                    }
+                    let an = self.state.history.accel.as_ref().unwrap();
+                    let (q, v) = (&self.state.q, &self.state.v);
+                    for i in 0..q.len() {
+                        vn[i] = v[i] + 0.5 * h * an[i];
+                        qn[i] = q[i] + h * vn[i];
+                    }
+                    let ctx = self.ctx(t + h, h);
+                    self.prepare_all(&ctx, &qn, &vn)?;
+                    self.detect_all(&ctx, &qn, &vn)?;
+                    self.forces(&ctx, &qn, &vn, &mut f)?;
+                    stats.evaluations += 1;
+                    self.inverse_mass(&qn, &vn, &f, &mut a)?;
+                    for i in 0..qn.len() {
+                        vn[i] += 0.5 * h * a[i];
+                    }
+                }
+            }
+            Ok::<(), CoreError>(())
+        })();
+        self.ws.f = f;
+        self.ws.q = qn;
+        self.ws.v = vn;
+        let a_out = a.clone();
+        self.ws.a = a;
+        result?;
+        Ok(Attempt::Accepted { a: a_out, stats })
+    }
+
+    fn implicit_attempt(&mut self, h: f64) -> Result<Attempt, CoreError> {
+        let opts = self.model.options;
+        let n = self.state.q.len();
+        let hist = &self.state.history;
+        let avail = if hist.h == h { hist.past.len() } else { 0 };
+        let k = 1 + avail.min(opts.method.history_len());
+        let (alpha, beta) = multistep_coefficients(k);
+        let bh = beta * h;
+        let mut f = std::mem::take(&mut self.ws.f);
+        let mut r = std::mem::take(&mut self.ws.r);
+        let mut a = std::mem::take(&mut self.ws.a);
+        let mut da = std::mem::take(&mut self.ws.da);
+        let mut q = std::mem::take(&mut self.ws.q);
+        let mut v = std::mem::take(&mut self.ws.v);
+        let mut aq = std::mem::take(&mut self.ws.aq);
+        let mut av = std::mem::take(&mut self.ws.av);
+        // A_q, A_v from the current state and the history
+        for i in 0..n {
+            aq[i] = alpha[0] * self.state.q[i];
+            av[i] = alpha[0] * self.state.v[i];
+        }
+        for (j, &al) in alpha.iter().enumerate().skip(1) {
+            let (pq, pv) = &self.state.history.past[j - 1];
+            for i in 0..n {
+                aq[i] += al * pq[i];
+                av[i] += al * pv[i];
+            }
+        }
+        // predictor: the last acceleration
+        match &self.state.history.accel {
+            Some(acc) => a.copy_from_slice(acc),
+            None => a.fill(0.0),
+        }
+        let update = |a: &[f64], q: &mut [f64], v: &mut [f64], aq: &[f64], av: &[f64]| {
+            for i in 0..a.len() {
+                v[i] = av[i] + bh * a[i];
+                q[i] = aq[i] + bh * v[i];
+            }
+        };
+        update(&a, &mut q, &mut v, &aq, &av);
+        let ctx = self.ctx(self.state.t + h, h);
+        let coeffs = match opts.jacobian {
+            JacobianPolicy::None => KrmCoeffs {
+                cm: 1.0,
+                cr: 0.0,
+                ck: 0.0,
+            },
+            _ => KrmCoeffs {
+                cm: 1.0,
+                cr: bh,
+                ck: bh * bh,
+            },
+        };
+        let every_iteration =
+            opts.jacobian_update == crate::integrate::JacobianUpdate::EveryIteration;
+        let mut stats = StepStats::default();
+        let result = (|| -> Result<Option<String>, CoreError> {
+            self.prepare_all(&ctx, &q, &v)?;
+            self.detect_all(&ctx, &q, &v)?;
+            let mut converged = false;
+            let mut prev_err = f64::INFINITY;
+            let mut last_err = f64::NAN;
+            for it in 0..=opts.newton.max_iterations {
+                if it > 0 {
+                    self.prepare_all(&ctx, &q, &v)?;
+                }
+                self.forces(&ctx, &q, &v, &mut f)?;
+                stats.evaluations += 1;
+                if converged {
+                    return Ok(None);
+                }
+                if it == opts.newton.max_iterations {
+                    break;
+                }
+                self.mass_times(&q, &v, &a, &mut r);
+                for i in 0..n {
+                    r[i] -= f[i];
+                }
+                if it == 0 || every_iteration {
+                    if let Err(e) = self.jacobian(&ctx, &q, &v, coeffs) {
+                        return Ok(Some(format!("Newton matrix: {e}")));
+                    }
+                    stats.jacobian_updates += 1;
+                }
+                for i in 0..n {
+                    da[i] = -r[i];
+                }
+                self.ws.solver.solve(&self.ws.sink, &mut da);
+                let mut err: f64 = 0.0;
+                for i in 0..n {
+                    a[i] += da[i];
+                    err = err.max((bh * bh * da[i]).abs() / self.ws.scales[i]);
+                }
+                update(&a, &mut q, &mut v, &aq, &av);
+                stats.newton_iterations = it + 1;
+                last_err = err;
+                if !err.is_finite() {
+                    return Ok(Some("the Newton correction is not finite".into()));
+                }
+                if err <= opts.newton.tolerance {
+                    converged = true;
+                } else if it >= 3 && err > 2.0 * prev_err {
+                    return Ok(Some(format!(
+                        "Newton iterations diverge (correction {err:.3e} after {prev_err:.3e})"
+                    )));
+                }
+                prev_err = err;
+            }
+            Ok(Some(format!(
+                "no convergence in {} Newton iterations (last relative correction {last_err:.3e}, tolerance {:.1e})",
+                opts.newton.max_iterations, opts.newton.tolerance
+            )))
+        })();
+        // local error estimate for the adaptive step: corrector minus a Taylor predictor
+        let mut adaptive_reject = None;
+        if let (Ok(None), Some(ad), Some(an)) =
+            (&result, opts.adaptive, self.state.history.accel.as_ref())
+        {
+            let mut err: f64 = 0.0;
+            for i in 0..n {
+                let pred = self.state.q[i] + h * self.state.v[i] + 0.5 * h * h * an[i];
+                err = err.max((q[i] - pred).abs() / self.ws.scales[i]);
+            }
+            let ratio = err / ad.tolerance;
+            let factor = (0.9 * ratio.max(1e-12).powf(-1.0 / 3.0)).clamp(0.25, 2.0);
+            if ratio > 1.0 && h > ad.min_step {
+                adaptive_reject = Some(format!(
+                    "local error {err:.3e} above the tolerance {:.1e}",
+                    ad.tolerance
+                ));
+            } else {
+                let next = if factor > 1.2 || factor < 1.0 {
+                    h * factor
+                } else {
+                    h
+                };
+                self.ws.adaptive_next = Some(next.clamp(ad.min_step, ad.max_step));
+            }
+        }
+        let a_out = a.clone();
+        self.ws.f = f;
+        self.ws.r = r;
+        self.ws.a = a;
+        self.ws.da = da;
+        self.ws.q = q;
+        self.ws.v = v;
+        self.ws.aq = aq;
+        self.ws.av = av;
+        match result? {
+            None => match adaptive_reject {
+                Some(reason) => Ok(Attempt::Rejected { reason, stats }),
+                None => Ok(Attempt::Accepted { a: a_out, stats }),
+            },
+            Some(reason) => Ok(Attempt::Rejected { reason, stats }),
+        }
+    }
+
+    // (q, v) in the workspace => state; history shift; end_step of every subsystem
+    fn accept(&mut self, h: f64, a: Vec<f64>) -> Result<(), CoreError> {
+        self.check_finite(&self.ws.q, &self.ws.v)?;
+        let method = self.model.options.method;
+        let keep = method.history_len();
+        let hist = &mut self.state.history;
+        if keep > 0 {
+            if hist.h != h {
+                hist.past.clear();
+                hist.h = h;
+            }
+            // reuse the oldest entry's buffers
+            let mut entry = if hist.past.len() >= keep {
+                hist.past.pop().unwrap()
+            } else {
+                (Vec::new(), Vec::new())
+            };
+            entry.0.clear();
+            entry.0.extend_from_slice(&self.state.q);
+            entry.1.clear();
+            entry.1.extend_from_slice(&self.state.v);
+            hist.past.insert(0, entry);
+        }
+        hist.accel = Some(a);
+        std::mem::swap(&mut self.state.q, &mut self.ws.q);
+        std::mem::swap(&mut self.state.v, &mut self.ws.v);
+        let ctx = StepContext {
+            t: self.state.t + h,
+            t_start: self.state.t,
+            h,
+            gravity: self.model.gravity,
+            policy: self.model.options.jacobian,
+        };
+        self.state.t += h;
+        let (q, v) = (
+            std::mem::take(&mut self.state.q),
+            std::mem::take(&mut self.state.v),
+        );
+        let result = (|| {
+            self.prepare_all(&ctx, &q, &v)?;
+            let ws = &self.ws;
+            for (i, s) in self.subsystems.iter_mut().enumerate() {
+                let r = ws.offsets[i + 1]..ws.offsets[i + 1] + ws.layout[i + 1];
+                s.end_step(
+                    &ctx,
+                    Coords {
+                        q: &q[r.clone()],
+                        v: &v[r],
+                    },
+                    &self.main,
+                )?;
+            }
+            let r0 = ws.offsets[0]..ws.offsets[0] + ws.layout[0];
+            self.main.end_step(
+                &ctx,
+                Coords {
+                    q: &q[r0.clone()],
+                    v: &v[r0],
+                },
+                &(),
+            )
+        })();
+        self.state.q = q;
+        self.state.v = v;
+        result
+    }
+
+    /// Steps until `t_end` (s), calling `observer` after every accepted step; the last step is
+    /// shortened to end exactly at `t_end`.
+    pub fn run_until(
+        &mut self,
+        t_end: f64,
+        observer: &mut dyn StepObserver,
+    ) -> Result<crate::integrate::RunStats, CoreError> {
+        let mut run = crate::integrate::RunStats::default();
+        let eps = 1e-12 * t_end.abs().max(1.0);
+        while self.state.t < t_end - eps {
+            let stats = self.step_limited(t_end - self.state.t)?;
+            run.add(&stats);
+            observer
+                .after_step(self, &stats)
+                .map_err(CoreError::Observer)?;
+        }
+        Ok(run)
+    }
+
+    /// Kinetic energy of all subsystems at the current state (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        let mut e = self.main.kinetic_energy(self.coords(0));
+        for (i, s) in self.subsystems.iter().enumerate() {
+            e += s.kinetic_energy(self.coords(i + 1));
+        }
+        e
+    }
+
+    /// Potential energy of the main system's force elements at the current state (J).
+    pub fn potential_energy(&self) -> f64 {
+        let c = self.coords(0);
+        self.main.potential_energy(c.q, c.v)
+    }
+
+    /// Evaluates every force at the current state and returns the reaction wrench of each
+    /// main-system body's joint (`M_b a_b - W_b`); for a driven body it is the force the drive
+    /// exerts. Does not change the state.
+    pub fn reactions(&mut self) -> Result<Vec<crate::math::Wrench2>, CoreError> {
+        self.setup();
+        let ctx = self.ctx(self.state.t, self.state.h);
+        let (q, v) = (self.state.q.clone(), self.state.v.clone());
+        let mut f = vec![0.0; q.len()];
+        self.prepare_all(&ctx, &q, &v)?;
+        self.forces(&ctx, &q, &v, &mut f)?;
+        let nq = self.ws.layout[0];
+        let mut qdd = vec![0.0; nq];
+        self.main
+            .apply_inverse_mass(self.coords(0), &f[..nq], &mut qdd)?;
+        Ok(self.main.reactions(&qdd))
+    }
+}

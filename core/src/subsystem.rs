@@ -1,0 +1,214 @@
+//! Subsystems: owners of contiguous ranges of the global coordinate vectors.
+//!
+//! The main system (the joint tree, [`crate::MainSystem`]) is the first subsystem and always
+//! owns the first `nq` coordinates. Other subsystems (the Ballast DEM) own the ranges after it,
+//! may create or remove bodies at run time (their topology version then changes), and see the
+//! main system's bodies only through the read-only [`Contactable`] view, handing reactions back
+//! as wrenches in [`BodyLoads`].
+//!
+//! Sign and scale conventions are written once here: forces are *added* (`f +=`), Jacobian
+//! blocks are *added* as `c_m M + c_r R + c_k K` with `K = -df/dq` and `R = -df/dv`.
+
+use crate::assembly::{JacobianPolicy, JacobianSink, KrmCoeffs};
+use crate::error::CoreError;
+use crate::geometry::Polygon;
+use crate::math::{Pose2, Vec2, Vec3, Wrench2};
+use crate::model::{BodyId, SurfaceRole};
+use serde::{Deserialize, Serialize};
+use std::any::Any;
+
+/// Numbers every stage of one evaluation reads (computed once per step, Box2D's step context).
+#[derive(Clone, Copy, Debug)]
+pub struct StepContext {
+    /// Time at which forces are evaluated (s).
+    pub t: f64,
+    /// Time at the start of the step (s).
+    pub t_start: f64,
+    /// Step size (s).
+    pub h: f64,
+    /// Gravity `(u, w)` (m/s^2).
+    pub gravity: Vec2,
+    /// Jacobian policy of the run.
+    pub policy: JacobianPolicy,
+}
+
+/// A subsystem's own slice of the global coordinates.
+#[derive(Clone, Copy, Debug)]
+pub struct Coords<'a> {
+    /// Positions (m, rad), own range.
+    pub q: &'a [f64],
+    /// Velocities (m/s, rad/s), own range.
+    pub v: &'a [f64],
+}
+
+/// A main-system body as another subsystem sees it.
+#[derive(Clone, Debug)]
+pub struct ContactBody {
+    /// The body.
+    pub body: BodyId,
+    /// Its outline in the body frame (m), counter-clockwise.
+    pub outline: Polygon,
+    /// Pair type of contacts with it.
+    pub role: SurfaceRole,
+    /// Pose of the body frame in the world.
+    pub frame: Pose2,
+    /// Centre of mass in the world (m).
+    pub com: Vec2,
+    /// Velocity of the centre of mass (m/s).
+    pub vel: Vec2,
+    /// Angular velocity (rad/s).
+    pub omega: f64,
+    /// Mass (kg) when the body moves freely along some dof; `None` when its motion is
+    /// prescribed (fixed or driven), so that it acts like a wall of infinite mass.
+    pub mass: Option<f64>,
+    /// `(global dof, column)` pairs of the Jacobian of `(com, angle)`.
+    pub columns: Vec<(usize, Vec3)>,
+}
+
+/// The read-only view of main-system bodies with contact outlines.
+pub trait Contactable {
+    /// The bodies that have a contact outline, at the current configuration.
+    fn contact_bodies(&self) -> &[ContactBody];
+}
+
+impl Contactable for () {
+    fn contact_bodies(&self) -> &[ContactBody] {
+        &[]
+    }
+}
+
+/// Wrenches that subsystems apply to main-system bodies during one evaluation.
+#[derive(Clone, Debug, Default)]
+pub struct BodyLoads {
+    /// One wrench per main-system body (about its centre of mass).
+    pub wrenches: Vec<Wrench2>,
+}
+
+impl BodyLoads {
+    /// Sets every wrench to zero, for `nbody` bodies.
+    pub fn reset(&mut self, nbody: usize) {
+        self.wrenches.clear();
+        self.wrenches.resize(nbody, Wrench2::ZERO);
+    }
+
+    /// Adds a wrench on a body.
+    #[inline]
+    pub fn add(&mut self, body: BodyId, w: Wrench2) {
+        self.wrenches[body.0] += w;
+    }
+}
+
+/// A subsystem's saved state: kind, schema version and an opaque payload it alone reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SubsystemSnapshot {
+    /// Kind of subsystem, e.g. `"main"` or `"ballast"`.
+    pub kind: String,
+    /// Version of the payload's schema.
+    pub version: u32,
+    /// The payload.
+    pub payload: Vec<u8>,
+}
+
+/// What one subsystem does in a step. See the crate docs for the order of the calls.
+pub trait Subsystem: Send {
+    /// Name, used in messages.
+    fn name(&self) -> &str;
+
+    /// Number of degrees of freedom now.
+    fn ndof(&self) -> usize;
+
+    /// A number that changes whenever the dofs or their coupling pattern change.
+    fn topology_version(&self) -> u64;
+
+    /// Writes the subsystem's own coordinates (after a topology change or at the start).
+    fn write_coordinates(&self, q: &mut [f64], v: &mut [f64]);
+
+    /// A characteristic size of each dof for convergence tests: m for lengths; for angles, the
+    /// length an angle is multiplied by (a particle's radius) or 1.
+    fn dof_scales(&self, scales: &mut [f64]);
+
+    /// Sizes of the diagonal blocks of the Newton matrix, in dof order (they sum to `ndof`).
+    fn diagonal_blocks(&self, sizes: &mut Vec<usize>);
+
+    /// A description of dof `i` for messages, e.g. `particle 12 (id 40) angle`.
+    fn dof_name(&self, i: usize) -> String;
+
+    /// Position-level preparation at the start of each evaluation (kinematics).
+    fn prepare(&mut self, _ctx: &StepContext, _x: Coords<'_>) -> Result<(), CoreError> {
+        Ok(())
+    }
+
+    /// Once per step, at the predicted configuration: broad and narrow phase. The contact set
+    /// is then frozen for the step.
+    fn detect(
+        &mut self,
+        _ctx: &StepContext,
+        _x: Coords<'_>,
+        _env: &dyn Contactable,
+    ) -> Result<(), CoreError> {
+        Ok(())
+    }
+
+    /// `f +=` generalized forces on own dofs; reactions on main-system bodies go to `loads`.
+    fn load_forces(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        f: &mut [f64],
+        loads: &mut BodyLoads,
+    ) -> Result<(), CoreError>;
+
+    /// Adds `c_m M + c_r R + c_k K` into `sink`; `offset` is the first global index of the
+    /// subsystem's dofs. Called after [`Subsystem::load_forces`] at the same configuration.
+    fn load_jacobian(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        c: KrmCoeffs,
+        offset: usize,
+        sink: &mut JacobianSink,
+    ) -> Result<(), CoreError>;
+
+    /// `out = M a` on own dofs.
+    fn mass_times(&self, x: Coords<'_>, a: &[f64], out: &mut [f64]);
+
+    /// `out = M^-1 f` on own dofs.
+    fn apply_inverse_mass(
+        &self,
+        x: Coords<'_>,
+        f: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), CoreError>;
+
+    /// After an accepted step ending at `x`: commit histories, create or remove bodies. When
+    /// the topology changes, [`Subsystem::write_coordinates`] is asked for the new ones.
+    fn end_step(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+    ) -> Result<(), CoreError>;
+
+    /// The largest natural frequency of the subsystem's stiffest element (rad/s), used to pick
+    /// a stable explicit step.
+    fn max_frequency(&self) -> Option<f64> {
+        None
+    }
+
+    /// Kinetic energy of the subsystem (J, per unit thickness where that applies).
+    fn kinetic_energy(&self, x: Coords<'_>) -> f64;
+
+    /// Saves everything needed to continue bit for bit (besides the global coordinates).
+    fn save(&self) -> SubsystemSnapshot;
+
+    /// Restores a snapshot made by [`Subsystem::save`] of the same model.
+    fn restore(&mut self, snapshot: &SubsystemSnapshot) -> Result<(), CoreError>;
+
+    /// For stages and observers that know the concrete type.
+    fn as_any(&self) -> &dyn Any;
+
+    /// For stages that know the concrete type.
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}

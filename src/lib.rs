@@ -1,0 +1,1 @@
+//! The `ballast` command as a library: every subcommand is a function that tests call too.
