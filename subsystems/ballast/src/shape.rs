@@ -46,3 +46,112 @@ pub struct Shape {
     /// Polar second moment of area about the centroid (m^4).
     pub polar_moment: f64,
 }
+
+impl Shape {
+    /// A polygon shape from counter-clockwise vertices given in the shape frame (kept as given:
+    /// the frame origin need not be the centroid). `sa_depth_ratio` sets the sensitivity depth
+    /// `delta = sa_depth_ratio * inscribed_radius`.
+    pub fn polygon_in_frame(
+        vertices: Vec<Vec2>,
+        sa_depth_ratio: f64,
+    ) -> Result<Shape, mbs_core::geometry::PolygonError> {
+        let poly = mbs_core::Polygon::new(vertices)?;
+        let v = poly.vertices().to_vec();
+        let n = v.len();
+        let mut edge_dirs = Vec::with_capacity(n);
+        let mut normals = Vec::with_capacity(n);
+        let mut lengths = Vec::with_capacity(n);
+        for i in 0..n {
+            let d = v[(i + 1) % n] - v[i];
+            let l = d.norm();
+            let e = d / l;
+            edge_dirs.push(e);
+            normals.push(Vec2::new(e.y, -e.x));
+            lengths.push(l);
+        }
+        // the outward bisector of corner i bisects the normals of the two edges meeting there
+        let bisectors = (0..n)
+            .map(|i| {
+                let s = normals[(i + n - 1) % n] + normals[i];
+                let len = s.norm();
+                if len > 1e-12 {
+                    s / len
+                } else {
+                    // a straight-through vertex: the bisector is the common normal
+                    normals[i]
+                }
+            })
+            .collect();
+        let ap = poly.area_properties();
+        let convex = poly.is_convex();
+        // inscribed radius: for convex shapes the distance from the centroid to the nearest edge
+        // line; otherwise the distance to the nearest edge segment, bounded by 2A / perimeter
+        let perimeter: f64 = lengths.iter().sum();
+        let mut r_in = f64::INFINITY;
+        for i in 0..n {
+            let rel = ap.centroid - v[i];
+            let d = if convex {
+                -rel.dot(&normals[i])
+            } else {
+                let s = rel.dot(&edge_dirs[i]).clamp(0.0, lengths[i]);
+                (rel - edge_dirs[i] * s).norm()
+            };
+            r_in = r_in.min(d);
+        }
+        if !convex || !(r_in > 0.0) {
+            r_in = r_in.min(2.0 * ap.area / perimeter).max(1e-3 * 2.0 * ap.area / perimeter);
+        }
+        Ok(Shape {
+            kind: ShapeKind::Polygon,
+            radius: poly.bounding_radius(),
+            vertices: v,
+            edge_dirs,
+            normals,
+            bisectors,
+            lengths,
+            inscribed_radius: r_in,
+            delta: sa_depth_ratio * r_in,
+            area: ap.area,
+            centroid: ap.centroid,
+            polar_moment: ap.polar_moment,
+        })
+    }
+
+    /// A particle polygon: the vertices are shifted so that the frame origin is the centroid.
+    pub fn polygon(
+        vertices: Vec<Vec2>,
+        sa_depth_ratio: f64,
+    ) -> Result<Shape, mbs_core::geometry::PolygonError> {
+        let c = mbs_core::geometry::area_properties(&vertices).centroid;
+        Shape::polygon_in_frame(vertices.into_iter().map(|p| p - c).collect(), sa_depth_ratio)
+    }
+
+    /// A disk of radius `radius` (m) centred at the frame origin.
+    pub fn disk(radius: f64, sa_depth_ratio: f64) -> Shape {
+        let area = std::f64::consts::PI * radius * radius;
+        Shape {
+            kind: ShapeKind::Disk,
+            radius,
+            vertices: Vec::new(),
+            edge_dirs: Vec::new(),
+            normals: Vec::new(),
+            bisectors: Vec::new(),
+            lengths: Vec::new(),
+            inscribed_radius: radius,
+            delta: sa_depth_ratio * radius,
+            area,
+            centroid: Vec2::zeros(),
+            polar_moment: 0.5 * area * radius * radius,
+        }
+    }
+
+    /// Number of vertices (0 for a disk).
+    pub fn len(&self) -> usize {
+        self.vertices.len()
+    }
+
+    /// True for a disk.
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+}
