@@ -132,6 +132,27 @@ impl JacobianSink {
         }
     }
 
+    /// The collected matrix as a dense row-major `n x n` array (for tests and small systems).
+    pub fn to_dense(&self) -> Vec<f64> {
+        let n = self.n;
+        let mut m = vec![0.0; n * n];
+        if self.full {
+            for ((&r, &c), &v) in self.rows.iter().zip(&self.cols).zip(&self.vals) {
+                m[r * n + c] += v;
+            }
+        } else {
+            for b in 0..self.block_size.len() {
+                let (s, k) = (self.block_start[b], self.block_size[b]);
+                for i in 0..k {
+                    for j in 0..k {
+                        m[(s + i) * n + s + j] = self.values[self.value_start[b] + i * k + j];
+                    }
+                }
+            }
+        }
+        m
+    }
+
     /// Adds a 3x3 block at rows `row0..row0+3`, columns `col0..col0+3`.
     #[inline]
     pub fn add_block3(&mut self, row0: usize, col0: usize, m: &Mat3) {

@@ -500,10 +500,13 @@ impl Subsystem for MainSystem {
         Ok(())
     }
 
-    fn kinetic_energy(&self, x: Coords<'_>) -> f64 {
-        let mut mv = vec![0.0; x.v.len()];
-        self.mass_times(x, x.v, &mut mv);
-        0.5 * mv.iter().zip(x.v).map(|(a, b)| a * b).sum::<f64>()
+    fn kinetic_energy(&self, _x: Coords<'_>) -> f64 {
+        // from the bodies' absolute motion, so that driven motion counts too
+        self.kin
+            .iter()
+            .zip(&self.model.bodies)
+            .map(|(k, b)| 0.5 * (b.mass * k.vel.norm_squared() + b.inertia * k.omega * k.omega))
+            .sum()
     }
 
     fn save(&self) -> SubsystemSnapshot {

@@ -22,6 +22,7 @@ use crate::model::Model;
 use crate::observer::StepObserver;
 use crate::state::{History, State};
 use crate::subsystem::{BodyLoads, Coords, StepContext, Subsystem};
+use std::borrow::Cow;
 use std::sync::Arc;
 
 /// Scratch and caches of the step; never saved, rebuilt from model and state.
@@ -72,12 +73,12 @@ impl Simulation {
                 o.step
             )));
         }
-        if let Some(s) = o.auto_step {
-            if !(s > 0.0 && s <= 1.0) {
-                return Err(CoreError::Options(format!(
-                    "the automatic step safety factor must be in (0, 1], got {s}"
-                )));
-            }
+        if let Some(s) = o.auto_step
+            && !(s > 0.0 && s <= 1.0)
+        {
+            return Err(CoreError::Options(format!(
+                "the automatic step safety factor must be in (0, 1], got {s}"
+            )));
         }
         if o.adaptive.is_some() && o.method.is_explicit() {
             return Err(CoreError::Options(format!(
@@ -85,13 +86,13 @@ impl Simulation {
                 o.method.name()
             )));
         }
-        if let Some(ad) = o.adaptive {
-            if !(ad.tolerance > 0.0 && ad.min_step > 0.0 && ad.max_step >= ad.min_step) {
-                return Err(CoreError::Options(
-                    "adaptive step: tolerance and min_step must be positive, max_step >= min_step"
-                        .into(),
-                ));
-            }
+        if let Some(ad) = o.adaptive
+            && !(ad.tolerance > 0.0 && ad.min_step > 0.0 && ad.max_step >= ad.min_step)
+        {
+            return Err(CoreError::Options(
+                "adaptive step: tolerance and min_step must be positive, max_step >= min_step"
+                    .into(),
+            ));
         }
         let main = MainSystem::new(model.clone());
         let mut sim = Self {
@@ -533,7 +534,12 @@ impl Simulation {
         self.setup();
         let method = self.model.options.method;
         let nominal = self.nominal_step();
-        let mut h = self.state.h.min(nominal).min(h_max);
+        let planned = match self.model.options.adaptive {
+            Some(ad) => self.state.h.min(ad.max_step),
+            None => self.state.h.min(nominal),
+        };
+        let limited = h_max < planned;
+        let mut h = planned.min(h_max);
         if !(h > 0.0) {
             return Err(CoreError::Options(format!("non-positive step {h} s")));
         }
@@ -552,7 +558,12 @@ impl Simulation {
                     total.evaluations += stats.evaluations;
                     total.rejected = halvings;
                     total.h = h;
-                    let next_h = self.next_step_size(h, halvings > 0, nominal);
+                    let next_h = if limited && halvings == 0 {
+                        // a step shortened to reach an end time leaves the plan unchanged
+                        planned
+                    } else {
+                        self.next_step_size(h, halvings > 0, nominal)
+                    };
                     self.accept(h, a)?;
                     self.state.h = next_h;
                     self.state.stats.add(&total);
@@ -632,11 +643,13 @@ impl Simulation {
                         self.inverse_mass(&q, &v, &f, &mut a)?;
                         self.state.history.accel = Some(a.clone());
                     }
+                    // drift with the half-step velocity; velocity-dependent forces see the
+                    // second-order prediction v_n + h a_n of the end velocity
                     let an = self.state.history.accel.as_ref().unwrap();
                     let (q, v) = (&self.state.q, &self.state.v);
                     for i in 0..q.len() {
-                        vn[i] = v[i] + 0.5 * h * an[i];
-                        qn[i] = q[i] + h * vn[i];
+                        qn[i] = q[i] + h * (v[i] + 0.5 * h * an[i]);
+                        vn[i] = v[i] + h * an[i];
                     }
                     let ctx = self.ctx(t + h, h);
                     self.prepare_all(&ctx, &qn, &vn)?;
@@ -644,8 +657,9 @@ impl Simulation {
                     self.forces(&ctx, &qn, &vn, &mut f)?;
                     stats.evaluations += 1;
                     self.inverse_mass(&qn, &vn, &f, &mut a)?;
+                    let an = self.state.history.accel.as_ref().unwrap();
                     for i in 0..qn.len() {
-                        vn[i] += 0.5 * h * a[i];
+                        vn[i] = self.state.v[i] + 0.5 * h * (an[i] + a[i]);
                     }
                 }
             }
@@ -663,9 +677,16 @@ impl Simulation {
     fn implicit_attempt(&mut self, h: f64) -> Result<Attempt, CoreError> {
         let opts = self.model.options;
         let n = self.state.q.len();
-        let hist = &self.state.history;
-        let avail = if hist.h == h { hist.past.len() } else { 0 };
-        let k = 1 + avail.min(opts.method.history_len());
+        // values at t_n - j h from the history (exact points or Hermite interpolation)
+        let wanted = opts.method.history_len();
+        let mut back: Vec<HistoryValue<'_>> = Vec::new();
+        for j in 1..=wanted {
+            match history_value(&self.state, self.state.t - j as f64 * h, h) {
+                Some(x) => back.push(x),
+                None => break,
+            }
+        }
+        let k = 1 + back.len();
         let (alpha, beta) = multistep_coefficients(k);
         let bh = beta * h;
         let mut f = std::mem::take(&mut self.ws.f);
@@ -682,12 +703,13 @@ impl Simulation {
             av[i] = alpha[0] * self.state.v[i];
         }
         for (j, &al) in alpha.iter().enumerate().skip(1) {
-            let (pq, pv) = &self.state.history.past[j - 1];
+            let (pq, pv) = (&*back[j - 1].0, &*back[j - 1].1);
             for i in 0..n {
                 aq[i] += al * pq[i];
                 av[i] += al * pv[i];
             }
         }
+        drop(back);
         // predictor: the last acceleration
         match &self.state.history.accel {
             Some(acc) => a.copy_from_slice(acc),
@@ -791,7 +813,7 @@ impl Simulation {
                     ad.tolerance
                 ));
             } else {
-                let next = if factor > 1.2 || factor < 1.0 {
+                let next = if !(1.0..=1.2).contains(&factor) {
                     h * factor
                 } else {
                     h
@@ -821,24 +843,31 @@ impl Simulation {
     fn accept(&mut self, h: f64, a: Vec<f64>) -> Result<(), CoreError> {
         self.check_finite(&self.ws.q, &self.ws.v)?;
         let method = self.model.options.method;
-        let keep = method.history_len();
+        // keep enough past points to interpolate the history after a change of step
+        let keep = if method.history_len() > 0 {
+            2 * method.history_len()
+        } else {
+            0
+        };
+        let t_now = self.state.t;
         let hist = &mut self.state.history;
         if keep > 0 {
-            if hist.h != h {
-                hist.past.clear();
-                hist.h = h;
-            }
-            // reuse the oldest entry's buffers
-            let mut entry = if hist.past.len() >= keep {
+            // reuse the oldest point's buffers
+            let mut point = if hist.past.len() >= keep {
                 hist.past.pop().unwrap()
             } else {
-                (Vec::new(), Vec::new())
+                Default::default()
             };
-            entry.0.clear();
-            entry.0.extend_from_slice(&self.state.q);
-            entry.1.clear();
-            entry.1.extend_from_slice(&self.state.v);
-            hist.past.insert(0, entry);
+            point.t = t_now;
+            point.q.clear();
+            point.q.extend_from_slice(&self.state.q);
+            point.v.clear();
+            point.v.extend_from_slice(&self.state.v);
+            match (&mut point.a, &hist.accel) {
+                (Some(pa), Some(acc)) => pa.copy_from_slice(acc),
+                (slot, acc) => *slot = acc.clone(),
+            }
+            hist.past.insert(0, point);
         }
         hist.accel = Some(a);
         std::mem::swap(&mut self.state.q, &mut self.ws.q);
@@ -894,7 +923,18 @@ impl Simulation {
         let mut run = crate::integrate::RunStats::default();
         let eps = 1e-12 * t_end.abs().max(1.0);
         while self.state.t < t_end - eps {
-            let stats = self.step_limited(t_end - self.state.t)?;
+            // a step that lands on t_end up to round-off is taken whole, so that a run split
+            // at a multiple of the step takes the same steps as an uninterrupted one
+            let remaining = t_end - self.state.t;
+            let h = match self.model.options.adaptive {
+                Some(ad) => self.state.h.min(ad.max_step),
+                None => self.state.h.min(self.nominal_step()),
+            };
+            let stats = if remaining < h * (1.0 - 1e-9) {
+                self.step_limited(remaining)?
+            } else {
+                self.step()?
+            };
             run.add(&stats);
             observer
                 .after_step(self, &stats)
@@ -934,4 +974,51 @@ impl Simulation {
             .apply_inverse_mass(self.coords(0), &f[..nq], &mut qdd)?;
         Ok(self.main.reactions(&qdd))
     }
+}
+
+/// Positions and velocities of one past time, borrowed or interpolated.
+type HistoryValue<'a> = (Cow<'a, [f64]>, Cow<'a, [f64]>);
+
+/// `(q, v)` at time `target` from the current state and the history: an exact point when one
+/// lies within round-off of `target`, else cubic Hermite interpolation between the two points
+/// around it (positions from `(q, v)`, velocities from `(v, a)` at both ends). `None` when the
+/// history does not reach back that far.
+fn history_value(state: &State, target: f64, h: f64) -> Option<HistoryValue<'_>> {
+    let tol = 1e-9 * h;
+    let hist = &state.history;
+    // the chain of points, newest first: the current state, then the past
+    let newest = (state.t, &state.q, &state.v, hist.accel.as_ref());
+    let points = std::iter::once(newest)
+        .chain(hist.past.iter().map(|p| (p.t, &p.q, &p.v, p.a.as_ref())))
+        .collect::<Vec<_>>();
+    for (i, p) in points.iter().enumerate().skip(1) {
+        if (p.0 - target).abs() <= tol {
+            let pp = &hist.past[i - 1];
+            return Some((Cow::Borrowed(&pp.q[..]), Cow::Borrowed(&pp.v[..])));
+        }
+    }
+    for w in points.windows(2) {
+        let (t1, q1, v1, a1) = w[0];
+        let (t0, q0, v0, a0) = w[1];
+        if !(t0 < target && target < t1) {
+            continue;
+        }
+        let (a0, a1) = (a0?, a1?);
+        let dt = t1 - t0;
+        let s = (target - t0) / dt;
+        let (s2, s3) = (s * s, s * s * s);
+        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+        let h10 = s3 - 2.0 * s2 + s;
+        let h01 = -2.0 * s3 + 3.0 * s2;
+        let h11 = s3 - s2;
+        let n = q0.len();
+        let mut q = vec![0.0; n];
+        let mut v = vec![0.0; n];
+        for i in 0..n {
+            q[i] = h00 * q0[i] + h10 * dt * v0[i] + h01 * q1[i] + h11 * dt * v1[i];
+            v[i] = h00 * v0[i] + h10 * dt * a0[i] + h01 * v1[i] + h11 * dt * a1[i];
+        }
+        return Some((Cow::Owned(q), Cow::Owned(v)));
+    }
+    None
 }

@@ -9,14 +9,26 @@ pub const STATE_MAGIC: &[u8; 8] = b"MBSSTATE";
 /// Version of the serialized layout.
 pub const STATE_VERSION: u32 = 1;
 
+/// One accepted past state.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PastPoint {
+    /// Time (s).
+    pub t: f64,
+    /// Positions (global size).
+    pub q: Vec<f64>,
+    /// Velocities (global size).
+    pub v: Vec<f64>,
+    /// Accelerations, when known (global size).
+    pub a: Option<Vec<f64>>,
+}
+
 /// Past values the multistep methods need.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct History {
-    /// Step size the past entries were taken with (s).
-    pub h: f64,
-    /// `(q, v)` at `t_{n-1}`, `t_{n-2}`, ... (most recent first), each of the global size.
-    pub past: Vec<(Vec<f64>, Vec<f64>)>,
-    /// Acceleration at `t_n` (global size), the predictor of the next step.
+    /// Accepted states before the current one, most recent first (at most a few).
+    pub past: Vec<PastPoint>,
+    /// Acceleration at the current time (global size): the predictor of the next step and
+    /// the first kick of velocity Verlet.
     pub accel: Option<Vec<f64>>,
     /// Accepted steps since the step was last halved.
     pub good_steps: u32,
