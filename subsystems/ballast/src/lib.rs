@@ -1,7 +1,24 @@
 //! `mbs-ballast`: the Ballast subsystem, a 2-D discrete-element model of polygon and disk
 //! particles (PHYSICS.md §2-§4, §7).
 
+pub mod ballast;
+pub mod broad_phase;
+pub mod bst;
+pub mod config;
+pub mod contact;
+pub mod dual;
+pub mod error;
+pub mod generate;
+pub mod hard_box;
+pub mod infill;
+pub mod law;
+pub mod metrics;
 pub mod narrow;
+pub mod scenes;
 pub mod shape;
+pub mod stages;
 
+pub use ballast::Ballast;
+pub use config::BallastParams;
+pub use error::BallastError;
 pub use shape::{Shape, ShapeKind};

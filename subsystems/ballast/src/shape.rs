@@ -99,7 +99,9 @@ impl Shape {
             r_in = r_in.min(d);
         }
         if !convex || !(r_in > 0.0) {
-            r_in = r_in.min(2.0 * ap.area / perimeter).max(1e-3 * 2.0 * ap.area / perimeter);
+            r_in = r_in
+                .min(2.0 * ap.area / perimeter)
+                .max(1e-3 * 2.0 * ap.area / perimeter);
         }
         Ok(Shape {
             kind: ShapeKind::Polygon,
@@ -122,8 +124,13 @@ impl Shape {
         vertices: Vec<Vec2>,
         sa_depth_ratio: f64,
     ) -> Result<Shape, mbs_core::geometry::PolygonError> {
-        let c = mbs_core::geometry::area_properties(&vertices).centroid;
-        Shape::polygon_in_frame(vertices.into_iter().map(|p| p - c).collect(), sa_depth_ratio)
+        // validate first: the centroid of fewer than three vertices is undefined (or panics)
+        let poly = mbs_core::Polygon::new(vertices)?;
+        let c = poly.area_properties().centroid;
+        Shape::polygon_in_frame(
+            poly.vertices().iter().map(|p| p - c).collect(),
+            sa_depth_ratio,
+        )
     }
 
     /// A disk of radius `radius` (m) centred at the frame origin.

@@ -1,0 +1,1048 @@
+//! The Ballast subsystem: particles as free bodies, their contacts with each other and with
+//! main-system bodies, gravity, feeding and the ground layer.
+//!
+//! Data per particle is split as in Box2D: hot arrays read by every evaluation (shape index,
+//! mass, inertia), and cold data (stable id, fraction, birth time). The particle coordinates
+//! `(u, w, phi)` live in the global state vector, 3 per particle, in particle order.
+//!
+//! Per step (see `mbs_core::simulation`):
+//! * `detect` `(q at the predictor) => frozen contact list`: circle-bounded boxes fattened by a
+//!   margin relative to each particle's radius, sweep-and-prune for particle pairs, a box test
+//!   against each main-system outline, then the narrow phase. Each contact copies its feature
+//!   data and looks up its committed tangential history (re-projected if the penetrated edge
+//!   changed).
+//! * `load_forces` `(q, v) => f`: contact forces (in parallel, then summed in contact order, so
+//!   the result does not depend on the number of threads), gravity for fed particles, the
+//!   ground layer; reactions on main-system bodies go to the body loads.
+//! * `load_jacobian`: `c_m M` plus, per contact, the exact 6x6 blocks `c_k K + c_r R`
+//!   (block-diagonal keeps the 3x3 diagonal blocks; `full` keeps the couplings).
+//! * `end_step`: commit the tangential histories of the contacts that carry force, drop the
+//!   others, switch gravity on for particles that fell below the drop height.
+
+use crate::broad_phase::{Aabb, SweepAndPrune};
+use crate::config::BallastParams;
+use crate::contact::{self, ContactForces, Geometry, Pose, Twist};
+use crate::error::BallastError;
+use crate::law::{ContactLaw, LinearViscoelasticCoulomb, PairConstants};
+use crate::narrow::{self, ContactPoint, NO_FEATURE, Side};
+use crate::shape::{Shape, ShapeKind};
+use mbs_core::assembly::DofMap;
+use mbs_core::{
+    BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, Mat3, Pose2, Rng,
+    StepContext, Subsystem, SubsystemSnapshot, SurfaceRole, Vec2, Wrench2,
+};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::any::Any;
+use std::collections::HashMap;
+
+/// What a contact's second body is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum BodyRef {
+    /// A particle, by index.
+    Particle(u32),
+    /// A main-system body, by index in the [`Contactable`] list.
+    Body(u32),
+}
+
+/// The persistent identity of a contact: (vertex body, vertex, edge body), with stable ids.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct ContactKey {
+    /// Stable id of the vertex body (particles: their id; main bodies: `u64::MAX - index`).
+    pub vertex_body: u64,
+    /// Vertex index on it ([`NO_FEATURE`] for a disk).
+    pub vertex: u16,
+    /// Stable id of the edge body.
+    pub edge_body: u64,
+}
+
+/// A committed tangential displacement.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Committed {
+    /// Tangential displacement `s` (m).
+    pub s: f64,
+    /// The edge it was measured along ([`NO_FEATURE`] without one).
+    pub edge: u16,
+}
+
+/// The pair type of a contact, which selects its constants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PairType {
+    /// Particle–particle.
+    Particle,
+    /// Particle–main-system body, with the body's role.
+    Body(SurfaceRole),
+}
+
+/// One contact of the frozen set of a step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// The body whose vertex (or disk) penetrates.
+    pub v: BodyRef,
+    /// The penetrated body.
+    pub e: BodyRef,
+    /// Feature data.
+    pub geometry: Geometry,
+    /// Identity for the history.
+    pub key: ContactKey,
+    /// Penetrated edge ([`NO_FEATURE`] without one).
+    pub edge: u16,
+    /// Pair type.
+    pub pair: PairType,
+    /// Constants.
+    pub constants: PairConstants,
+    /// Committed tangential displacement at the start of the step (m).
+    pub history: f64,
+}
+
+/// Cold data of one particle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParticleInfo {
+    /// Stable id (never reused).
+    pub id: u64,
+    /// Fraction index in the geometry statistics.
+    pub fraction: u16,
+    /// Time of creation (s).
+    pub birth: f64,
+    /// False while the particle is above the drop height and feels no gravity.
+    pub fed: bool,
+}
+
+/// A particle to add: shape, density, pose and velocity.
+#[derive(Clone, Debug)]
+pub struct NewParticle {
+    /// Shape, centred on its centroid.
+    pub shape: Shape,
+    /// Density (kg/m^3).
+    pub density: f64,
+    /// Fraction index.
+    pub fraction: u16,
+    /// Centre of mass (m) and angle (rad).
+    pub pose: Pose2,
+    /// Velocity (m/s) and angular velocity (rad/s).
+    pub vel: Vec2,
+    /// Angular velocity (rad/s).
+    pub omega: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Snapshot {
+    shapes: Vec<Shape>,
+    mass: Vec<f64>,
+    inertia: Vec<f64>,
+    info: Vec<ParticleInfo>,
+    next_id: u64,
+    rng: Rng,
+    version: u64,
+    broad: SweepAndPrune,
+    history: Vec<(ContactKey, Committed)>,
+    rest_since: Option<f64>,
+}
+
+/// The Ballast subsystem.
+pub struct Ballast {
+    params: BallastParams,
+    law: Box<dyn ContactLaw>,
+    /// particle shapes (one per particle)
+    shapes: Vec<Shape>,
+    mass: Vec<f64>,
+    inertia: Vec<f64>,
+    info: Vec<ParticleInfo>,
+    next_id: u64,
+    rng: Rng,
+    version: u64,
+    pending: Option<(Vec<f64>, Vec<f64>)>,
+    broad: SweepAndPrune,
+    history: HashMap<ContactKey, Committed>,
+    // the frozen contacts of the step and the last evaluation's forces
+    contacts: Vec<Contact>,
+    results: Vec<ContactForces>,
+    // shapes of the main-system bodies in their centre-of-mass frames
+    body_shapes: Vec<Shape>,
+    body_roles: Vec<SurfaceRole>,
+    body_mass: Vec<Option<f64>>,
+    poses: Vec<Pose<f64>>,
+    points: Vec<Vec<ContactPoint>>,
+    /// Narrow-phase calls in the last detection (particle pairs and body tests).
+    pub narrow_calls: usize,
+    /// Time since which the medium has been at rest by the fill criterion (saved, so that a
+    /// resumed fill stops at the same step).
+    pub rest_since: Option<f64>,
+}
+
+impl std::fmt::Debug for Ballast {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Ballast")
+            .field("particles", &self.shapes.len())
+            .field("contacts", &self.contacts.len())
+            .finish()
+    }
+}
+
+fn body_uid(index: u32) -> u64 {
+    u64::MAX - index as u64
+}
+
+impl Ballast {
+    /// An empty medium with the given parameters and the linear viscoelastic Coulomb law.
+    pub fn new(params: BallastParams) -> Result<Ballast, BallastError> {
+        params.validate()?;
+        let rng = Rng::new(params.seed);
+        Ok(Ballast {
+            params,
+            law: Box::new(LinearViscoelasticCoulomb),
+            shapes: Vec::new(),
+            mass: Vec::new(),
+            inertia: Vec::new(),
+            info: Vec::new(),
+            next_id: 0,
+            rng,
+            version: 1,
+            pending: Some((Vec::new(), Vec::new())),
+            broad: SweepAndPrune::new(),
+            history: HashMap::new(),
+            contacts: Vec::new(),
+            results: Vec::new(),
+            body_shapes: Vec::new(),
+            body_roles: Vec::new(),
+            body_mass: Vec::new(),
+            poses: Vec::new(),
+            points: Vec::new(),
+            narrow_calls: 0,
+            rest_since: None,
+        })
+    }
+
+    /// Replaces the contact law.
+    pub fn set_law(&mut self, law: Box<dyn ContactLaw>) {
+        self.law = law;
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &BallastParams {
+        &self.params
+    }
+
+    /// The subsystem's random generator (for stages that add particles).
+    pub fn rng_mut(&mut self) -> &mut Rng {
+        &mut self.rng
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// True without particles.
+    pub fn is_empty(&self) -> bool {
+        self.shapes.is_empty()
+    }
+
+    /// Particle shapes (body frame, centroid at the origin).
+    pub fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+
+    /// Particle masses (kg, per thickness).
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+
+    /// Cold data of the particles.
+    pub fn info(&self) -> &[ParticleInfo] {
+        &self.info
+    }
+
+    /// The frozen contacts of the last step.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// The forces of those contacts at the last evaluation.
+    pub fn contact_forces(&self) -> &[ContactForces] {
+        &self.results
+    }
+
+    /// The broad phase.
+    pub fn broad_phase(&self) -> &SweepAndPrune {
+        &self.broad
+    }
+
+    /// Adds particles; `current` are the subsystem's coordinates now (from the simulation).
+    /// The topology changes: the simulation picks the new coordinates up at its next step.
+    pub fn add_particles(&mut self, current: Coords<'_>, new: Vec<NewParticle>, t: f64) {
+        let (mut q, mut v) = match self.pending.take() {
+            Some(p) => p,
+            None => (current.q.to_vec(), current.v.to_vec()),
+        };
+        let thickness = self.params.thickness;
+        let drop = self.params.feeding.as_ref().map(|f| f.drop_height);
+        for p in new {
+            let m = p.density * p.shape.area * thickness;
+            let j = p.density * p.shape.polar_moment * thickness;
+            q.extend_from_slice(&[p.pose.pos.x, p.pose.pos.y, p.pose.angle]);
+            v.extend_from_slice(&[p.vel.x, p.vel.y, p.omega]);
+            let fed = drop.is_none_or(|d| p.pose.pos.y <= d);
+            let b = self.tight_box(&p.shape, p.pose.pos);
+            let margin = self.params.aabb_margin * p.shape.radius;
+            self.broad.push(b.inflated(margin));
+            self.shapes.push(p.shape);
+            self.mass.push(m);
+            self.inertia.push(j);
+            self.info.push(ParticleInfo {
+                id: self.next_id,
+                fraction: p.fraction,
+                birth: t,
+                fed,
+            });
+            self.next_id += 1;
+        }
+        self.pending = Some((q, v));
+        self.version += 1;
+    }
+
+    /// Moves the particles with the given ids by `offset` (m) (the manual's "shift of
+    /// selected particles"); `current` are the coordinates now.
+    pub fn shift_particles(
+        &mut self,
+        current: Coords<'_>,
+        ids: &[u64],
+        offset: Vec2,
+    ) -> Result<(), BallastError> {
+        let (mut q, v) = match self.pending.take() {
+            Some(p) => p,
+            None => (current.q.to_vec(), current.v.to_vec()),
+        };
+        let index: HashMap<u64, usize> = self
+            .info
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.id, i))
+            .collect();
+        for id in ids {
+            let &i = index.get(id).ok_or(BallastError::UnknownParticle(*id))?;
+            q[3 * i] += offset.x;
+            q[3 * i + 1] += offset.y;
+            let b = self.tight_box(&self.shapes[i], Vec2::new(q[3 * i], q[3 * i + 1]));
+            self.broad.update(
+                i,
+                b.inflated(self.params.aabb_margin * self.shapes[i].radius),
+            );
+        }
+        self.pending = Some((q, v));
+        self.version += 1;
+        Ok(())
+    }
+
+    /// Ids of the particles whose centre lies in the rectangle `[lo, hi]` (m).
+    pub fn select_in_rectangle(&self, current: Coords<'_>, lo: Vec2, hi: Vec2) -> Vec<u64> {
+        (0..self.len())
+            .filter(|&i| {
+                let (x, y) = (current.q[3 * i], current.q[3 * i + 1]);
+                x >= lo.x && x <= hi.x && y >= lo.y && y <= hi.y
+            })
+            .map(|i| self.info[i].id)
+            .collect()
+    }
+
+    // circle-bounded box: does not depend on the angle
+    #[inline]
+    fn tight_box(&self, shape: &Shape, c: Vec2) -> Aabb {
+        let r = Vec2::new(shape.radius, shape.radius);
+        Aabb {
+            min: c - r,
+            max: c + r,
+        }
+    }
+
+    fn pose_of(q: &[f64], i: usize) -> Pose2 {
+        Pose2::new(Vec2::new(q[3 * i], q[3 * i + 1]), q[3 * i + 2])
+    }
+
+    // shapes of the main-system bodies, built once from the view
+    fn ensure_body_shapes(&mut self, env: &dyn Contactable) -> Result<(), CoreError> {
+        let bodies = env.contact_bodies();
+        if self.body_shapes.len() == bodies.len() {
+            return Ok(());
+        }
+        self.body_shapes.clear();
+        self.body_roles.clear();
+        self.body_mass.clear();
+        for b in bodies {
+            // outline relative to the centre of mass, in the body's orientation
+            let com_local = b.frame.inverse_transform_point(b.com);
+            let verts = b.outline.vertices().iter().map(|p| p - com_local).collect();
+            let shape = Shape::polygon_in_frame(verts, 0.2).map_err(|e| CoreError::Subsystem {
+                subsystem: "ballast".into(),
+                message: format!("outline of main-system body {}: {e}", b.body.0),
+            })?;
+            self.body_shapes.push(shape);
+            self.body_roles.push(b.role);
+            self.body_mass.push(b.mass);
+        }
+        Ok(())
+    }
+
+    fn constants(&self, pair: PairType, m_v: Option<f64>, m_e: Option<f64>) -> PairConstants {
+        let m_eff = match (m_v, m_e) {
+            (Some(a), Some(b)) => a * b / (a + b),
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => 0.0,
+        };
+        let role = match pair {
+            PairType::Particle => None,
+            PairType::Body(r) => Some(r),
+        };
+        self.params.pair(role).constants(m_eff)
+    }
+
+    // feature data of a narrow-phase point, in the two bodies' frames
+    fn geometry(vs: &Shape, es: &Shape, cp: &ContactPoint, e_pose: &Pose2) -> Geometry {
+        match (vs.kind, es.kind) {
+            (ShapeKind::Polygon, ShapeKind::Polygon) => {
+                let (i, k) = (cp.vertex as usize, cp.edge as usize);
+                Geometry::VertexEdge {
+                    rho: vs.vertices[i],
+                    q: es.vertices[k],
+                    n: es.normals[k],
+                    e: es.edge_dirs[k],
+                }
+            }
+            (ShapeKind::Disk, ShapeKind::Polygon) => {
+                if cp.edge != NO_FEATURE {
+                    let k = cp.edge as usize;
+                    Geometry::DiskEdge {
+                        radius: vs.radius,
+                        q: es.vertices[k],
+                        n: es.normals[k],
+                        e: es.edge_dirs[k],
+                    }
+                } else {
+                    // the polygon vertex nearest to the contact point
+                    let local = e_pose.inverse_transform_point(cp.point);
+                    let k = (0..es.len())
+                        .min_by(|&a, &b| {
+                            (es.vertices[a] - local)
+                                .norm_squared()
+                                .total_cmp(&(es.vertices[b] - local).norm_squared())
+                        })
+                        .unwrap_or(0);
+                    Geometry::DiskVertex {
+                        radius: vs.radius,
+                        vertex: es.vertices[k],
+                    }
+                }
+            }
+            (ShapeKind::Disk, ShapeKind::Disk) => Geometry::DiskDisk {
+                radius_v: vs.radius,
+                radius_e: es.radius,
+            },
+            // a polygon vertex is never reported inside a disk: the disk is the penetrating side
+            (ShapeKind::Polygon, ShapeKind::Disk) => Geometry::DiskDisk {
+                radius_v: 0.0,
+                radius_e: es.radius,
+            },
+        }
+    }
+
+    fn committed(&self, key: &ContactKey, edge: u16, es: &Shape) -> f64 {
+        match self.history.get(key) {
+            None => 0.0,
+            Some(c) if c.edge == edge || c.edge == NO_FEATURE || edge == NO_FEATURE => c.s,
+            // the vertex moved to another edge: re-project on the new tangent
+            Some(c) => c.s * es.edge_dirs[c.edge as usize].dot(&es.edge_dirs[edge as usize]),
+        }
+    }
+
+    fn twist(v: &[f64], i: usize) -> Twist {
+        Twist {
+            vel: Vec2::new(v[3 * i], v[3 * i + 1]),
+            omega: v[3 * i + 2],
+        }
+    }
+
+    fn body_pose(env: &dyn Contactable, b: u32) -> (Pose<f64>, Twist) {
+        let cb = &env.contact_bodies()[b as usize];
+        (
+            Pose::new(cb.com.x, cb.com.y, cb.frame.angle),
+            Twist {
+                vel: cb.vel,
+                omega: cb.omega,
+            },
+        )
+    }
+
+    fn update_poses(&mut self, q: &[f64]) {
+        let n = self.len();
+        self.poses.clear();
+        self.poses
+            .extend((0..n).map(|i| Pose::new(q[3 * i], q[3 * i + 1], q[3 * i + 2])));
+    }
+
+    /// Sum of contact force magnitudes on each particle at the last evaluation (N): the
+    /// "force factor" of the colour channels.
+    pub fn force_factor(&self) -> Vec<f64> {
+        let mut ff = vec![0.0; self.len()];
+        for (c, r) in self.contacts.iter().zip(&self.results) {
+            let mag = (r.law.normal * r.law.normal + r.law.tangential * r.law.tangential).sqrt();
+            for b in [c.v, c.e] {
+                if let BodyRef::Particle(i) = b {
+                    ff[i as usize] += mag;
+                }
+            }
+        }
+        ff
+    }
+
+    /// Resultant contact wrench of the particles on each main-system body of the view, in the
+    /// order of [`Contactable::contact_bodies`], at the last evaluation (N, N m, per thickness).
+    pub fn body_reactions(&self, nbodies: usize) -> Vec<Wrench2> {
+        let mut w = vec![Wrench2::ZERO; nbodies];
+        for (c, r) in self.contacts.iter().zip(&self.results) {
+            for (b, g) in [(c.v, r.on_v), (c.e, r.on_e)] {
+                if let BodyRef::Body(k) = b
+                    && (k as usize) < nbodies
+                {
+                    w[k as usize] += Wrench2 {
+                        force: Vec2::new(g[0], g[1]),
+                        moment: g[2],
+                    };
+                }
+            }
+        }
+        w
+    }
+
+    /// Number of particle–particle pairs in contact (with at least one loaded point), and the
+    /// mean coordination number `2 pairs / particles`.
+    pub fn coordination(&self) -> (usize, f64) {
+        let mut pairs: Vec<(u32, u32)> = self
+            .contacts
+            .iter()
+            .zip(&self.results)
+            .filter(|(_, r)| r.law.normal > 0.0)
+            .filter_map(|(c, _)| match (c.v, c.e) {
+                (BodyRef::Particle(a), BodyRef::Particle(b)) => Some((a.min(b), a.max(b))),
+                _ => None,
+            })
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let n = self.len().max(1);
+        (pairs.len(), 2.0 * pairs.len() as f64 / n as f64)
+    }
+
+    /// Number of contact points carrying force at the last evaluation.
+    pub fn loaded_contacts(&self) -> usize {
+        self.results.iter().filter(|r| r.law.normal > 0.0).count()
+    }
+}
+
+impl Subsystem for Ballast {
+    fn name(&self) -> &str {
+        "ballast"
+    }
+
+    fn ndof(&self) -> usize {
+        3 * self.shapes.len()
+    }
+
+    fn topology_version(&self) -> u64 {
+        self.version
+    }
+
+    fn write_coordinates(&self, q: &mut [f64], v: &mut [f64]) {
+        if let Some((pq, pv)) = &self.pending {
+            q.copy_from_slice(pq);
+            v.copy_from_slice(pv);
+        }
+    }
+
+    fn dof_scales(&self, scales: &mut [f64]) {
+        for (i, s) in self.shapes.iter().enumerate() {
+            scales[3 * i] = s.radius;
+            scales[3 * i + 1] = s.radius;
+            scales[3 * i + 2] = 1.0;
+        }
+    }
+
+    fn diagonal_blocks(&self, sizes: &mut Vec<usize>) {
+        sizes.extend(std::iter::repeat_n(3, self.shapes.len()));
+    }
+
+    fn dof_name(&self, i: usize) -> String {
+        let p = i / 3;
+        let what = ["u", "w", "angle"][i % 3];
+        match self.info.get(p) {
+            Some(info) => format!("particle {p} (id {}) {what}", info.id),
+            None => format!("particle {p} {what}"),
+        }
+    }
+
+    fn prepare(&mut self, _ctx: &StepContext, _x: Coords<'_>) -> Result<(), CoreError> {
+        // the coordinates are in the simulation's vectors now
+        self.pending = None;
+        Ok(())
+    }
+
+    fn detect(
+        &mut self,
+        _ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+    ) -> Result<(), CoreError> {
+        self.ensure_body_shapes(env)?;
+        let n = self.len();
+        // refresh the fat boxes that no longer contain their particle
+        let margin = self.params.aabb_margin;
+        for i in 0..n {
+            let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
+            let tight = self.tight_box(&self.shapes[i], c);
+            if !self.broad.boxes()[i].contains(&tight) {
+                self.broad
+                    .update(i, tight.inflated(margin * self.shapes[i].radius));
+            }
+        }
+        // narrow phase of the particle pairs, in parallel, collected in pair order
+        let shapes = &self.shapes;
+        let q = x.q;
+        let pairs = self.broad.pairs();
+        let mut points = std::mem::take(&mut self.points);
+        points.resize_with(pairs.len(), Vec::new);
+        pairs
+            .par_iter()
+            .zip(points.par_iter_mut())
+            .with_min_len(256)
+            .for_each(|(&(a, b), out)| {
+                out.clear();
+                let (a, b) = (a as usize, b as usize);
+                let (sa, sb) = (&shapes[a], &shapes[b]);
+                let (pa, pb) = (Self::pose_of(q, a), Self::pose_of(q, b));
+                if (pa.pos - pb.pos).norm_squared() > (sa.radius + sb.radius).powi(2) {
+                    return;
+                }
+                narrow::collide(sa, &pa, sb, &pb, sa.delta, sb.delta, out);
+            });
+        self.narrow_calls = pairs.len();
+        let mut contacts = Vec::with_capacity(self.contacts.len());
+        for (k, &(a, b)) in pairs.iter().enumerate() {
+            for cp in &points[k] {
+                let (vi, ei) = match cp.vertex_side {
+                    Side::A => (a as usize, b as usize),
+                    Side::B => (b as usize, a as usize),
+                };
+                let (vs, es) = (&self.shapes[vi], &self.shapes[ei]);
+                let key = ContactKey {
+                    vertex_body: self.info[vi].id,
+                    vertex: cp.vertex,
+                    edge_body: self.info[ei].id,
+                };
+                contacts.push(Contact {
+                    v: BodyRef::Particle(vi as u32),
+                    e: BodyRef::Particle(ei as u32),
+                    geometry: Self::geometry(vs, es, cp, &Self::pose_of(q, ei)),
+                    key,
+                    edge: cp.edge,
+                    pair: PairType::Particle,
+                    constants: self.constants(
+                        PairType::Particle,
+                        Some(self.mass[vi]),
+                        Some(self.mass[ei]),
+                    ),
+                    history: self.committed(&key, cp.edge, es),
+                });
+            }
+        }
+        self.points = points;
+        // particles against main-system bodies
+        let mut out = Vec::new();
+        for (bi, cb) in env.contact_bodies().iter().enumerate() {
+            let bshape = &self.body_shapes[bi];
+            let bpose = Pose2::new(cb.com, cb.frame.angle);
+            let world: Vec<Vec2> = bshape
+                .vertices
+                .iter()
+                .map(|p| bpose.transform_point(*p))
+                .collect();
+            let (lo, hi) = mbs_core::geometry::bounds(&world);
+            let bbox = Aabb { min: lo, max: hi };
+            let role = self.body_roles[bi];
+            for i in 0..n {
+                if !self.broad.boxes()[i].overlaps(&bbox) {
+                    continue;
+                }
+                self.narrow_calls += 1;
+                out.clear();
+                let ps = &self.shapes[i];
+                let pp = Self::pose_of(q, i);
+                // the body's edges get a sensitivity depth relative to the particle
+                let d_body = bshape.delta.min(ps.radius);
+                narrow::collide(ps, &pp, bshape, &bpose, ps.delta, d_body, &mut out);
+                for cp in &out {
+                    let (v, e, vs, es, vid, eid, e_pose) = match cp.vertex_side {
+                        Side::A => (
+                            BodyRef::Particle(i as u32),
+                            BodyRef::Body(bi as u32),
+                            ps,
+                            bshape,
+                            self.info[i].id,
+                            body_uid(bi as u32),
+                            bpose,
+                        ),
+                        Side::B => (
+                            BodyRef::Body(bi as u32),
+                            BodyRef::Particle(i as u32),
+                            bshape,
+                            ps,
+                            body_uid(bi as u32),
+                            self.info[i].id,
+                            pp,
+                        ),
+                    };
+                    let key = ContactKey {
+                        vertex_body: vid,
+                        vertex: cp.vertex,
+                        edge_body: eid,
+                    };
+                    let pair = PairType::Body(role);
+                    contacts.push(Contact {
+                        v,
+                        e,
+                        geometry: Self::geometry(vs, es, cp, &e_pose),
+                        key,
+                        edge: cp.edge,
+                        pair,
+                        constants: self.constants(pair, Some(self.mass[i]), self.body_mass[bi]),
+                        history: self.committed(&key, cp.edge, es),
+                    });
+                }
+            }
+        }
+        self.contacts = contacts;
+        Ok(())
+    }
+
+    fn load_forces(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        f: &mut [f64],
+        loads: &mut BodyLoads,
+    ) -> Result<(), CoreError> {
+        self.update_poses(x.q);
+        let bodies = env.contact_bodies();
+        let body_state: Vec<(Pose<f64>, Twist)> = (0..bodies.len() as u32)
+            .map(|b| Self::body_pose(env, b))
+            .collect();
+        let law = &*self.law;
+        let h = ctx.h;
+        let poses = &self.poses;
+        let state = |r: BodyRef| match r {
+            BodyRef::Particle(i) => (poses[i as usize], Self::twist(x.v, i as usize)),
+            BodyRef::Body(b) => body_state[b as usize],
+        };
+        let mut results = std::mem::take(&mut self.results);
+        self.contacts
+            .par_iter()
+            .with_min_len(512)
+            .map(|c| {
+                let (pv, tv) = state(c.v);
+                let (pe, te) = state(c.e);
+                contact::forces(
+                    law,
+                    &c.constants,
+                    &c.geometry,
+                    &pv,
+                    &pe,
+                    &tv,
+                    &te,
+                    c.history,
+                    h,
+                )
+            })
+            .collect_into_vec(&mut results);
+        // sum in contact order: the same bits on any number of threads
+        for (c, r) in self.contacts.iter().zip(&results) {
+            for (b, g) in [(c.v, r.on_v), (c.e, r.on_e)] {
+                match b {
+                    BodyRef::Particle(i) => {
+                        let i = 3 * i as usize;
+                        f[i] += g[0];
+                        f[i + 1] += g[1];
+                        f[i + 2] += g[2];
+                    }
+                    BodyRef::Body(k) => loads.add(
+                        bodies[k as usize].body,
+                        Wrench2 {
+                            force: Vec2::new(g[0], g[1]),
+                            moment: g[2],
+                        },
+                    ),
+                }
+            }
+        }
+        self.results = results;
+        // gravity on fed particles, the ground layer near the bottom
+        let g = ctx.gravity;
+        let layer = self.params.ground_layer.clone();
+        for i in 0..self.len() {
+            if self.info[i].fed {
+                f[3 * i] += self.mass[i] * g.x;
+                f[3 * i + 1] += self.mass[i] * g.y;
+            }
+            if let Some(l) = &layer
+                && x.q[3 * i + 1] < l.height
+            {
+                f[3 * i] -= l.damping * x.v[3 * i];
+                f[3 * i + 1] -= l.damping * x.v[3 * i + 1];
+                f[3 * i + 2] -= l.angular_damping * x.v[3 * i + 2];
+            }
+        }
+        Ok(())
+    }
+
+    fn load_jacobian(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        c: KrmCoeffs,
+        offset: usize,
+        sink: &mut JacobianSink,
+    ) -> Result<(), CoreError> {
+        let n = self.len();
+        // mass and ground layer: diagonal
+        let layer = self.params.ground_layer.clone();
+        for i in 0..n {
+            let mut d = [
+                c.cm * self.mass[i],
+                c.cm * self.mass[i],
+                c.cm * self.inertia[i],
+            ];
+            if let Some(l) = &layer
+                && x.q[3 * i + 1] < l.height
+            {
+                d[0] += c.cr * l.damping;
+                d[1] += c.cr * l.damping;
+                d[2] += c.cr * l.angular_damping;
+            }
+            for k in 0..3 {
+                sink.add(offset + 3 * i + k, offset + 3 * i + k, d[k]);
+            }
+        }
+        if c.ck == 0.0 && c.cr == 0.0 {
+            return Ok(());
+        }
+        self.update_poses(x.q);
+        let bodies = env.contact_bodies();
+        let body_state: Vec<(Pose<f64>, Twist)> = (0..bodies.len() as u32)
+            .map(|b| Self::body_pose(env, b))
+            .collect();
+        let law = &*self.law;
+        let h = ctx.h;
+        let full = sink.is_full();
+        let poses = &self.poses;
+        let state = |r: BodyRef| match r {
+            BodyRef::Particle(i) => (poses[i as usize], Self::twist(x.v, i as usize)),
+            BodyRef::Body(b) => body_state[b as usize],
+        };
+        let blocks: Vec<[Mat3; 4]> = self
+            .contacts
+            .par_iter()
+            .with_min_len(256)
+            .map(|ct| {
+                let (pv, tv) = state(ct.v);
+                let (pe, te) = state(ct.e);
+                let (mut k, mut r) = ([0.0; 36], [0.0; 36]);
+                contact::jacobian(
+                    law,
+                    &ct.constants,
+                    &ct.geometry,
+                    &pv,
+                    &pe,
+                    &tv,
+                    &te,
+                    ct.history,
+                    h,
+                    &mut k,
+                    &mut r,
+                );
+                let blk = |r0: usize, c0: usize| {
+                    Mat3::from_fn(|i, j| {
+                        c.ck * k[(r0 + i) * 6 + c0 + j] + c.cr * r[(r0 + i) * 6 + c0 + j]
+                    })
+                };
+                [blk(0, 0), blk(0, 3), blk(3, 0), blk(3, 3)]
+            })
+            .collect();
+        let map = |b: BodyRef| match b {
+            BodyRef::Particle(i) => DofMap::Dofs(offset + 3 * i as usize),
+            BodyRef::Body(k) => DofMap::Columns(&bodies[k as usize].columns),
+        };
+        for (ct, bl) in self.contacts.iter().zip(&blocks) {
+            let (mv, me) = (map(ct.v), map(ct.e));
+            sink.add_mapped(mv, mv, &bl[0]);
+            sink.add_mapped(me, me, &bl[3]);
+            if full {
+                sink.add_mapped(mv, me, &bl[1]);
+                sink.add_mapped(me, mv, &bl[2]);
+            }
+        }
+        Ok(())
+    }
+
+    fn mass_times(&self, _x: Coords<'_>, a: &[f64], out: &mut [f64]) {
+        for i in 0..self.len() {
+            out[3 * i] = self.mass[i] * a[3 * i];
+            out[3 * i + 1] = self.mass[i] * a[3 * i + 1];
+            out[3 * i + 2] = self.inertia[i] * a[3 * i + 2];
+        }
+    }
+
+    fn apply_inverse_mass(
+        &self,
+        _x: Coords<'_>,
+        f: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), CoreError> {
+        for i in 0..self.len() {
+            out[3 * i] = f[3 * i] / self.mass[i];
+            out[3 * i + 1] = f[3 * i + 1] / self.mass[i];
+            out[3 * i + 2] = f[3 * i + 2] / self.inertia[i];
+        }
+        Ok(())
+    }
+
+    fn end_step(
+        &mut self,
+        _ctx: &StepContext,
+        x: Coords<'_>,
+        _env: &dyn Contactable,
+    ) -> Result<(), CoreError> {
+        // commit the histories of the contacts that carry force, forget the others
+        self.history.clear();
+        for (c, r) in self.contacts.iter().zip(&self.results) {
+            if r.law.normal > 0.0 {
+                self.history.insert(
+                    c.key,
+                    Committed {
+                        s: r.law.history,
+                        edge: c.edge,
+                    },
+                );
+            }
+        }
+        if let Some(feed) = &self.params.feeding {
+            for i in 0..self.len() {
+                if !self.info[i].fed && x.q[3 * i + 1] <= feed.drop_height {
+                    self.info[i].fed = true;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn max_frequency(&self) -> Option<f64> {
+        let m_min = self.mass.iter().copied().fold(f64::INFINITY, f64::min);
+        if !m_min.is_finite() {
+            return None;
+        }
+        let p = &self.params;
+        let w = [
+            p.pair(None),
+            p.pair(Some(SurfaceRole::VerticalWall)),
+            p.pair(Some(SurfaceRole::HorizontalWall)),
+            p.pair(Some(SurfaceRole::External)),
+        ]
+        .iter()
+        .map(|c| c.frequency_for(m_min))
+        .fold(0.0, f64::max);
+        // several simultaneous contacts stiffen a particle: allow for a coordination of ~4
+        Some(2.0 * w)
+    }
+
+    fn kinetic_energy(&self, x: Coords<'_>) -> f64 {
+        (0..self.len())
+            .map(|i| {
+                let (vx, vy, w) = (x.v[3 * i], x.v[3 * i + 1], x.v[3 * i + 2]);
+                0.5 * (self.mass[i] * (vx * vx + vy * vy) + self.inertia[i] * w * w)
+            })
+            .sum()
+    }
+
+    fn save(&self) -> SubsystemSnapshot {
+        let mut history: Vec<(ContactKey, Committed)> =
+            self.history.iter().map(|(k, v)| (*k, *v)).collect();
+        history.sort_by_key(|h| h.0);
+        let snap = Snapshot {
+            shapes: self.shapes.clone(),
+            mass: self.mass.clone(),
+            inertia: self.inertia.clone(),
+            info: self.info.clone(),
+            next_id: self.next_id,
+            rng: self.rng.clone(),
+            version: self.version,
+            broad: self.broad.clone(),
+            history,
+            rest_since: self.rest_since,
+        };
+        SubsystemSnapshot {
+            kind: "ballast".into(),
+            version: 1,
+            payload: postcard::to_stdvec(&snap).expect("ballast snapshots serialize"),
+        }
+    }
+
+    fn restore(&mut self, snapshot: &SubsystemSnapshot) -> Result<(), CoreError> {
+        let err = |m: String| CoreError::Restore(format!("ballast: {m}"));
+        if snapshot.kind != "ballast" || snapshot.version != 1 {
+            return Err(err(format!(
+                "expected a ballast snapshot v1, found \"{}\" v{}",
+                snapshot.kind, snapshot.version
+            )));
+        }
+        let s: Snapshot =
+            postcard::from_bytes(&snapshot.payload).map_err(|e| err(e.to_string()))?;
+        self.shapes = s.shapes;
+        self.mass = s.mass;
+        self.inertia = s.inertia;
+        self.info = s.info;
+        self.next_id = s.next_id;
+        self.rng = s.rng;
+        self.version = s.version;
+        self.broad = s.broad;
+        self.broad.reindex();
+        self.history = s.history.into_iter().collect();
+        self.rest_since = s.rest_since;
+        self.pending = None;
+        self.contacts.clear();
+        self.results.clear();
+        Ok(())
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+/// A medium drawn from geometry statistics and placed by the infill parameters: the particles
+/// are generated with the subsystem's seeded generator, placed, and checked for overlaps.
+pub fn medium(
+    params: BallastParams,
+    stats: &crate::bst::GeometryStats,
+) -> Result<Ballast, BallastError> {
+    let mut b = Ballast::new(params)?;
+    let generator = crate::generate::ParticleGenerator::new(stats)
+        .map_err(|e| BallastError::Geometry(e.to_string()))?;
+    let count = b.params.infill.count;
+    let drawn = generator.generate_many(count, &mut b.rng);
+    let placed = crate::infill::place(&b.params, drawn)?;
+    crate::infill::check_no_overlap(&placed)?;
+    b.add_particles(Coords { q: &[], v: &[] }, placed, 0.0);
+    Ok(b)
+}

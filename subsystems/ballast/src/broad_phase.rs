@@ -1,0 +1,432 @@
+//! Broad phase: sweep-and-prune on both axes with incremental insertion sorting.
+//!
+//! Every proxy (a particle's fattened bounding box) has a begin and an end endpoint on each
+//! axis; each axis keeps its endpoints sorted by the key `(value, begin before end, proxy)`.
+//! With this key, "the begin of A lies before the end of B on both axes" is exactly the
+//! closed-interval overlap test, so the pair set can be maintained from swap events alone
+//! (Baraff's and Cohen et al.'s "sort and sweep"; the UM manual's linked linear lists):
+//!
+//! ```text
+//!   move endpoint E of A past endpoint F of B (one adjacent swap of the insertion sort):
+//!     begin(A) moves before end(B), or end(A) after begin(B):  A, B may start overlapping
+//!         -> add (A, B) if the two boxes overlap on both axes
+//!     end(A) moves before begin(B), or begin(A) after end(B):   A, B separate on this axis
+//!         -> remove (A, B)
+//!     two begins or two ends:                                  nothing changes
+//! ```
+//!
+//! Proxies are updated one at a time (both endpoints, both axes) while every other proxy is
+//! sorted, so each swap sees consistent boxes and the pair set always equals the set of
+//! overlapping boxes. Moving boxes a little per step costs a few swaps: the cost is linear in
+//! the number of proxies plus the number of swaps. A bulk [`SweepAndPrune::rebuild`] sorts once
+//! and sweeps. Everything is sequential and deterministic; the order of [`SweepAndPrune::pairs`]
+//! is a function of the history of calls, and is saved with the rest of the state.
+
+use mbs_core::Vec2;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// An axis-aligned bounding box (m).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Aabb {
+    /// Lower-left corner.
+    pub min: Vec2,
+    /// Upper-right corner.
+    pub max: Vec2,
+}
+
+impl Aabb {
+    /// Closed-interval overlap on both axes (touching boxes overlap).
+    #[inline]
+    pub fn overlaps(&self, o: &Aabb) -> bool {
+        self.min.x <= o.max.x
+            && o.min.x <= self.max.x
+            && self.min.y <= o.max.y
+            && o.min.y <= self.max.y
+    }
+
+    /// True when `inner` lies inside this box (closed).
+    #[inline]
+    pub fn contains(&self, inner: &Aabb) -> bool {
+        self.min.x <= inner.min.x
+            && self.min.y <= inner.min.y
+            && inner.max.x <= self.max.x
+            && inner.max.y <= self.max.y
+    }
+
+    /// The box grown by `margin` (m) on every side.
+    #[inline]
+    pub fn inflated(&self, margin: f64) -> Aabb {
+        let m = Vec2::new(margin, margin);
+        Aabb {
+            min: self.min - m,
+            max: self.max + m,
+        }
+    }
+}
+
+// an endpoint: value and (proxy << 1 | is_end)
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Endpoint {
+    value: f64,
+    tag: u32,
+}
+
+impl Endpoint {
+    #[inline]
+    fn proxy(self) -> u32 {
+        self.tag >> 1
+    }
+    #[inline]
+    fn is_end(self) -> bool {
+        self.tag & 1 == 1
+    }
+}
+
+// the sort key: value, then begins before ends, then proxy
+#[inline]
+fn key(e: Endpoint) -> (f64, u32, u32) {
+    (e.value, e.tag & 1, e.tag >> 1)
+}
+
+#[inline]
+fn less(a: Endpoint, b: Endpoint) -> bool {
+    let (ka, kb) = (key(a), key(b));
+    ka.0 < kb.0 || (ka.0 == kb.0 && (ka.1, ka.2) < (kb.1, kb.2))
+}
+
+/// A fast, deterministic hasher for pair keys (the map is never iterated).
+#[derive(Default)]
+struct PairHasher(u64);
+
+impl Hasher for PairHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (x ^ (x >> 29)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        self.0 ^= self.0 >> 32;
+    }
+}
+
+type PairMap = HashMap<u64, u32, BuildHasherDefault<PairHasher>>;
+
+#[inline]
+fn pair_key(a: u32, b: u32) -> u64 {
+    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+    ((lo as u64) << 32) | hi as u64
+}
+
+/// Sweep-and-prune over both axes with persistent pairs.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct SweepAndPrune {
+    boxes: Vec<Aabb>,
+    axes: [Vec<Endpoint>; 2],
+    // where each endpoint sits: slot[axis][2 * proxy + is_end]
+    slot: [Vec<u32>; 2],
+    pairs: Vec<(u32, u32)>,
+    #[serde(skip)]
+    index: PairMap,
+    /// Swaps done since the counter was last reset (for the benchmark).
+    #[serde(skip)]
+    pub swaps: u64,
+}
+
+impl SweepAndPrune {
+    /// An empty broad phase.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of proxies.
+    pub fn len(&self) -> usize {
+        self.boxes.len()
+    }
+
+    /// True without proxies.
+    pub fn is_empty(&self) -> bool {
+        self.boxes.is_empty()
+    }
+
+    /// The current (fattened) boxes, one per proxy.
+    pub fn boxes(&self) -> &[Aabb] {
+        &self.boxes
+    }
+
+    /// The overlapping pairs `(a, b)` with `a < b`.
+    pub fn pairs(&self) -> &[(u32, u32)] {
+        &self.pairs
+    }
+
+    /// Rebuilds the index of pairs after deserialization.
+    pub fn reindex(&mut self) {
+        self.index.clear();
+        for (i, &(a, b)) in self.pairs.iter().enumerate() {
+            self.index.insert(pair_key(a, b), i as u32);
+        }
+    }
+
+    /// Replaces every proxy by `boxes` (proxy `i` is `boxes[i]`): one sort and one sweep.
+    pub fn rebuild(&mut self, boxes: &[Aabb]) {
+        debug_assert!(
+            boxes
+                .iter()
+                .all(|b| b.min.x <= b.max.x && b.min.y <= b.max.y)
+        );
+        self.boxes = boxes.to_vec();
+        let n = boxes.len();
+        for axis in 0..2 {
+            let list = &mut self.axes[axis];
+            list.clear();
+            for (i, b) in boxes.iter().enumerate() {
+                let (lo, hi) = if axis == 0 {
+                    (b.min.x, b.max.x)
+                } else {
+                    (b.min.y, b.max.y)
+                };
+                list.push(Endpoint {
+                    value: lo,
+                    tag: (i as u32) << 1,
+                });
+                list.push(Endpoint {
+                    value: hi,
+                    tag: ((i as u32) << 1) | 1,
+                });
+            }
+            list.sort_unstable_by(|a, b| {
+                key(*a)
+                    .partial_cmp(&key(*b))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
+            let slot = &mut self.slot[axis];
+            slot.clear();
+            slot.resize(2 * n, 0);
+            for (k, e) in list.iter().enumerate() {
+                slot[e.tag as usize] = k as u32;
+            }
+        }
+        // sweep along u with an active set
+        self.pairs.clear();
+        self.index.clear();
+        let mut active: Vec<u32> = Vec::new();
+        let mut where_active = vec![u32::MAX; n];
+        for k in 0..self.axes[0].len() {
+            let e = self.axes[0][k];
+            let p = e.proxy();
+            if e.is_end() {
+                let at = where_active[p as usize] as usize;
+                let last = *active.last().unwrap();
+                active.swap_remove(at);
+                if last != p {
+                    where_active[last as usize] = at as u32;
+                }
+                where_active[p as usize] = u32::MAX;
+            } else {
+                let bp = self.boxes[p as usize];
+                for &q in &active {
+                    let bq = self.boxes[q as usize];
+                    if bp.min.y <= bq.max.y && bq.min.y <= bp.max.y {
+                        self.add_pair(p, q);
+                    }
+                }
+                where_active[p as usize] = active.len() as u32;
+                active.push(p);
+            }
+        }
+    }
+
+    /// Adds a proxy with box `b` and returns its index; its pairs are found by inserting its
+    /// endpoints from the far end of each axis.
+    pub fn push(&mut self, b: Aabb) -> usize {
+        let p = self.boxes.len() as u32;
+        // start as a point at +infinity that overlaps nothing, then move into place
+        let far = Aabb {
+            min: Vec2::new(f64::INFINITY, f64::INFINITY),
+            max: Vec2::new(f64::INFINITY, f64::INFINITY),
+        };
+        self.boxes.push(far);
+        for axis in 0..2 {
+            let list = &mut self.axes[axis];
+            let slot = &mut self.slot[axis];
+            slot.push(list.len() as u32);
+            list.push(Endpoint {
+                value: f64::INFINITY,
+                tag: p << 1,
+            });
+            slot.push(list.len() as u32);
+            list.push(Endpoint {
+                value: f64::INFINITY,
+                tag: (p << 1) | 1,
+            });
+        }
+        self.update(p as usize, b);
+        p as usize
+    }
+
+    /// Moves proxy `p` to box `b`, updating the pairs by swap events.
+    pub fn update(&mut self, p: usize, b: Aabb) {
+        debug_assert!(
+            b.min.x <= b.max.x && b.min.y <= b.max.y,
+            "inverted box {b:?}"
+        );
+        for axis in 0..2 {
+            let (lo, hi) = if axis == 0 {
+                (b.min.x, b.max.x)
+            } else {
+                (b.min.y, b.max.y)
+            };
+            let old_lo = if axis == 0 {
+                self.boxes[p].min.x
+            } else {
+                self.boxes[p].min.y
+            };
+            // the box on this axis changes now; the other axis keeps its current interval
+            let bx = &mut self.boxes[p];
+            if axis == 0 {
+                bx.min.x = lo;
+                bx.max.x = hi;
+            } else {
+                bx.min.y = lo;
+                bx.max.y = hi;
+            }
+            let begin = 2 * p;
+            let end = 2 * p + 1;
+            // growing towards +: move the end first so the begin never passes its own end
+            if lo > old_lo {
+                self.set_and_move(axis, end, hi);
+                self.set_and_move(axis, begin, lo);
+            } else {
+                self.set_and_move(axis, begin, lo);
+                self.set_and_move(axis, end, hi);
+            }
+        }
+    }
+
+    // sets the value of endpoint `tag` on `axis` and moves it into place with swap events
+    fn set_and_move(&mut self, axis: usize, tag: usize, value: f64) {
+        let mut k = self.slot[axis][tag] as usize;
+        self.axes[axis][k].value = value;
+        let e = self.axes[axis][k];
+        // leftwards
+        while k > 0 && less(e, self.axes[axis][k - 1]) {
+            let f = self.axes[axis][k - 1];
+            self.swap_event(e, f, true);
+            self.axes[axis][k] = f;
+            self.slot[axis][f.tag as usize] = k as u32;
+            k -= 1;
+        }
+        // rightwards
+        let n = self.axes[axis].len();
+        while k + 1 < n && less(self.axes[axis][k + 1], e) {
+            let f = self.axes[axis][k + 1];
+            self.swap_event(e, f, false);
+            self.axes[axis][k] = f;
+            self.slot[axis][f.tag as usize] = k as u32;
+            k += 1;
+        }
+        self.axes[axis][k] = e;
+        self.slot[axis][e.tag as usize] = k as u32;
+    }
+
+    // E (moving) passes F leftwards (`left`) or rightwards
+    #[inline]
+    fn swap_event(&mut self, e: Endpoint, f: Endpoint, left: bool) {
+        self.swaps += 1;
+        if e.is_end() == f.is_end() {
+            return;
+        }
+        let (a, b) = (e.proxy(), f.proxy());
+        let starts = if left {
+            // a begin moving before an end
+            !e.is_end()
+        } else {
+            // an end moving after a begin
+            e.is_end()
+        };
+        if starts {
+            if self.boxes[a as usize].overlaps(&self.boxes[b as usize]) {
+                self.add_pair(a, b);
+            }
+        } else {
+            self.remove_pair(a, b);
+        }
+    }
+
+    fn add_pair(&mut self, a: u32, b: u32) {
+        let k = pair_key(a, b);
+        if let std::collections::hash_map::Entry::Vacant(v) = self.index.entry(k) {
+            v.insert(self.pairs.len() as u32);
+            self.pairs.push((a.min(b), a.max(b)));
+        }
+    }
+
+    fn remove_pair(&mut self, a: u32, b: u32) {
+        if let Some(i) = self.index.remove(&pair_key(a, b)) {
+            let i = i as usize;
+            let last = self.pairs.len() - 1;
+            self.pairs.swap_remove(i);
+            if i != last {
+                let (x, y) = self.pairs[i];
+                self.index.insert(pair_key(x, y), i as u32);
+            }
+        }
+    }
+
+    /// Removes proxy `p`: the last proxy takes its index (as in `Vec::swap_remove`).
+    pub fn swap_remove(&mut self, p: usize) {
+        let last = self.boxes.len() - 1;
+        // drop the pairs of p
+        let mine: Vec<(u32, u32)> = self
+            .pairs
+            .iter()
+            .copied()
+            .filter(|&(a, b)| a as usize == p || b as usize == p)
+            .collect();
+        for (a, b) in mine {
+            self.remove_pair(a, b);
+        }
+        // remove its endpoints from both axes
+        for axis in 0..2 {
+            self.axes[axis].retain(|e| e.proxy() as usize != p);
+        }
+        self.boxes.swap_remove(p);
+        if p != last {
+            // renumber the last proxy to p, in endpoints and pairs
+            for axis in 0..2 {
+                for e in &mut self.axes[axis] {
+                    if e.proxy() as usize == last {
+                        e.tag = ((p as u32) << 1) | (e.tag & 1);
+                    }
+                }
+            }
+            let moved: Vec<usize> = self
+                .pairs
+                .iter()
+                .enumerate()
+                .filter(|(_, (a, b))| *a as usize == last || *b as usize == last)
+                .map(|(i, _)| i)
+                .collect();
+            for i in moved {
+                let (a, b) = self.pairs[i];
+                self.index.remove(&pair_key(a, b));
+                let ren = |x: u32| if x as usize == last { p as u32 } else { x };
+                let (a, b) = (ren(a), ren(b));
+                self.pairs[i] = (a.min(b), a.max(b));
+                self.index.insert(pair_key(a, b), i as u32);
+            }
+        }
+        for axis in 0..2 {
+            let slot = &mut self.slot[axis];
+            slot.truncate(2 * self.boxes.len());
+            for (k, e) in self.axes[axis].iter().enumerate() {
+                slot[e.tag as usize] = k as u32;
+            }
+        }
+    }
+}

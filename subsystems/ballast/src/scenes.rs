@@ -1,0 +1,158 @@
+//! Named benchmark scenes, shared by the benchmark harness and the tests.
+//!
+//! `pile-pentagons-N` / `pile-disks-N`: regular pentagons (or disks) whose circumscribed
+//! diameter is uniform in [1.2, 1.8] cm, density 2600 kg/m^3, friction 0.5, contact frequency
+//! 996 Hz (`k_c` = 6260 rad/s), damping ratio 0.4, starting from a loose square lattice of
+//! 2 cm spacing, 30 grains per row in a box 0.60 m wide (N = 1,000 and 10,000; lattice tops at
+//! 0.67 m and 6.67 m) or 300 per row in a box 6 m wide (N = 100,000), at rest, under gravity.
+
+use crate::ballast::{Ballast, NewParticle};
+use crate::config::*;
+use crate::hard_box::hard_box;
+use crate::shape::Shape;
+use mbs_core::{Model, ModelParts, Pose2, Rng, SimOptions, Simulation, Vec2};
+use std::sync::Arc;
+
+/// Grain shape of a pile scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Grain {
+    /// Regular pentagons.
+    Pentagon,
+    /// Disks.
+    Disk,
+}
+
+/// A pile scene: `n` grains, `per_row` per lattice row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PileScene {
+    /// Grain shape.
+    pub grain: Grain,
+    /// Number of grains.
+    pub n: usize,
+    /// Grains per lattice row.
+    pub per_row: usize,
+}
+
+impl PileScene {
+    /// The scene of a benchmark name: `pile-pentagons-1000`, `pile-disks-10000`, ...
+    pub fn from_name(name: &str) -> Option<PileScene> {
+        let rest = name.strip_prefix("pile-")?;
+        let (grain, n) = if let Some(n) = rest.strip_prefix("pentagons-") {
+            (Grain::Pentagon, n)
+        } else {
+            (Grain::Disk, rest.strip_prefix("disks-")?)
+        };
+        let n: usize = n.parse().ok()?;
+        Some(PileScene {
+            grain,
+            n,
+            per_row: if n >= 100_000 { 300 } else { 30 },
+        })
+    }
+
+    /// The scene's name.
+    pub fn name(&self) -> String {
+        let g = match self.grain {
+            Grain::Pentagon => "pentagons",
+            Grain::Disk => "disks",
+        };
+        format!("pile-{g}-{}", self.n)
+    }
+
+    /// Ballast parameters of the scene (the lattice is placed by [`PileScene::simulation`]).
+    pub fn params(&self) -> BallastParams {
+        let width = 0.02 * self.per_row as f64;
+        BallastParams {
+            thickness: 1.0,
+            seed: 2024,
+            box_: BoxConfig {
+                width,
+                height: 0.02 * (self.n / self.per_row + 2) as f64,
+                wall_thickness: 0.05,
+                shift: 0.0,
+            },
+            infill: InfillConfig {
+                method: InfillMethod::Rectangle,
+                count: 0,
+                width,
+                bottom: 0.0,
+                top: None,
+                gap: 0.0,
+                vertical_translation: 0.0,
+                amplitude: 0.0,
+                wavelength: None,
+            },
+            feeding: None,
+            ground_layer: None,
+            contact: ContactConfig {
+                particle: PairConfig {
+                    k_c: Some(6260.0),
+                    damping_ratio: Some(0.4),
+                    friction: 0.5,
+                    ..Default::default()
+                },
+                vertical_wall: None,
+                horizontal_wall: None,
+                external: None,
+            },
+            compaction: CompactionConfig::default(),
+            rest: RestConfig::default(),
+            aabb_margin: 0.2,
+        }
+    }
+
+    /// The grains on their lattice: centres 2 cm apart, the lowest row 1 cm above the bottom.
+    pub fn grains(&self) -> Vec<NewParticle> {
+        let mut rng = Rng::new(0x5eed ^ self.n as u64);
+        let x0 = -0.01 * self.per_row as f64 + 0.01;
+        (0..self.n)
+            .map(|i| {
+                let (row, col) = (i / self.per_row, i % self.per_row);
+                let d = rng.range(0.012, 0.018);
+                let angle = rng.range(0.0, std::f64::consts::TAU);
+                let shape = match self.grain {
+                    Grain::Disk => Shape::disk(0.5 * d, 0.2),
+                    Grain::Pentagon => {
+                        let v = (0..5)
+                            .map(|k| {
+                                let a = std::f64::consts::TAU * k as f64 / 5.0;
+                                Vec2::new(0.5 * d * a.cos(), 0.5 * d * a.sin())
+                            })
+                            .collect();
+                        Shape::polygon(v, 0.2).expect("a regular pentagon")
+                    }
+                };
+                NewParticle {
+                    shape,
+                    density: 2600.0,
+                    fraction: 0,
+                    pose: Pose2::new(
+                        Vec2::new(x0 + 0.02 * col as f64, 0.01 + 0.02 * row as f64),
+                        angle,
+                    ),
+                    vel: Vec2::zeros(),
+                    omega: 0.0,
+                }
+            })
+            .collect()
+    }
+
+    /// The scene as a simulation with the given integrator options.
+    pub fn simulation(&self, options: SimOptions) -> Simulation {
+        let params = self.params();
+        let bx = hard_box(&params, 0, 0);
+        let parts = ModelParts {
+            name: self.name(),
+            gravity: Vec2::new(0.0, -9.81),
+            bodies: bx.bodies,
+            joints: bx.joints,
+            drives: bx.drives,
+            options,
+            ..Default::default()
+        };
+        let model = Arc::new(Model::build(parts).expect("the scene's model is valid"));
+        let mut b = Ballast::new(params).expect("the scene's parameters are valid");
+        b.add_particles(mbs_core::Coords { q: &[], v: &[] }, self.grains(), 0.0);
+        Simulation::new(model, vec![Box::new(b)]).expect("the scene's options are valid")
+    }
+}

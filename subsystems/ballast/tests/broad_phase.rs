@@ -1,0 +1,145 @@
+//! Sweep-and-prune against a brute-force O(N^2) overlap test.
+
+use mbs_ballast::broad_phase::{Aabb, SweepAndPrune};
+use mbs_core::{Rng, Vec2};
+use proptest::prelude::*;
+use std::collections::BTreeSet;
+
+fn brute_force(boxes: &[Aabb]) -> BTreeSet<(u32, u32)> {
+    let mut s = BTreeSet::new();
+    for i in 0..boxes.len() {
+        for j in i + 1..boxes.len() {
+            if boxes[i].overlaps(&boxes[j]) {
+                s.insert((i as u32, j as u32));
+            }
+        }
+    }
+    s
+}
+
+fn pair_set(sap: &SweepAndPrune) -> BTreeSet<(u32, u32)> {
+    let s: BTreeSet<(u32, u32)> = sap.pairs().iter().copied().collect();
+    assert_eq!(s.len(), sap.pairs().len(), "duplicate pairs");
+    s
+}
+
+fn random_box(rng: &mut Rng, extent: f64, size: f64) -> Aabb {
+    let c = Vec2::new(rng.range(0.0, extent), rng.range(0.0, extent));
+    let h = Vec2::new(rng.range(0.1, 1.0) * size, rng.range(0.1, 1.0) * size);
+    // snap some coordinates to a coarse grid so that ties (touching boxes) happen
+    let snap = |x: f64| {
+        if rng_tie(x) {
+            (x / size).round() * size
+        } else {
+            x
+        }
+    };
+    let (x0, x1) = (snap(c.x - h.x), snap(c.x + h.x));
+    let (y0, y1) = (snap(c.y - h.y), snap(c.y + h.y));
+    Aabb {
+        min: Vec2::new(x0.min(x1), y0.min(y1)),
+        max: Vec2::new(x0.max(x1), y0.max(y1)),
+    }
+}
+
+fn rng_tie(x: f64) -> bool {
+    (x * 1e6) as i64 % 3 == 0
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn sap_pairs_equal_brute_force_after_rebuild_moves_and_insertions(seed in any::<u64>(), n in 2usize..120) {
+        let mut rng = Rng::new(seed);
+        let extent = 10.0;
+        let size = 0.6;
+        let mut boxes: Vec<Aabb> = (0..n).map(|_| random_box(&mut rng, extent, size)).collect();
+        let mut sap = SweepAndPrune::new();
+        sap.rebuild(&boxes);
+        prop_assert_eq!(pair_set(&sap), brute_force(&boxes));
+        for round in 0..20 {
+            // small moves of some boxes, large jumps of a few
+            for i in 0..boxes.len() {
+                let r = rng.uniform();
+                if r < 0.3 {
+                    let d = Vec2::new(rng.range(-0.2, 0.2), rng.range(-0.2, 0.2));
+                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
+                    boxes[i] = b;
+                    sap.update(i, b);
+                } else if r < 0.35 {
+                    let b = random_box(&mut rng, extent, size);
+                    boxes[i] = b;
+                    sap.update(i, b);
+                }
+            }
+            if round % 5 == 0 {
+                let b = random_box(&mut rng, extent, size);
+                boxes.push(b);
+                prop_assert_eq!(sap.push(b), boxes.len() - 1);
+            }
+            if round % 7 == 3 && boxes.len() > 2 {
+                let p = rng.below(boxes.len() as u64) as usize;
+                boxes.swap_remove(p);
+                sap.swap_remove(p);
+            }
+            prop_assert_eq!(pair_set(&sap), brute_force(&boxes), "round {}", round);
+        }
+    }
+}
+
+#[test]
+fn touching_boxes_are_a_pair() {
+    let a = Aabb {
+        min: Vec2::new(0.0, 0.0),
+        max: Vec2::new(1.0, 1.0),
+    };
+    let b = Aabb {
+        min: Vec2::new(1.0, 0.5),
+        max: Vec2::new(2.0, 2.0),
+    };
+    let mut sap = SweepAndPrune::new();
+    sap.rebuild(&[a, b]);
+    assert_eq!(sap.pairs(), &[(0, 1)]);
+    // and moving apart by a hair separates them
+    let b2 = Aabb {
+        min: Vec2::new(1.0 + 1e-12, 0.5),
+        max: Vec2::new(2.0, 2.0),
+    };
+    sap.update(1, b2);
+    assert!(sap.pairs().is_empty());
+}
+
+#[test]
+fn incremental_insertion_of_many_proxies_equals_rebuild() {
+    let mut rng = Rng::new(5);
+    let boxes: Vec<Aabb> = (0..300).map(|_| random_box(&mut rng, 20.0, 0.8)).collect();
+    let mut inc = SweepAndPrune::new();
+    for b in &boxes {
+        inc.push(*b);
+    }
+    let mut bulk = SweepAndPrune::new();
+    bulk.rebuild(&boxes);
+    assert_eq!(pair_set(&inc), pair_set(&bulk));
+}
+
+#[test]
+fn serialized_broad_phase_continues_identically() {
+    let mut rng = Rng::new(9);
+    let boxes: Vec<Aabb> = (0..200).map(|_| random_box(&mut rng, 10.0, 0.5)).collect();
+    let mut a = SweepAndPrune::new();
+    a.rebuild(&boxes);
+    let bytes = postcard::to_stdvec(&a).unwrap();
+    let mut b: SweepAndPrune = postcard::from_bytes(&bytes).unwrap();
+    b.reindex();
+    for i in 0..200 {
+        let d = Vec2::new(0.05 * (i % 7) as f64, -0.03 * (i % 5) as f64);
+        let nb = Aabb {
+            min: boxes[i].min + d,
+            max: boxes[i].max + d,
+        };
+        a.update(i, nb);
+        b.update(i, nb);
+    }
+    assert_eq!(a.pairs(), b.pairs(), "same pairs in the same order");
+}

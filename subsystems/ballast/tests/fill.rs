@@ -1,0 +1,150 @@
+//! A small filling run: determinism across threads and repeats, save/restore continuation,
+//! and the rest criterion.
+
+mod common;
+use common::*;
+use mbs_ballast::bst::GeometryStats;
+use mbs_ballast::config::*;
+use mbs_ballast::hard_box::hard_box;
+use mbs_ballast::stages;
+use mbs_core::*;
+use std::sync::Arc;
+
+const PENTAGONS: &str = r#"
+version = 1
+convex = true
+irregularity = 0.3
+[[fractions]]
+vertices = 5
+ratio = 1.0
+density = 2600.0
+horizontal_sizes = [0.012, 0.018]
+vertical_sizes = [0.012, 0.018]
+rates = [[1.0, 0.0], [0.0, 1.0]]
+"#;
+
+fn fill_params(count: usize) -> BallastParams {
+    let mut p = params(PairConfig::automatic(200.0, 0.4, 0.5));
+    p.box_ = BoxConfig {
+        width: 0.2,
+        height: 0.3,
+        wall_thickness: 0.05,
+        shift: 0.0,
+    };
+    p.infill.count = count;
+    p.infill.width = 0.18;
+    p.infill.bottom = 0.005;
+    p.infill.gap = 0.002;
+    p.rest = RestConfig {
+        max_speed: 0.02,
+        hold_time: 0.02,
+    };
+    p.seed = 42;
+    p
+}
+
+fn build(method: Method, count: usize) -> (Arc<Model>, BallastParams) {
+    let params = fill_params(count);
+    let bx = hard_box(&params, 0, 0);
+    let parts = ModelParts {
+        name: "small fill".into(),
+        gravity: Vec2::new(0.0, -9.81),
+        bodies: bx.bodies,
+        joints: bx.joints,
+        drives: bx.drives,
+        options: SimOptions {
+            method,
+            step: 2e-4,
+            auto_step: method.is_explicit().then_some(0.5),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    (Arc::new(Model::build(parts).unwrap()), params)
+}
+
+fn new_sim(model: &Arc<Model>, params: &BallastParams) -> Simulation {
+    let stats = GeometryStats::from_toml_str(PENTAGONS).unwrap();
+    let b = mbs_ballast::ballast::medium(params.clone(), &stats).unwrap();
+    Simulation::new(model.clone(), vec![Box::new(b)]).unwrap()
+}
+
+fn run_hash(threads: usize, method: Method, t: f64) -> u64 {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (model, params) = build(method, 60);
+        let mut sim = new_sim(&model, &params);
+        sim.run_until(t, &mut ()).unwrap();
+        sim.snapshot().hash()
+    })
+}
+
+#[test]
+fn small_fill_gives_the_same_state_hash_on_one_and_two_threads_and_on_repeats() {
+    for method in [Method::SymplecticEuler, Method::Bdf2] {
+        let a = run_hash(1, method, 0.05);
+        let b = run_hash(2, method, 0.05);
+        let c = run_hash(2, method, 0.05);
+        eprintln!("{}: {a:016x} {b:016x} {c:016x}", method.name());
+        assert_eq!(a, b, "{}: 1 vs 2 threads", method.name());
+        assert_eq!(b, c, "{}: repeated run", method.name());
+    }
+}
+
+#[test]
+fn fill_save_restore_continue_equals_uninterrupted() {
+    for method in [Method::VelocityVerlet, Method::Park] {
+        let (model, params) = build(method, 60);
+        // split at a step boundary (the automatic explicit step is not a round number)
+        let mut whole = new_sim(&model, &params);
+        for _ in 0..400 {
+            whole.step().unwrap();
+        }
+        let mut first = new_sim(&model, &params);
+        for _ in 0..200 {
+            first.step().unwrap();
+        }
+        let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
+        // a fresh medium of the same model; the snapshot replaces its particles
+        let fresh = mbs_ballast::Ballast::new(params.clone()).unwrap();
+        let mut second = Simulation::restore(model.clone(), vec![Box::new(fresh)], state).unwrap();
+        for _ in 0..200 {
+            second.step().unwrap();
+        }
+        assert_eq!(
+            whole.snapshot().hash(),
+            second.snapshot().hash(),
+            "{}: restored run differs",
+            method.name()
+        );
+    }
+}
+
+#[test]
+fn fill_comes_to_rest_and_reports_a_plausible_medium() {
+    let (model, params) = build(Method::Bdf2, 60);
+    let mut sim = new_sim(&model, &params);
+    let report = stages::fill(&mut sim, 2.0, &mut ()).unwrap();
+    eprintln!("{report:#?}");
+    assert!(
+        matches!(report.stop, stages::FillStop::AtRest(_)),
+        "{:?}",
+        report.stop
+    );
+    assert_eq!(report.particles, 60);
+    assert!(report.kinematics.max_speed < 0.02);
+    assert!(report.structure.porosity > 0.05 && report.structure.porosity < 0.5);
+    assert!(report.coordination > 2.0);
+    // every particle is inside the box and above the bottom
+    let (b, k) = stages::ballast(&sim).unwrap();
+    let q = sim.coords(k).q;
+    for i in 0..b.len() {
+        assert!(
+            q[3 * i].abs() < 0.1 && q[3 * i + 1] > 0.0,
+            "particle {i} escaped"
+        );
+    }
+}
