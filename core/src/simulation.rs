@@ -620,16 +620,23 @@ impl Simulation {
             match method {
                 Method::SymplecticEuler => {
                     let ctx = self.ctx(t, h);
-                    let (q, v) = (self.state.q.clone(), self.state.v.clone());
-                    self.prepare_all(&ctx, &q, &v)?;
-                    self.detect_all(&ctx, &q, &v)?;
-                    self.forces(&ctx, &q, &v, &mut f)?;
+                    // the current coordinates are read in place (taken out and put back)
+                    let q = std::mem::take(&mut self.state.q);
+                    let v = std::mem::take(&mut self.state.v);
+                    let r = (|| {
+                        self.prepare_all(&ctx, &q, &v)?;
+                        self.detect_all(&ctx, &q, &v)?;
+                        self.forces(&ctx, &q, &v, &mut f)?;
+                        self.inverse_mass(&q, &v, &f, &mut a)
+                    })();
                     stats.evaluations += 1;
-                    self.inverse_mass(&q, &v, &f, &mut a)?;
                     for i in 0..q.len() {
                         vn[i] = v[i] + h * a[i];
                         qn[i] = q[i] + h * vn[i];
                     }
+                    self.state.q = q;
+                    self.state.v = v;
+                    r?;
                 }
                 _ => {
                     // kick-drift-kick; the first step needs the acceleration at t_n

@@ -10,12 +10,19 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(500);
     let scene = PileScene::from_name(&name).unwrap();
-    let mut sim = scene.simulation(SimOptions {
-        method: Method::SymplecticEuler,
-        step: 1e-4,
-        auto_step: Some(0.5),
-        ..Default::default()
-    });
+    let mut params = scene.params();
+    if let Some(m) = std::env::var("MARGIN").ok().and_then(|s| s.parse().ok()) {
+        params.aabb_margin = m;
+    }
+    let mut sim = scene.simulation_with(
+        params,
+        SimOptions {
+            method: Method::SymplecticEuler,
+            step: 1e-4,
+            auto_step: Some(0.5),
+            ..Default::default()
+        },
+    );
     eprintln!("h = {:.3e}", sim.nominal_step());
     let t0 = std::time::Instant::now();
     for _ in 0..steps {

@@ -35,6 +35,43 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::any::Any;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast deterministic hasher for contact keys (the map is only looked up, never iterated in
+/// an order that matters).
+#[derive(Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 33;
+        x = x.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        x ^ (x >> 33)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u16(&mut self, x: u16) {
+        self.write_u64(x as u64);
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(23) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
+type KeyMap<V> = HashMap<ContactKey, V, BuildHasherDefault<KeyHasher>>;
+
+/// Below this many items a per-step loop runs on the calling thread: handing small jobs to
+/// other threads costs more than it saves. Results do not depend on the choice (every item is
+/// computed by the same pure function and collected in order).
+const PARALLEL_MIN: usize = 4096;
+
+fn parallel(n: usize) -> bool {
+    n >= PARALLEL_MIN && rayon::current_num_threads() > 1
+}
 
 /// What a contact's second body is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -63,7 +100,12 @@ pub struct Committed {
     pub s: f64,
     /// The edge it was measured along ([`NO_FEATURE`] without one).
     pub edge: u16,
+    /// The accepted step that committed it: only the last step's entries are live.
+    pub stamp: u64,
 }
+
+/// No history slot (a contact new in this step).
+const NO_SLOT: u32 = u32::MAX;
 
 /// The pair type of a contact, which selects its constants.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -93,6 +135,8 @@ pub struct Contact {
     pub constants: PairConstants,
     /// Committed tangential displacement at the start of the step (m).
     pub history: f64,
+    /// Slot of its history entry ([`NO_SLOT`] for a new contact).
+    pub slot: u32,
 }
 
 /// Cold data of one particle.
@@ -136,6 +180,7 @@ struct Snapshot {
     version: u64,
     broad: SweepAndPrune,
     history: Vec<(ContactKey, Committed)>,
+    stamp: u64,
     rest_since: Option<f64>,
 }
 
@@ -153,7 +198,10 @@ pub struct Ballast {
     version: u64,
     pending: Option<(Vec<f64>, Vec<f64>)>,
     broad: SweepAndPrune,
-    history: HashMap<ContactKey, Committed>,
+    // committed tangential histories: key -> slot, and the slots
+    history: KeyMap<u32>,
+    slots: Vec<Committed>,
+    stamp: u64,
     // the frozen contacts of the step and the last evaluation's forces
     contacts: Vec<Contact>,
     results: Vec<ContactForces>,
@@ -162,6 +210,7 @@ pub struct Ballast {
     body_roles: Vec<SurfaceRole>,
     body_mass: Vec<Option<f64>>,
     poses: Vec<Pose<f64>>,
+    poses_q: Vec<f64>,
     points: Vec<Vec<ContactPoint>>,
     /// Narrow-phase calls in the last detection (particle pairs and body tests).
     pub narrow_calls: usize,
@@ -200,13 +249,16 @@ impl Ballast {
             version: 1,
             pending: Some((Vec::new(), Vec::new())),
             broad: SweepAndPrune::new(),
-            history: HashMap::new(),
+            history: KeyMap::default(),
+            slots: Vec::new(),
+            stamp: 0,
             contacts: Vec::new(),
             results: Vec::new(),
             body_shapes: Vec::new(),
             body_roles: Vec::new(),
             body_mass: Vec::new(),
             poses: Vec::new(),
+            poses_q: Vec::new(),
             points: Vec::new(),
             narrow_calls: 0,
             rest_since: None,
@@ -445,12 +497,44 @@ impl Ballast {
         }
     }
 
-    fn committed(&self, key: &ContactKey, edge: u16, es: &Shape) -> f64 {
-        match self.history.get(key) {
-            None => 0.0,
-            Some(c) if c.edge == edge || c.edge == NO_FEATURE || edge == NO_FEATURE => c.s,
+    // the committed history of a contact and its slot; entries of earlier steps are dead
+    fn committed(&self, key: &ContactKey, edge: u16, es: &Shape) -> (f64, u32) {
+        let Some(&slot) = self.history.get(key) else {
+            return (0.0, NO_SLOT);
+        };
+        let c = &self.slots[slot as usize];
+        if c.stamp != self.stamp {
+            return (0.0, slot);
+        }
+        let s = if c.edge == edge || c.edge == NO_FEATURE || edge == NO_FEATURE {
+            c.s
+        } else {
             // the vertex moved to another edge: re-project on the new tangent
-            Some(c) => c.s * es.edge_dirs[c.edge as usize].dot(&es.edge_dirs[edge as usize]),
+            c.s * es.edge_dirs[c.edge as usize].dot(&es.edge_dirs[edge as usize])
+        };
+        (s, slot)
+    }
+
+    // keeps only the live entries, in key order (also the form that is saved)
+    fn live_history(&self) -> Vec<(ContactKey, Committed)> {
+        let mut h: Vec<(ContactKey, Committed)> = self
+            .history
+            .iter()
+            .filter_map(|(k, &slot)| {
+                let c = self.slots[slot as usize];
+                (c.stamp == self.stamp).then_some((*k, c))
+            })
+            .collect();
+        h.sort_by_key(|e| e.0);
+        h
+    }
+
+    fn set_history(&mut self, live: Vec<(ContactKey, Committed)>) {
+        self.history.clear();
+        self.slots.clear();
+        for (k, c) in live {
+            self.history.insert(k, self.slots.len() as u32);
+            self.slots.push(c);
         }
     }
 
@@ -472,11 +556,29 @@ impl Ballast {
         )
     }
 
+    // one sine and cosine per particle per configuration (detection and the force
+    // evaluation of an explicit step share them)
     fn update_poses(&mut self, q: &[f64]) {
+        if self.poses_q.as_slice() == q && self.poses.len() == self.len() {
+            return;
+        }
         let n = self.len();
         self.poses.clear();
-        self.poses
-            .extend((0..n).map(|i| Pose::new(q[3 * i], q[3 * i + 1], q[3 * i + 2])));
+        let shapes = &self.shapes;
+        self.poses.extend((0..n).map(|i| {
+            if shapes[i].kind == ShapeKind::Disk {
+                // a disk's contact geometry never uses its rotation
+                Pose {
+                    pos: crate::dual::V2::new(q[3 * i], q[3 * i + 1]),
+                    c: 1.0,
+                    s: 0.0,
+                }
+            } else {
+                Pose::new(q[3 * i], q[3 * i + 1], q[3 * i + 2])
+            }
+        }));
+        self.poses_q.clear();
+        self.poses_q.extend_from_slice(q);
     }
 
     /// Sum of contact force magnitudes on each particle at the last evaluation (N): the
@@ -604,25 +706,40 @@ impl Subsystem for Ballast {
             }
         }
         // narrow phase of the particle pairs, in parallel, collected in pair order
+        self.update_poses(x.q);
         let shapes = &self.shapes;
+        let poses = &self.poses;
+        let frame = |i: usize| {
+            let p = &poses[i];
+            narrow::Frame {
+                pos: Vec2::new(p.pos.x, p.pos.y),
+                sin: p.s,
+                cos: p.c,
+            }
+        };
         let q = x.q;
         let pairs = self.broad.pairs();
         let mut points = std::mem::take(&mut self.points);
         points.resize_with(pairs.len(), Vec::new);
-        pairs
-            .par_iter()
-            .zip(points.par_iter_mut())
-            .with_min_len(256)
-            .for_each(|(&(a, b), out)| {
-                out.clear();
-                let (a, b) = (a as usize, b as usize);
-                let (sa, sb) = (&shapes[a], &shapes[b]);
-                let (pa, pb) = (Self::pose_of(q, a), Self::pose_of(q, b));
-                if (pa.pos - pb.pos).norm_squared() > (sa.radius + sb.radius).powi(2) {
-                    return;
-                }
-                narrow::collide(sa, &pa, sb, &pb, sa.delta, sb.delta, out);
-            });
+        let narrow_pair = |(&(a, b), out): (&(u32, u32), &mut Vec<ContactPoint>)| {
+            out.clear();
+            let (a, b) = (a as usize, b as usize);
+            let (sa, sb) = (&shapes[a], &shapes[b]);
+            let (fa, fb) = (frame(a), frame(b));
+            if (fa.pos - fb.pos).norm_squared() > (sa.radius + sb.radius).powi(2) {
+                return;
+            }
+            narrow::collide_framed(sa, &fa, sb, &fb, sa.delta, sb.delta, out);
+        };
+        if parallel(pairs.len()) {
+            pairs
+                .par_iter()
+                .zip(points.par_iter_mut())
+                .with_min_len(512)
+                .for_each(narrow_pair);
+        } else {
+            pairs.iter().zip(points.iter_mut()).for_each(narrow_pair);
+        }
         self.narrow_calls = pairs.len();
         let mut contacts = Vec::with_capacity(self.contacts.len());
         for (k, &(a, b)) in pairs.iter().enumerate() {
@@ -637,6 +754,7 @@ impl Subsystem for Ballast {
                     vertex: cp.vertex,
                     edge_body: self.info[ei].id,
                 };
+                let (history, slot) = self.committed(&key, cp.edge, es);
                 contacts.push(Contact {
                     v: BodyRef::Particle(vi as u32),
                     e: BodyRef::Particle(ei as u32),
@@ -649,7 +767,8 @@ impl Subsystem for Ballast {
                         Some(self.mass[vi]),
                         Some(self.mass[ei]),
                     ),
-                    history: self.committed(&key, cp.edge, es),
+                    history,
+                    slot,
                 });
             }
         }
@@ -705,6 +824,7 @@ impl Subsystem for Ballast {
                         edge_body: eid,
                     };
                     let pair = PairType::Body(role);
+                    let (history, slot) = self.committed(&key, cp.edge, es);
                     contacts.push(Contact {
                         v,
                         e,
@@ -713,7 +833,8 @@ impl Subsystem for Ballast {
                         edge: cp.edge,
                         pair,
                         constants: self.constants(pair, Some(self.mass[i]), self.body_mass[bi]),
-                        history: self.committed(&key, cp.edge, es),
+                        history,
+                        slot,
                     });
                 }
             }
@@ -847,35 +968,39 @@ impl Subsystem for Ballast {
             BodyRef::Particle(i) => (poses[i as usize], Self::twist(x.v, i as usize)),
             BodyRef::Body(b) => body_state[b as usize],
         };
-        let blocks: Vec<[Mat3; 4]> = self
-            .contacts
-            .par_iter()
-            .with_min_len(256)
-            .map(|ct| {
-                let (pv, tv) = state(ct.v);
-                let (pe, te) = state(ct.e);
-                let (mut k, mut r) = ([0.0; 36], [0.0; 36]);
-                contact::jacobian(
-                    law,
-                    &ct.constants,
-                    &ct.geometry,
-                    &pv,
-                    &pe,
-                    &tv,
-                    &te,
-                    ct.history,
-                    h,
-                    &mut k,
-                    &mut r,
-                );
-                let blk = |r0: usize, c0: usize| {
-                    Mat3::from_fn(|i, j| {
-                        c.ck * k[(r0 + i) * 6 + c0 + j] + c.cr * r[(r0 + i) * 6 + c0 + j]
-                    })
-                };
-                [blk(0, 0), blk(0, 3), blk(3, 0), blk(3, 3)]
-            })
-            .collect();
+        let blocks_of = |ct: &Contact| {
+            let (pv, tv) = state(ct.v);
+            let (pe, te) = state(ct.e);
+            let (mut k, mut r) = ([0.0; 36], [0.0; 36]);
+            contact::jacobian(
+                law,
+                &ct.constants,
+                &ct.geometry,
+                &pv,
+                &pe,
+                &tv,
+                &te,
+                ct.history,
+                h,
+                &mut k,
+                &mut r,
+            );
+            let blk = |r0: usize, c0: usize| {
+                Mat3::from_fn(|i, j| {
+                    c.ck * k[(r0 + i) * 6 + c0 + j] + c.cr * r[(r0 + i) * 6 + c0 + j]
+                })
+            };
+            [blk(0, 0), blk(0, 3), blk(3, 0), blk(3, 3)]
+        };
+        let blocks: Vec<[Mat3; 4]> = if parallel(self.contacts.len()) {
+            self.contacts
+                .par_iter()
+                .with_min_len(512)
+                .map(blocks_of)
+                .collect()
+        } else {
+            self.contacts.iter().map(blocks_of).collect()
+        };
         let map = |b: BodyRef| match b {
             BodyRef::Particle(i) => DofMap::Dofs(offset + 3 * i as usize),
             BodyRef::Body(k) => DofMap::Columns(&bodies[k as usize].columns),
@@ -920,18 +1045,29 @@ impl Subsystem for Ballast {
         x: Coords<'_>,
         _env: &dyn Contactable,
     ) -> Result<(), CoreError> {
-        // commit the histories of the contacts that carry force, forget the others
-        self.history.clear();
+        // commit the histories of the contacts that carry force; the others die with the
+        // stamp of the previous step
+        self.stamp += 1;
+        let stamp = self.stamp;
         for (c, r) in self.contacts.iter().zip(&self.results) {
             if r.law.normal > 0.0 {
-                self.history.insert(
-                    c.key,
-                    Committed {
-                        s: r.law.history,
-                        edge: c.edge,
-                    },
-                );
+                let entry = Committed {
+                    s: r.law.history,
+                    edge: c.edge,
+                    stamp,
+                };
+                if c.slot != NO_SLOT {
+                    self.slots[c.slot as usize] = entry;
+                } else {
+                    self.history.insert(c.key, self.slots.len() as u32);
+                    self.slots.push(entry);
+                }
             }
+        }
+        // drop the dead entries now and then
+        if self.slots.len() > 64 && self.slots.len() > 2 * self.contacts.len() {
+            let live = self.live_history();
+            self.set_history(live);
         }
         if let Some(feed) = &self.params.feeding {
             for i in 0..self.len() {
@@ -972,9 +1108,7 @@ impl Subsystem for Ballast {
     }
 
     fn save(&self) -> SubsystemSnapshot {
-        let mut history: Vec<(ContactKey, Committed)> =
-            self.history.iter().map(|(k, v)| (*k, *v)).collect();
-        history.sort_by_key(|h| h.0);
+        let history = self.live_history();
         let snap = Snapshot {
             shapes: self.shapes.clone(),
             mass: self.mass.clone(),
@@ -985,6 +1119,7 @@ impl Subsystem for Ballast {
             version: self.version,
             broad: self.broad.clone(),
             history,
+            stamp: self.stamp,
             rest_since: self.rest_since,
         };
         SubsystemSnapshot {
@@ -1013,7 +1148,8 @@ impl Subsystem for Ballast {
         self.version = s.version;
         self.broad = s.broad;
         self.broad.reindex();
-        self.history = s.history.into_iter().collect();
+        self.stamp = s.stamp;
+        self.set_history(s.history);
         self.rest_since = s.rest_since;
         self.pending = None;
         self.contacts.clear();

@@ -123,8 +123,9 @@ impl ContactLaw for LinearViscoelasticCoulomb {
 /// Contact constants from a partial contact frequency `k_c` (rad/s) and a damping ratio
 /// `beta`: `c = m_eff k_c^2`, `mu = 2 beta sqrt(c m_eff)` (the UM manual's Fig. 14.2).
 pub fn automatic_constants(m_eff: f64, k_c: f64, beta: f64) -> (f64, f64) {
+    // sqrt(c m_eff) = m_eff k_c
     let c = m_eff * k_c * k_c;
-    (c, 2.0 * beta * (c * m_eff).sqrt())
+    (c, 2.0 * beta * m_eff * k_c)
 }
 
 #[cfg(test)]

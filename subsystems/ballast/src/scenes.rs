@@ -139,7 +139,11 @@ impl PileScene {
 
     /// The scene as a simulation with the given integrator options.
     pub fn simulation(&self, options: SimOptions) -> Simulation {
-        let params = self.params();
+        self.simulation_with(self.params(), options)
+    }
+
+    /// The scene with modified parameters.
+    pub fn simulation_with(&self, params: BallastParams, options: SimOptions) -> Simulation {
         let bx = hard_box(&params, 0, 0);
         let parts = ModelParts {
             name: self.name(),

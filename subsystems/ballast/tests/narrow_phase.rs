@@ -6,8 +6,8 @@ use approx::assert_relative_eq;
 use mbs_ballast::Shape;
 use mbs_ballast::narrow::oracle::{depth_below_edge_line, placed_vertices};
 use mbs_ballast::narrow::{
-    COLLIDE_TABLE, CollideFn, ContactPoint, NO_FEATURE, Side, collide, disk_disk, polygon_disk,
-    polygon_polygon,
+    COLLIDE_TABLE, CollideFn, ContactPoint, Frame, NO_FEATURE, Side, collide, disk_disk,
+    polygon_disk, polygon_polygon,
 };
 use mbs_core::math::rotate;
 use mbs_core::{Pose2, Vec2};
@@ -656,12 +656,28 @@ fn dispatch_table_picks_the_routine_of_each_pair_kind() {
         let via_table = run(a, &pa, b, &pb);
         assert!(!via_table.is_empty(), "{:?} {:?}", a.kind, b.kind);
         let mut direct = Vec::new();
-        f(a, &pa, b, &pb, a.delta, b.delta, &mut direct);
+        f(
+            a,
+            &Frame::new(&pa),
+            b,
+            &Frame::new(&pb),
+            a.delta,
+            b.delta,
+            &mut direct,
+        );
         assert_eq!(via_table, direct);
     }
     // the table is indexed [kind of a][kind of b] with polygon first
     let mut via = Vec::new();
-    COLLIDE_TABLE[1][0](&disk, &pa, &sq, &at(0.3, 0.75), 0.0, 0.0, &mut via);
+    COLLIDE_TABLE[1][0](
+        &disk,
+        &Frame::new(&pa),
+        &sq,
+        &Frame::new(&at(0.3, 0.75)),
+        0.0,
+        0.0,
+        &mut via,
+    );
     assert_eq!(via, run(&disk, &pa, &sq, &at(0.3, 0.75)));
 }
 

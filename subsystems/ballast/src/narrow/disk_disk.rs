@@ -16,9 +16,10 @@
 //! then meaningless and the normal is the world's `+u` axis `(1, 0)` in either order (so this
 //! one case is not mirrored).
 
+use super::Frame;
 use super::{ContactPoint, NO_FEATURE, Side};
 use crate::shape::Shape;
-use mbs_core::{Pose2, Vec2};
+use mbs_core::Vec2;
 
 /// Centre distances below this fraction of `r_a + r_b` count as coincident centres.
 pub const COINCIDENT_FRACTION: f64 = 1e-14;
@@ -28,9 +29,9 @@ pub const COINCIDENT_FRACTION: f64 = 1e-14;
 /// The disks are centred at their frame origins; the sensitivity depths are not used.
 pub fn collide(
     a: &Shape,
-    pa: &Pose2,
+    pa: &Frame,
     b: &Shape,
-    pb: &Pose2,
+    pb: &Frame,
     _delta_a: f64,
     _delta_b: f64,
     out: &mut Vec<ContactPoint>,

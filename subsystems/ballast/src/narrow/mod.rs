@@ -83,7 +83,7 @@ pub struct ContactPoint {
 /// The signature shared by every pair-kind routine of the dispatch table.
 ///
 /// Arguments are `(a, pose_a, b, pose_b, delta_a, delta_b, out)` as for [`collide`].
-pub type CollideFn = fn(&Shape, &Pose2, &Shape, &Pose2, f64, f64, &mut Vec<ContactPoint>);
+pub type CollideFn = fn(&Shape, &Frame, &Shape, &Frame, f64, f64, &mut Vec<ContactPoint>);
 
 /// Row and column of a shape kind in [`COLLIDE_TABLE`].
 #[inline]
@@ -119,7 +119,30 @@ pub fn collide(
     delta_b: f64,
     out: &mut Vec<ContactPoint>,
 ) {
-    COLLIDE_TABLE[slot(a.kind)][slot(b.kind)](a, pa, b, pb, delta_a, delta_b, out);
+    collide_framed(
+        a,
+        &Frame::new(pa),
+        b,
+        &Frame::new(pb),
+        delta_a,
+        delta_b,
+        out,
+    );
+}
+
+/// [`collide`] for placements whose rotations are already evaluated (one sine and cosine per
+/// body per step instead of per pair).
+#[inline]
+pub fn collide_framed(
+    a: &Shape,
+    fa: &Frame,
+    b: &Shape,
+    fb: &Frame,
+    delta_a: f64,
+    delta_b: f64,
+    out: &mut Vec<ContactPoint>,
+) {
+    COLLIDE_TABLE[slot(a.kind)][slot(b.kind)](a, fa, b, fb, delta_a, delta_b, out);
 }
 
 /// A pose with its rotation's sine and cosine evaluated once.
@@ -127,7 +150,7 @@ pub fn collide(
 /// The arithmetic is that of [`Pose2::transform_point`], so world points computed through it
 /// are bit-identical to the pose's own.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Frame {
+pub struct Frame {
     /// Origin of the frame in the world (m).
     pub pos: Vec2,
     /// Sine of the frame's rotation.

@@ -45,7 +45,7 @@
 
 use super::{ContactPoint, Frame, NO_FEATURE, Side};
 use crate::shape::Shape;
-use mbs_core::{Pose2, Vec2};
+use mbs_core::Vec2;
 
 /// Appends the contacts of disk `b` at `pb` penetrating polygon `a` at `pa`.
 ///
@@ -53,9 +53,9 @@ use mbs_core::{Pose2, Vec2};
 /// See the module documentation for the contacts produced.
 pub fn collide(
     a: &Shape,
-    pa: &Pose2,
+    pa: &Frame,
     b: &Shape,
-    pb: &Pose2,
+    pb: &Frame,
     _delta_a: f64,
     _delta_b: f64,
     out: &mut Vec<ContactPoint>,
@@ -68,9 +68,9 @@ pub fn collide(
 /// The mirror of [`collide`]: the same contacts (bit for bit) with `vertex_side = A`.
 pub fn collide_disk_polygon(
     a: &Shape,
-    pa: &Pose2,
+    pa: &Frame,
     b: &Shape,
-    pb: &Pose2,
+    pb: &Frame,
     _delta_a: f64,
     _delta_b: f64,
     out: &mut Vec<ContactPoint>,
@@ -88,9 +88,9 @@ enum Feature {
 /// Appends the contacts of `disk` at `pd` (on side `disk_side`) penetrating `poly` at `pp`.
 fn polygon_vs_disk(
     poly: &Shape,
-    pp: &Pose2,
+    pp: &Frame,
     disk: &Shape,
-    pd: &Pose2,
+    pd: &Frame,
     disk_side: Side,
     out: &mut Vec<ContactPoint>,
 ) {
@@ -106,7 +106,7 @@ fn polygon_vs_disk(
     }
 
     // the centre in the polygon's frame
-    let fp = Frame::new(pp);
+    let fp = pp;
     let c = fp.local_point(centre);
     let rho = poly.vertices.as_slice();
     let nv = rho.len();

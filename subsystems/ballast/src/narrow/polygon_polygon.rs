@@ -54,8 +54,8 @@
 
 use super::{ContactPoint, Frame, NO_FEATURE, Side};
 use crate::shape::Shape;
+use mbs_core::Vec2;
 use mbs_core::geometry::point_in_polygon;
-use mbs_core::{Pose2, Vec2};
 
 /// Appends the sensitivity-area contacts between polygons `a` at `pa` and `b` at `pb`.
 ///
@@ -66,25 +66,21 @@ use mbs_core::{Pose2, Vec2};
 /// the order: `a`'s vertices in ascending index, then `b`'s. Both shapes must be polygons.
 pub fn collide(
     a: &Shape,
-    pa: &Pose2,
+    fa: &Frame,
     b: &Shape,
-    pb: &Pose2,
+    fb: &Frame,
     delta_a: f64,
     delta_b: f64,
     out: &mut Vec<ContactPoint>,
 ) {
     // bounding circles about the frame origins (NaN poses fall out here too)
-    let sep = pa.pos - pb.pos;
+    let sep = fa.pos - fb.pos;
     let reach = a.radius + b.radius;
     if !(sep.norm_squared() < reach * reach) {
         return;
     }
-
-    // one sine and cosine per body, shared by both directions
-    let fa = Frame::new(pa);
-    let fb = Frame::new(pb);
-    vertices_in_edges(a, &fa, b, &fb, delta_b, Side::A, out);
-    vertices_in_edges(b, &fb, a, &fa, delta_a, Side::B, out);
+    vertices_in_edges(a, fa, b, fb, delta_b, Side::A, out);
+    vertices_in_edges(b, fb, a, fa, delta_a, Side::B, out);
 }
 
 /// Appends the contacts of the vertices of `v` (at `fv`, on side `side`) in the sensitivity
