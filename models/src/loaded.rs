@@ -1,0 +1,321 @@
+//! What a load returns: the compiled model with the parsed file, the raw `[ballast]` section,
+//! the output options and a summary.
+
+use crate::error::{Location, ModelError};
+use crate::schema::ModelFile;
+use crate::source::{ElemPath, Source};
+use crate::urdf::ImportedRobot;
+use mbs_core::{BodyId, DofId, DofKind, Drive, Model, SimOptions};
+use std::fmt;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Options of the loader.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// Directories searched first for plugin libraries given by bare name; then come the model
+    /// file's directory, `MBS_PLUGIN_PATH` and the executable's directory.
+    pub plugin_dirs: Vec<PathBuf>,
+}
+
+/// What the time series records, resolved against the model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputOptions {
+    /// Record every n-th accepted step (>= 1).
+    pub every: u64,
+    /// The dofs recorded (value and rate), in the model's dof order.
+    pub dofs: Vec<DofId>,
+    /// Also record kinetic and potential energy (J).
+    pub energy: bool,
+}
+
+/// The `[ballast]` section, kept raw for the Ballast subsystem, which validates it with its own
+/// types (see [`RawSection::deserialize`], which reports errors located in the model file).
+#[derive(Clone, Debug)]
+pub struct RawSection {
+    /// The section as a TOML table.
+    pub table: toml::Table,
+    /// The model file it was read from.
+    pub file: PathBuf,
+    /// Line of the `[ballast]` header (1-based).
+    pub line: usize,
+    /// Column of the `[ballast]` header (1-based).
+    pub column: usize,
+    /// Byte span of the section's header in the model file's text.
+    pub span: std::ops::Range<usize>,
+    pub(crate) source: Arc<Source>,
+}
+
+impl RawSection {
+    /// Deserializes the section into `T` (whose types should `deny_unknown_fields`), with errors
+    /// located in the model file: `model.toml:31:1: ballast.box.width: invalid type: ...`.
+    pub fn deserialize<T: serde::de::DeserializeOwned>(&self) -> Result<T, ModelError> {
+        let prefix = ElemPath::root().key("ballast");
+        let at = || self.source.locate(&prefix);
+        let doc = toml::de::DeTable::parse(&self.source.text).map_err(|e| ModelError::Syntax {
+            at: at(),
+            message: e.message().to_string(),
+        })?;
+        let value = doc
+            .into_inner()
+            .remove("ballast")
+            .ok_or_else(|| ModelError::MissingKey {
+                at: at(),
+                key: "ballast".into(),
+                hint: String::new(),
+            })?;
+        let de = toml::de::ValueDeserializer::from(value);
+        serde_path_to_error::deserialize(de)
+            .map_err(|e| self.source.serde_error(e.path(), e.inner(), &prefix))
+    }
+
+    /// The location of a key inside the section, written like `box.width` or
+    /// `fractions[2].ratio` (relative to `[ballast]`); for semantic errors of the subsystem.
+    pub fn locate(&self, path: &str) -> Location {
+        let mut p = ElemPath::root().key("ballast");
+        for part in path.split('.').filter(|s| !s.is_empty()) {
+            let mut pieces = part.split('[');
+            if let Some(key) = pieces.next()
+                && !key.is_empty()
+            {
+                p = p.key(key);
+            }
+            for ix in pieces {
+                if let Ok(i) = ix.trim_end_matches(']').parse::<usize>() {
+                    p = p.index(i);
+                }
+            }
+        }
+        self.source.locate(&p)
+    }
+}
+
+/// A loaded model: the compiled core model and what it was made of.
+#[derive(Debug)]
+pub struct LoadedModel {
+    /// The compiled model, ready for [`mbs_core::Simulation::new`].
+    pub model: Arc<Model>,
+    /// The file as parsed (URDF includes not expanded), for write-back and summaries.
+    pub file: ModelFile,
+    /// What each `[[urdf]]` include imported, in include order.
+    pub imported: Vec<ImportedRobot>,
+    /// The raw `[ballast]` section, if any.
+    pub ballast: Option<RawSection>,
+    /// What to record.
+    pub output: OutputOptions,
+    /// The model file.
+    pub source_path: PathBuf,
+}
+
+impl LoadedModel {
+    /// The file with every URDF include replaced by the bodies and joints it imported: a
+    /// self-contained model that can be written anywhere.
+    pub fn expanded_file(&self) -> ModelFile {
+        let mut f = self.file.clone();
+        for robot in &self.imported {
+            f.bodies.extend(robot.bodies.iter().cloned());
+            f.joints.extend(robot.joints.iter().cloned());
+        }
+        f.urdf.clear();
+        f
+    }
+
+    /// A listing of bodies, dofs, drives, forces and options (what `ballast check` prints).
+    pub fn summary(&self) -> ModelSummary {
+        let m = &self.model;
+        ModelSummary {
+            name: m.name.clone(),
+            file: self.source_path.clone(),
+            plane: m.plane,
+            gravity: [m.gravity.x, m.gravity.y],
+            bodies: m
+                .bodies
+                .iter()
+                .enumerate()
+                .map(|(i, b)| BodySummary {
+                    name: b.name.clone(),
+                    mass: b.mass,
+                    inertia: b.inertia,
+                    outline_vertices: b.surface.as_ref().map_or(0, |s| s.outline.len()),
+                    parent: m.joints[i]
+                        .parent
+                        .map_or_else(|| "base".to_string(), |p| m.bodies[p.0].name.clone()),
+                    prescribed: m.is_prescribed(BodyId(i)),
+                })
+                .collect(),
+            dofs: m
+                .dofs
+                .iter()
+                .map(|d| DofSummary {
+                    name: d.name.clone(),
+                    joint: m.joints[d.joint].name.clone(),
+                    kind: d.kind,
+                    initial_value: d.initial_value,
+                    initial_rate: d.initial_rate,
+                })
+                .collect(),
+            drives: m
+                .drives
+                .iter()
+                .map(|d| (d.name.clone(), drive_kind(&d.drive).to_string()))
+                .collect(),
+            forces: m
+                .forces
+                .iter()
+                .map(|f| (f.name.clone(), f.element.kind().to_string()))
+                .collect(),
+            options: m.options,
+            ballast: self.ballast.is_some(),
+        }
+    }
+}
+
+/// One body in a [`ModelSummary`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodySummary {
+    /// Name.
+    pub name: String,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Moment of inertia about the centre of mass (kg m^2).
+    pub inertia: f64,
+    /// Number of outline vertices (0 without an outline).
+    pub outline_vertices: usize,
+    /// Name of the parent body, or `"base"`.
+    pub parent: String,
+    /// True when the body has no degree of freedom on its path (fixed or fully driven).
+    pub prescribed: bool,
+}
+
+/// One degree of freedom in a [`ModelSummary`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct DofSummary {
+    /// Name.
+    pub name: String,
+    /// Its joint.
+    pub joint: String,
+    /// Length or angle.
+    pub kind: DofKind,
+    /// Initial value (m or rad).
+    pub initial_value: f64,
+    /// Initial rate (m/s or rad/s).
+    pub initial_rate: f64,
+}
+
+/// What a model contains, for `ballast check`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelSummary {
+    /// Model name.
+    pub name: String,
+    /// Model file.
+    pub file: PathBuf,
+    /// Plane.
+    pub plane: mbs_core::Plane,
+    /// Gravity `[u, w]` (m/s^2).
+    pub gravity: [f64; 2],
+    /// Bodies in tree order.
+    pub bodies: Vec<BodySummary>,
+    /// Degrees of freedom in model order.
+    pub dofs: Vec<DofSummary>,
+    /// Drives: `(name, kind)`.
+    pub drives: Vec<(String, String)>,
+    /// Force elements, gravity included: `(name, kind)`.
+    pub forces: Vec<(String, String)>,
+    /// Integrator options.
+    pub options: SimOptions,
+    /// True when the model has a `[ballast]` section.
+    pub ballast: bool,
+}
+
+impl fmt::Display for ModelSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "model \"{}\" ({})", self.name, self.file.display())?;
+        writeln!(
+            f,
+            "  plane {}, gravity [{}, {}] m/s^2",
+            self.plane, self.gravity[0], self.gravity[1]
+        )?;
+        writeln!(f, "  bodies ({}):", self.bodies.len())?;
+        for b in &self.bodies {
+            writeln!(
+                f,
+                "    {:<20} mass {} kg, inertia {} kg m^2, parent {}{}{}",
+                b.name,
+                b.mass,
+                b.inertia,
+                b.parent,
+                if b.outline_vertices > 0 {
+                    format!(", outline {} vertices", b.outline_vertices)
+                } else {
+                    String::new()
+                },
+                if b.prescribed { ", prescribed" } else { "" }
+            )?;
+        }
+        writeln!(f, "  degrees of freedom ({}):", self.dofs.len())?;
+        for d in &self.dofs {
+            let (unit, rate) = match d.kind {
+                DofKind::Translation => ("m", "m/s"),
+                DofKind::Rotation => ("rad", "rad/s"),
+            };
+            writeln!(
+                f,
+                "    {:<20} {:?} in joint \"{}\", initial {} {unit}, rate {} {rate}",
+                d.name, d.kind, d.joint, d.initial_value, d.initial_rate
+            )?;
+        }
+        writeln!(f, "  drives ({}):", self.drives.len())?;
+        for (n, k) in &self.drives {
+            writeln!(f, "    {n:<20} {k}")?;
+        }
+        writeln!(f, "  forces ({}):", self.forces.len())?;
+        for (n, k) in &self.forces {
+            writeln!(f, "    {n:<20} {k}")?;
+        }
+        let o = &self.options;
+        writeln!(
+            f,
+            "  integrator: {}, step {} s{}, end {} s, jacobian {} ({}), newton tol {} max {} halvings {}{}",
+            o.method.name(),
+            o.step,
+            o.auto_step
+                .map_or(String::new(), |s| format!(" (auto, safety {s})")),
+            o.end_time,
+            match o.jacobian {
+                mbs_core::JacobianPolicy::BlockDiagonal => "block-diagonal",
+                mbs_core::JacobianPolicy::Full => "full",
+                mbs_core::JacobianPolicy::None => "none",
+            },
+            match o.jacobian_update {
+                mbs_core::JacobianUpdate::EveryIteration => "every-iteration",
+                mbs_core::JacobianUpdate::EveryStep => "every-step",
+            },
+            o.newton.tolerance,
+            o.newton.max_iterations,
+            o.newton.max_halvings,
+            o.adaptive.map_or(String::new(), |a| format!(
+                ", adaptive tol {} step [{}, {}] s",
+                a.tolerance, a.min_step, a.max_step
+            )),
+        )?;
+        if self.ballast {
+            writeln!(
+                f,
+                "  [ballast] section present (checked by the ballast subsystem)"
+            )?;
+        }
+        Ok(())
+    }
+}
+
+fn drive_kind(d: &Drive) -> &'static str {
+    match d {
+        Drive::Constant { .. } => "constant",
+        Drive::Linear { .. } => "linear",
+        Drive::Ramp { .. } => "ramp",
+        Drive::Sine { .. } => "sine",
+        Drive::SmoothStep { .. } => "smooth_step",
+        Drive::Table { .. } => "table",
+        Drive::Sum { .. } => "sum",
+    }
+}

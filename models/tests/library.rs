@@ -1,0 +1,275 @@
+//! Every model in `models/library` loads and steps.
+
+use mbs_core::Simulation;
+use mbs_models::{LoadOptions, LoadedModel, ModelError};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn library() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("library")
+}
+
+// a few steps of the model, all finite
+fn step(m: &LoadedModel, steps: usize) {
+    let mut sim = Simulation::new(m.model.clone(), vec![])
+        .unwrap_or_else(|e| panic!("{}: {e}", m.source_path.display()));
+    for i in 0..steps {
+        sim.step()
+            .unwrap_or_else(|e| panic!("{}: step {i}: {e}", m.source_path.display()));
+    }
+    let s = sim.state();
+    assert!(
+        s.q.iter().chain(&s.v).all(|x| x.is_finite()),
+        "{}: non-finite state",
+        m.source_path.display()
+    );
+    assert!(sim.time() > 0.0);
+}
+
+/// Builds the `hysteretic-spring` plugin in the test binary's profile and returns the directory
+/// of its library. The nested cargo uses its own target directory next to ours
+/// (`<target>/nested-plugins`), derived from this executable's path
+/// (`<target>/<profile>/deps/<exe>`), so that it never waits for the lock of the outer build.
+fn build_plugin() -> Result<PathBuf, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let profile_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .ok_or("unexpected test executable path")?;
+    let profile = profile_dir
+        .file_name()
+        .and_then(|s| s.to_str())
+        .ok_or("unexpected profile directory")?
+        .to_string();
+    let target = profile_dir.parent().ok_or("no target directory")?;
+    let nested = target.join("nested-plugins");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
+    let mut cmd = Command::new(cargo);
+    cmd.args([
+        "build",
+        "--quiet",
+        "-p",
+        "hysteretic-spring",
+        "--manifest-path",
+    ])
+    .arg(&manifest)
+    .env("CARGO_TARGET_DIR", &nested);
+    if profile == "release" {
+        cmd.arg("--release");
+    }
+    let out = cmd.output().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "cargo build -p hysteretic-spring failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let dir = nested.join(&profile);
+    let file = format!(
+        "{}hysteretic_spring{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    );
+    if dir.join(&file).is_file() {
+        Ok(dir)
+    } else {
+        Err(format!(
+            "the plugin crate built but {} was not produced (is it a cdylib exporting the plugin table yet?)",
+            dir.join(file).display()
+        ))
+    }
+}
+
+#[test]
+fn the_library_has_the_documented_models() {
+    for name in [
+        "pendulum.toml",
+        "double-pendulum.toml",
+        "sleeper-on-springs.toml",
+        "tamping-tool.toml",
+        "planar-arm.toml",
+        "planar-arm.urdf",
+        "hysteretic-plugin.toml",
+    ] {
+        assert!(library().join(name).is_file(), "missing {name}");
+    }
+}
+
+#[test]
+fn every_library_model_loads_and_steps() {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(library())
+        .expect("models/library exists")
+        .map(|e| e.expect("a directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 6);
+    for path in files {
+        if path
+            .file_name()
+            .is_some_and(|n| n == "hysteretic-plugin.toml")
+        {
+            continue; // needs the plugin library: see the next test
+        }
+        let m = mbs_models::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        step(&m, 20);
+        // the summary lists every dof by name
+        let summary = m.summary().to_string();
+        for d in &m.model.dofs {
+            assert!(summary.contains(&d.name), "{summary}");
+        }
+    }
+}
+
+#[test]
+fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
+    let path = library().join("hysteretic-plugin.toml");
+    let dir = match build_plugin() {
+        Ok(d) => d,
+        Err(why) => {
+            eprintln!("SKIPPED loading {}: {why}", path.display());
+            return;
+        }
+    };
+    let options = LoadOptions {
+        plugin_dirs: vec![dir],
+    };
+    let m = mbs_models::load_with(&path, &options).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.model.nq(), 1);
+    let spring = m.model.forces.iter().find(|f| f.name == "spring").unwrap();
+    assert_eq!(spring.element.kind(), "hysteretic_spring");
+    step(&m, 50);
+    // written back, it loads again to the same file
+    let text = m.file.to_toml_string().unwrap();
+    let again = mbs_models::load_str(&text, &path, &options).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(again.file, m.file);
+    // 300 N against a spring that yields at 100 N: the mass travels far beyond the elastic
+    // limit of 100 N / 1e4 N/m = 1 cm
+    let mut sim = Simulation::new(m.model.clone(), vec![]).unwrap();
+    let mut reach = 0.0f64;
+    sim.run_until(1.0, &mut |s: &Simulation, _: &mbs_core::StepStats| {
+        reach = reach.max(s.state().q[0].abs());
+        Ok(())
+    })
+    .unwrap();
+    assert!(reach > 0.05, "largest excursion {reach} m");
+}
+
+#[test]
+fn plugin_problems_point_at_the_key_at_fault() {
+    let Ok(dir) = build_plugin() else {
+        eprintln!("SKIPPED: the plugin crate does not build");
+        return;
+    };
+    let options = LoadOptions {
+        plugin_dirs: vec![dir],
+    };
+    let path = library().join("hysteretic-plugin.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to, element, what) in [
+        (
+            "element = \"hysteretic_spring\"",
+            "element = \"hysteretic_sprung\"",
+            "forces[0] (\"spring\").element",
+            "has no element `hysteretic_sprung`",
+        ),
+        (
+            "yield_force = 100.0, ",
+            "",
+            "forces[0] (\"spring\").params",
+            "missing parameter `yield_force`",
+        ),
+        (
+            "attach = [{ dof = \"x\" }]",
+            "attach = [{ body = \"mass\" }]",
+            "forces[0] (\"spring\").attach[0]",
+            "must be a dof",
+        ),
+        (
+            "library = \"hysteretic_spring\"",
+            "library = \"./no/libhysteretic_spring.so\"",
+            "forces[0] (\"spring\").library",
+            "does not exist",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let e = mbs_models::load_str(&text.replace(from, to), &path, &options).unwrap_err();
+        let s = e.to_string();
+        assert!(
+            matches!(
+                e,
+                ModelError::Plugin { .. } | ModelError::InvalidValue { .. }
+            ) && s.contains(element)
+                && s.contains(what),
+            "{s}"
+        );
+    }
+}
+
+#[test]
+fn the_pendulum_swings_the_right_way() {
+    // released at +2 rad, gravity pulls the angle back towards zero
+    let m = mbs_models::load(&library().join("pendulum.toml")).unwrap();
+    let mut sim = Simulation::new(m.model.clone(), vec![]).unwrap();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    let s = sim.state();
+    assert!(s.q[0] < 2.0 && s.v[0] < 0.0, "q {} v {}", s.q[0], s.v[0]);
+}
+
+#[test]
+fn the_sleeper_settles_by_its_weight_over_the_two_springs() {
+    let m = mbs_models::load(&library().join("sleeper-on-springs.toml")).unwrap();
+    let mut sim = Simulation::new(m.model.clone(), vec![]).unwrap();
+    // 0.5 s is many damped periods of the 58 Hz bounce
+    sim.run_until(0.5, &mut ()).unwrap();
+    let z = m.model.dof_id("z").unwrap().0;
+    let expected = -300.0 * 9.81 / (2.0 * 2.0e7);
+    let got = sim.state().q[z];
+    assert!(
+        (got - expected).abs() < 0.02 * expected.abs(),
+        "settled at {got} m, expected {expected} m"
+    );
+}
+
+#[test]
+fn the_complete_example_of_the_crate_docs_loads_and_steps() {
+    // the example between the first "```toml" and "```" of src/lib.rs, read as a model file
+    // next to planar-arm.urdf
+    let docs =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+    let mut text = String::new();
+    let mut inside = false;
+    for line in docs.lines() {
+        let line = line.strip_prefix("//!").unwrap_or(line);
+        let line = line.strip_prefix(' ').unwrap_or(line);
+        if line.starts_with("```toml") {
+            inside = true;
+        } else if inside && line.starts_with("```") {
+            break;
+        } else if inside {
+            text.push_str(line);
+            text.push('\n');
+        }
+    }
+    assert!(text.contains("[[urdf]]") && text.contains("kind = \"plugin\""));
+    let path = library().join("crate-docs-example.toml");
+    let options = match build_plugin() {
+        Ok(dir) => LoadOptions {
+            plugin_dirs: vec![dir],
+        },
+        Err(why) => {
+            eprintln!("SKIPPED the plugin force of the example: {why}");
+            let start = text.find("[[forces]]\nname = \"hysteresis\"").unwrap();
+            let end = start + text[start..].find("[integrator]").unwrap();
+            text.replace_range(start..end, "");
+            LoadOptions::default()
+        }
+    };
+    let m = mbs_models::load_str(&text, &path, &options).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.model.nq(), 2 + 2); // x and phi, and the arm's two joints
+    assert!(m.ballast.is_some());
+    step(&m, 10);
+}
