@@ -69,6 +69,10 @@ pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<Loaded
         .map(Path::to_path_buf)
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or_else(|| PathBuf::from("."));
+    let ballast_setup = match &file.ballast {
+        Some(table) => Some(crate::ballast::resolve(&src, table, &dir)?),
+        None => None,
+    };
     let mut c = Compiler {
         src: &src,
         file: &file,
@@ -77,6 +81,7 @@ pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<Loaded
         bodies: Vec::new(),
         joints: Vec::new(),
         plugins: mbs_plugin_host::PluginRegistry::new(),
+        ballast: ballast_setup.as_ref().map(|b| &b.params),
     };
     let (model, imported, output) = c.compile()?;
     let ballast = file.ballast.as_ref().map(|table| {
@@ -97,6 +102,7 @@ pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<Loaded
         file,
         imported,
         ballast,
+        ballast_setup,
         output,
         source_path: path.to_path_buf(),
     })
@@ -119,6 +125,8 @@ struct Compiler<'a> {
     joints: Vec<Entry<JointDef>>,
     // plugin libraries loaded for this model (elements keep their own library alive)
     plugins: mbs_plugin_host::PluginRegistry,
+    // the ballast parameters, whose box joins the main system
+    ballast: Option<&'a mbs_ballast::BallastParams>,
 }
 
 // the structure of the model (everything but forces), with name tables
@@ -622,6 +630,25 @@ impl Compiler<'_> {
             }
         }
 
+        // the hard box of the ballast joins the main system (its names are reserved)
+        if let Some(params) = self.ballast {
+            for e in &self.bodies {
+                if mbs_ballast::hard_box::BOX_BODIES.contains(&e.def.name.as_str()) {
+                    return Err(self.invalid(
+                        &self.name_path(&e.path, e.from_file),
+                        format!(
+                            "\"{}\" is the name of a box body of the [ballast] section",
+                            e.def.name
+                        ),
+                    ));
+                }
+            }
+            let bx = mbs_ballast::hard_box::hard_box(params, bodies.len(), drives.len());
+            bodies.extend(bx.bodies);
+            joints.extend(bx.joints);
+            drives.extend(bx.drives);
+        }
+
         Ok(Structure {
             parts: ModelParts {
                 name: self.file.model.name.clone(),
@@ -691,6 +718,9 @@ impl Compiler<'_> {
     }
 
     fn sim_options(&self) -> Result<SimOptions, ModelError> {
+        if let Some(o) = self.options.options {
+            return Ok(o);
+        }
         let d = SimOptions::default();
         let s: &IntegratorSection = &self.file.integrator;
         let p = ElemPath::root().key("integrator");

@@ -138,7 +138,20 @@
 //! offset = [0.0, 1.0]               # m, root link's frame in the parent's frame
 //! angle_deg = 0.0                   # or angle (rad)
 //!
-//! [ballast]                         # kept raw: validated by the Ballast subsystem
+//! [ballast]                         # the Ballast subsystem (module `ballast`)
+//! geometry_file = "test1.bst"       # geometry statistics, relative to this file
+//! seed = 3                          # particle shapes and orientations
+//! [ballast.box]
+//! width = 1.0                       # m, filled area
+//! height = 1.0                      # m
+//! wall_thickness = 0.1              # m
+//! [ballast.infill]
+//! count = 10                        # particles
+//! width = 0.9                       # m, centred at u = 0
+//! [ballast.contact.particle]        # walls and bodies default to the same constants
+//! frequency = 100.0                 # Hz, partial contact frequency k_c / (2 pi)
+//! damping_ratio = 0.3
+//! friction = 0.5
 //! ```
 //!
 //! ## Chains
@@ -239,6 +252,7 @@
 //! parameter the element declares must be given), and the element's ports are checked against
 //! `attach`. Errors name the library path and the element, parameter or symbol at fault.
 
+pub mod ballast;
 pub mod compile;
 pub mod error;
 pub mod loaded;
@@ -248,6 +262,7 @@ mod source;
 pub mod urdf;
 mod writer;
 
+pub use ballast::BallastSetup;
 pub use compile::{load, load_str, load_with, parse_str};
 pub use error::{Location, ModelError};
 pub use loaded::{

@@ -16,6 +16,9 @@ pub struct LoadOptions {
     /// Directories searched first for plugin libraries given by bare name; then come the model
     /// file's directory, `MBS_PLUGIN_PATH` and the executable's directory.
     pub plugin_dirs: Vec<PathBuf>,
+    /// Integrator options that replace the model's `[integrator]` section (command-line
+    /// overrides).
+    pub options: Option<SimOptions>,
 }
 
 /// What the time series records, resolved against the model.
@@ -101,6 +104,8 @@ pub struct LoadedModel {
     pub imported: Vec<ImportedRobot>,
     /// The raw `[ballast]` section, if any.
     pub ballast: Option<RawSection>,
+    /// The resolved Ballast subsystem (parameters and geometry), if the model has one.
+    pub ballast_setup: Option<crate::ballast::BallastSetup>,
     /// What to record.
     pub output: OutputOptions,
     /// The model file.
@@ -108,8 +113,58 @@ pub struct LoadedModel {
 }
 
 impl LoadedModel {
-    /// The file with every URDF include replaced by the bodies and joints it imported: a
-    /// self-contained model that can be written anywhere.
+    /// The resolved Ballast subsystem, if any.
+    pub fn ballast_setup(&self) -> Option<&crate::ballast::BallastSetup> {
+        self.ballast_setup.as_ref()
+    }
+
+    /// Fresh subsystems for [`mbs_core::Simulation::restore`]: an empty Ballast subsystem with
+    /// the model's parameters (the snapshot holds its particles).
+    pub fn subsystems(&self) -> Result<Vec<Box<dyn mbs_core::Subsystem>>, ModelError> {
+        let mut out: Vec<Box<dyn mbs_core::Subsystem>> = Vec::new();
+        if let Some(b) = &self.ballast_setup {
+            out.push(Box::new(b.empty().map_err(|e| self.ballast_error(e))?));
+        }
+        Ok(out)
+    }
+
+    /// A simulation at t = 0: the main system and, if the model has one, the Ballast
+    /// subsystem with its medium generated and placed.
+    pub fn simulation(&self) -> Result<mbs_core::Simulation, ModelError> {
+        let mut subs: Vec<Box<dyn mbs_core::Subsystem>> = Vec::new();
+        if let Some(b) = &self.ballast_setup {
+            subs.push(Box::new(b.medium().map_err(|e| self.ballast_error(e))?));
+        }
+        mbs_core::Simulation::new(self.model.clone(), subs).map_err(|e| ModelError::InvalidValue {
+            at: self.integrator_location(),
+            message: e.to_string(),
+        })
+    }
+
+    fn ballast_error(&self, e: mbs_ballast::BallastError) -> ModelError {
+        let at = match (&self.ballast, &e) {
+            (Some(raw), mbs_ballast::BallastError::InfillTooSmall { .. }) => raw.locate("infill"),
+            (Some(raw), _) => raw.locate(""),
+            (None, _) => self.integrator_location(),
+        };
+        ModelError::InvalidValue {
+            at,
+            message: e.to_string(),
+        }
+    }
+
+    fn integrator_location(&self) -> Location {
+        Location {
+            file: Arc::from(self.source_path.as_path()),
+            line: 1,
+            column: 1,
+            path: "integrator".into(),
+        }
+    }
+
+    /// The file with every URDF include replaced by the bodies and joints it imported, and the
+    /// ballast section by its effective parameters with the geometry inline: a self-contained
+    /// model that can be written anywhere.
     pub fn expanded_file(&self) -> ModelFile {
         let mut f = self.file.clone();
         for robot in &self.imported {
@@ -117,6 +172,16 @@ impl LoadedModel {
             f.joints.extend(robot.joints.iter().cloned());
         }
         f.urdf.clear();
+        // the ballast section with its effective parameters and the geometry inline
+        if let Some(b) = &self.ballast_setup {
+            let mut p = b.params.clone();
+            p.version = None;
+            p.geometry_file = None;
+            p.geometry = Some(b.stats.clone());
+            if let Ok(t) = toml::Table::try_from(&p) {
+                f.ballast = Some(t);
+            }
+        }
         f
     }
 

@@ -127,13 +127,14 @@ fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
     let path = library().join("hysteretic-plugin.toml");
     let dir = match build_plugin() {
         Ok(d) => d,
-        Err(why) => {
-            eprintln!("SKIPPED loading {}: {why}", path.display());
-            return;
-        }
+        Err(why) => panic!(
+            "the example plugin must build to load {}: {why}",
+            path.display()
+        ),
     };
     let options = LoadOptions {
         plugin_dirs: vec![dir],
+        ..Default::default()
     };
     let m = mbs_models::load_with(&path, &options).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(m.model.nq(), 1);
@@ -159,11 +160,11 @@ fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
 #[test]
 fn plugin_problems_point_at_the_key_at_fault() {
     let Ok(dir) = build_plugin() else {
-        eprintln!("SKIPPED: the plugin crate does not build");
-        return;
+        panic!("the plugin crate does not build");
     };
     let options = LoadOptions {
         plugin_dirs: vec![dir],
+        ..Default::default()
     };
     let path = library().join("hysteretic-plugin.toml");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -259,14 +260,9 @@ fn the_complete_example_of_the_crate_docs_loads_and_steps() {
     let options = match build_plugin() {
         Ok(dir) => LoadOptions {
             plugin_dirs: vec![dir],
+            ..Default::default()
         },
-        Err(why) => {
-            eprintln!("SKIPPED the plugin force of the example: {why}");
-            let start = text.find("[[forces]]\nname = \"hysteresis\"").unwrap();
-            let end = start + text[start..].find("[integrator]").unwrap();
-            text.replace_range(start..end, "");
-            LoadOptions::default()
-        }
+        Err(why) => panic!("the example plugin must build: {why}"),
     };
     let m = mbs_models::load_str(&text, &path, &options).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(m.model.nq(), 2 + 2); // x and phi, and the arm's two joints

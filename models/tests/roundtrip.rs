@@ -83,59 +83,6 @@ fn library_models_survive_write_and_reload() {
     }
 }
 
-#[test]
-fn the_ballast_section_is_kept_raw_and_written_back() {
-    let text = r#"
-version = 1
-[model]
-name = "box"
-
-[ballast]
-seed = 7
-geometry = "granite.bst"
-[ballast.box]
-width = 1.2
-"#;
-    let path = Path::new("box.toml");
-    let m = mbs_models::load_str(text, path, &LoadOptions::default()).unwrap();
-    let raw = m.ballast.as_ref().expect("a raw [ballast] section");
-    assert_eq!(raw.line, 6);
-    assert_eq!(raw.table["seed"].as_integer(), Some(7));
-    let again = roundtrip(&m.file, path);
-    assert_eq!(again.ballast.map(|b| b.table), Some(raw.table.clone()));
-}
-
-#[test]
-fn the_ballast_section_deserializes_with_located_errors() {
-    #[derive(serde::Deserialize, Debug)]
-    #[serde(deny_unknown_fields)]
-    #[allow(dead_code)]
-    struct Section {
-        seed: u64,
-        r#box: BoxSection,
-    }
-    #[derive(serde::Deserialize, Debug)]
-    #[serde(deny_unknown_fields)]
-    #[allow(dead_code)]
-    struct BoxSection {
-        width: f64,
-    }
-    let text = "version = 1\n[model]\nname = \"b\"\n\n[ballast]\nseed = 7\n[ballast.box]\nwidth = \"wide\"\n";
-    let m = mbs_models::load_str(text, Path::new("b.toml"), &LoadOptions::default()).unwrap();
-    let raw = m.ballast.unwrap();
-    let e = raw.deserialize::<Section>().unwrap_err().to_string();
-    assert!(
-        e.starts_with("b.toml:8:9: ballast.box.width: invalid type"),
-        "{e}"
-    );
-    let at = raw.locate("box.width");
-    assert_eq!((at.line, at.path.as_str()), (8, "ballast.box.width"));
-    let ok = "version = 1\n[model]\nname = \"b\"\n[ballast]\nseed = 7\nbox = { width = 1.5 }\n";
-    let m = mbs_models::load_str(ok, Path::new("b.toml"), &LoadOptions::default()).unwrap();
-    let s: Section = m.ballast.unwrap().deserialize().unwrap();
-    assert_eq!((s.seed, s.r#box.width), (7, 1.5));
-}
-
 // a drive of every kind, built from a few numbers
 fn drive_text(kind: u8, a: f64, b: f64, c: f64) -> String {
     let (lo, hi) = (a.min(b), a.max(b) + 0.5);

@@ -214,6 +214,9 @@ pub struct Ballast {
     points: Vec<Vec<ContactPoint>>,
     /// Narrow-phase calls in the last detection (particle pairs and body tests).
     pub narrow_calls: usize,
+    /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
+    /// impacts: penetrations should stay well below the particle size).
+    pub tracked: u64,
     /// Time since which the medium has been at rest by the fill criterion (saved, so that a
     /// resumed fill stops at the same step).
     pub rest_since: Option<f64>,
@@ -261,6 +264,7 @@ impl Ballast {
             poses_q: Vec::new(),
             points: Vec::new(),
             narrow_calls: 0,
+            tracked: 0,
             rest_since: None,
         })
     }
@@ -515,6 +519,82 @@ impl Ballast {
         (s, slot)
     }
 
+    // True when the point `local` (edge body's frame) is under edge k: inside the body, below
+    // the edge's line by less than the inscribed radius, within the edge's extent widened by
+    // the sensitivity depth.
+    fn under_edge(es: &Shape, k: usize, local: Vec2) -> bool {
+        let d = local - es.vertices[k];
+        let depth = -d.dot(&es.normals[k]);
+        let along = d.dot(&es.edge_dirs[k]);
+        depth > 0.0
+            && depth < es.inscribed_radius
+            && along >= -es.delta
+            && along <= es.lengths[k] + es.delta
+            && mbs_core::geometry::point_in_polygon(&es.vertices, local)
+    }
+
+    // The edge of a vertex contact. The sensitivity areas give the edge of smallest depth;
+    // near a corner of the edge body that choice is ambiguous and can be wrong: a corner of
+    // an equal square pressed face to face lies closer to the side edge than to the face it
+    // came through, and the side edge's tiny depth pushes along the face, so the bodies sink
+    // into each other. So, among that edge and its two neighbours (when the vertex is under
+    // them), an edge that faces one of the vertex's own adjacent edges clearly better (by 0.2
+    // in the cosine) wins; failing that, the edge of the last step is kept while the vertex is
+    // under it (hysteresis); failing that, the sensitivity areas decide.
+    fn choose_edge(
+        &self,
+        key: &ContactKey,
+        cp: &ContactPoint,
+        vs: &Shape,
+        v_angle: f64,
+        es: &Shape,
+        e_pose: &Pose2,
+    ) -> u16 {
+        if vs.kind != ShapeKind::Polygon || es.kind != ShapeKind::Polygon || cp.edge == NO_FEATURE {
+            return cp.edge;
+        }
+        let local = e_pose.inverse_transform_point(cp.point);
+        let n = es.len();
+        let nv = vs.len();
+        let v = cp.vertex as usize;
+        // the vertex's adjacent edge normals, in the edge body's frame
+        let rel = v_angle - e_pose.angle;
+        let own = [
+            mbs_core::math::rotate(vs.normals[(v + nv - 1) % nv], rel),
+            mbs_core::math::rotate(vs.normals[v], rel),
+        ];
+        let facing = |k: usize| {
+            own.iter()
+                .map(|a| -a.dot(&es.normals[k]))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let k0 = cp.edge as usize;
+        let mut best = k0;
+        let mut best_facing = facing(k0);
+        for k in [(k0 + n - 1) % n, (k0 + 1) % n] {
+            if Self::under_edge(es, k, local) && facing(k) > best_facing + 0.2 {
+                best = k;
+                best_facing = facing(k);
+            }
+        }
+        if best != k0 {
+            return best as u16;
+        }
+        if let Some(&slot) = self.history.get(key) {
+            let c = &self.slots[slot as usize];
+            let k = c.edge as usize;
+            if c.stamp == self.stamp
+                && c.edge != cp.edge
+                && k < n
+                && Self::under_edge(es, k, local)
+                && facing(k) + 0.2 >= facing(k0)
+            {
+                return c.edge;
+            }
+        }
+        cp.edge
+    }
+
     // keeps only the live entries, in key order (also the form that is saved)
     fn live_history(&self) -> Vec<(ContactKey, Committed)> {
         let mut h: Vec<(ContactKey, Committed)> = self
@@ -754,11 +834,15 @@ impl Subsystem for Ballast {
                     vertex: cp.vertex,
                     edge_body: self.info[ei].id,
                 };
+                let e_pose = Self::pose_of(q, ei);
+                let mut cp = *cp;
+                cp.edge = self.choose_edge(&key, &cp, vs, q[3 * vi + 2], es, &e_pose);
+                let cp = &cp;
                 let (history, slot) = self.committed(&key, cp.edge, es);
                 contacts.push(Contact {
                     v: BodyRef::Particle(vi as u32),
                     e: BodyRef::Particle(ei as u32),
-                    geometry: Self::geometry(vs, es, cp, &Self::pose_of(q, ei)),
+                    geometry: Self::geometry(vs, es, cp, &e_pose),
                     key,
                     edge: cp.edge,
                     pair: PairType::Particle,
@@ -823,6 +907,13 @@ impl Subsystem for Ballast {
                         vertex: cp.vertex,
                         edge_body: eid,
                     };
+                    let mut cp = *cp;
+                    let v_angle = match v {
+                        BodyRef::Particle(i) => q[3 * i as usize + 2],
+                        BodyRef::Body(_) => bpose.angle,
+                    };
+                    cp.edge = self.choose_edge(&key, &cp, vs, v_angle, es, &e_pose);
+                    let cp = &cp;
                     let pair = PairType::Body(role);
                     let (history, slot) = self.committed(&key, cp.edge, es);
                     contacts.push(Contact {
@@ -837,6 +928,70 @@ impl Subsystem for Ballast {
                         slot,
                     });
                 }
+            }
+        }
+        // contacts that carried force in the last step and that the sensitivity areas lost
+        // (a vertex deeper than delta) stay tracked while the vertex is inside the other body
+        let mut claimed = vec![false; self.slots.len()];
+        for c in &contacts {
+            if c.slot != NO_SLOT {
+                claimed[c.slot as usize] = true;
+            }
+        }
+        let env_bodies = env.contact_bodies();
+        let previous = std::mem::take(&mut self.contacts);
+        for (c, r) in previous.iter().zip(&self.results) {
+            let Geometry::VertexEdge { rho, .. } = c.geometry else {
+                continue;
+            };
+            // the slot numbers of the last step may have been renumbered: look the key up
+            let Some(&live) = self.history.get(&c.key) else {
+                continue;
+            };
+            if r.law.normal <= 0.0 || claimed[live as usize] {
+                continue;
+            }
+            let (vpose, epose, eshape) = match (c.v, c.e) {
+                (BodyRef::Particle(a), BodyRef::Particle(b)) => (
+                    Self::pose_of(q, a as usize),
+                    Self::pose_of(q, b as usize),
+                    &self.shapes[b as usize],
+                ),
+                (BodyRef::Particle(a), BodyRef::Body(k)) => (
+                    Self::pose_of(q, a as usize),
+                    Pose2::new(
+                        env_bodies[k as usize].com,
+                        env_bodies[k as usize].frame.angle,
+                    ),
+                    &self.body_shapes[k as usize],
+                ),
+                (BodyRef::Body(k), BodyRef::Particle(b)) => (
+                    Pose2::new(
+                        env_bodies[k as usize].com,
+                        env_bodies[k as usize].frame.angle,
+                    ),
+                    Self::pose_of(q, b as usize),
+                    &self.shapes[b as usize],
+                ),
+                _ => continue,
+            };
+            let p = vpose.transform_point(rho);
+            let local = epose.inverse_transform_point(p);
+            let pv = Pose::new(vpose.pos.x, vpose.pos.y, vpose.angle);
+            let pe = Pose::new(epose.pos.x, epose.pos.y, epose.angle);
+            let depth = contact::frame(&c.geometry, &pv, &pe).delta;
+            if depth > 0.0
+                && depth < eshape.inscribed_radius
+                && mbs_core::geometry::point_in_polygon(&eshape.vertices, local)
+            {
+                let (history, slot) = self.committed(&c.key, c.edge, eshape);
+                claimed[live as usize] = true;
+                contacts.push(Contact {
+                    history,
+                    slot,
+                    ..*c
+                });
+                self.tracked += 1;
             }
         }
         self.contacts = contacts;
@@ -1080,22 +1235,61 @@ impl Subsystem for Ballast {
     }
 
     fn max_frequency(&self) -> Option<f64> {
-        let m_min = self.mass.iter().copied().fold(f64::INFINITY, f64::min);
+        // A contact at distance R from the centre of mass moves the contact point with
+        // effective mass 1 / (1/m + R^2/J): with the UM parametrization its frequency is
+        // k_c sqrt(1 + m R^2 / J). Up to Z = 6 stiff contacts (a dense 2-D packing) act in
+        // parallel: omega_max = k_c sqrt(Z (1 + m R^2 / J)).
+        //
+        // Explicit stability of a damped mode (symplectic Euler, velocity Verlet): with
+        // x = h omega, |trace| < 1 + det gives x^2 + 4 beta x - 4 < 0, i.e.
+        // x < 2 (sqrt(1 + beta^2) - beta), for the normal spring-dashpot; the sticking spring
+        // advanced by h v_t adds a damping c_t h, so 3 x^2 + 4 beta_t x - 4 < 0, i.e.
+        // x < (sqrt(16 beta_t^2 + 48) - 4 beta_t) / 6. The simulation takes
+        // h = safety * 2 / omega, so the reported omega is omega_max * 2 / x_crit.
+        const Z: f64 = 6.0;
+        let mut rot: f64 = 1.0;
+        let mut m_min = f64::INFINITY;
+        let mut damping_rate: f64 = 0.0;
+        let layer = self.params.ground_layer.as_ref();
+        for i in 0..self.len() {
+            let r = self.shapes[i].radius;
+            rot = rot.max(1.0 + self.mass[i] * r * r / self.inertia[i]);
+            m_min = m_min.min(self.mass[i]);
+            if let Some(l) = layer {
+                damping_rate = damping_rate
+                    .max(l.damping / self.mass[i])
+                    .max(l.angular_damping / self.inertia[i]);
+            }
+        }
         if !m_min.is_finite() {
             return None;
         }
         let p = &self.params;
-        let w = [
+        let mut omega: f64 = 0.0;
+        for pair in [
             p.pair(None),
             p.pair(Some(SurfaceRole::VerticalWall)),
             p.pair(Some(SurfaceRole::HorizontalWall)),
             p.pair(Some(SurfaceRole::External)),
-        ]
-        .iter()
-        .map(|c| c.frequency_for(m_min))
-        .fold(0.0, f64::max);
-        // several simultaneous contacts stiffen a particle: allow for a coordination of ~4
-        Some(2.0 * w)
+        ] {
+            let k = pair.constants(m_min);
+            if k.stiffness <= 0.0 {
+                continue;
+            }
+            let w = (k.stiffness / m_min).sqrt() * (Z * rot).sqrt();
+            let beta = k.damping / (2.0 * (k.stiffness * m_min).sqrt());
+            let mut x_crit = 2.0 * ((1.0 + beta * beta).sqrt() - beta);
+            if k.stick_stiffness > 0.0 && k.friction > 0.0 {
+                let bt = k.stick_damping / (2.0 * (k.stick_stiffness * m_min).sqrt());
+                let wt = (k.stick_stiffness / m_min).sqrt() * (Z * rot).sqrt();
+                let xt = ((16.0 * bt * bt + 48.0).sqrt() - 4.0 * bt) / 6.0;
+                // the tangential mode's limit expressed on the normal frequency
+                x_crit = x_crit.min(xt * w / wt);
+            }
+            omega = omega.max(2.0 * w / x_crit);
+        }
+        // an explicit step of 2 / lambda also bounds a viscous rate lambda
+        Some(omega.max(damping_rate))
     }
 
     fn kinetic_energy(&self, x: Coords<'_>) -> f64 {

@@ -323,10 +323,20 @@ impl Default for RestConfig {
     }
 }
 
-/// All ballast parameters except the geometry statistics (which a `.bst` file holds).
+/// All ballast parameters: what a `.blt` file holds. The geometry statistics come from a `.bst`
+/// file named by `geometry_file` or are given inline as `[geometry]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BallastParams {
+    /// Format version of a `.blt` file (1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<u32>,
+    /// A `.bst` file with the geometry statistics, relative to the file that names it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geometry_file: Option<String>,
+    /// The geometry statistics inline (instead of `geometry_file`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<crate::bst::GeometryStats>,
     /// Out-of-plane thickness of the particles (m): masses and forces are per this thickness
     /// (default 1 m, the plane-strain convention).
     #[serde(default = "one")]
@@ -371,6 +381,20 @@ fn default_margin() -> f64 {
 impl BallastParams {
     /// Checks every value, naming the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        if let Some(v) = self.version
+            && v != 1
+        {
+            return Err(invalid(
+                "version",
+                format!("this program reads version 1, found {v}"),
+            ));
+        }
+        if self.geometry.is_some() && self.geometry_file.is_some() {
+            return Err(invalid(
+                "geometry",
+                "give either geometry_file or an inline [geometry] table, not both",
+            ));
+        }
         positive("thickness", self.thickness)?;
         positive("box.width", self.box_.width)?;
         positive("box.height", self.box_.height)?;

@@ -63,6 +63,9 @@ impl PileScene {
     pub fn params(&self) -> BallastParams {
         let width = 0.02 * self.per_row as f64;
         BallastParams {
+            version: None,
+            geometry_file: None,
+            geometry: None,
             thickness: 1.0,
             seed: 2024,
             box_: BoxConfig {

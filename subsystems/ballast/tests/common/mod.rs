@@ -10,6 +10,9 @@ use std::sync::Arc;
 /// Parameters with the given particle–particle constants (walls use the same).
 pub fn params(pair: PairConfig) -> BallastParams {
     BallastParams {
+        version: None,
+        geometry_file: None,
+        geometry: None,
         thickness: 1.0,
         seed: 7,
         box_: BoxConfig {

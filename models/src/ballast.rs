@@ -1,0 +1,326 @@
+//! The `[ballast]` section: the Ballast subsystem's parameters (a `.blt` document) and its
+//! geometry statistics (a `.bst` document), with errors located in whichever file holds the
+//! key.
+//!
+//! ```toml
+//! [ballast]
+//! parameters = "box.blt"      # optional: a .blt file; the keys below override its keys
+//! geometry_file = "test1.bst" # or an inline [ballast.geometry] table
+//! seed = 7
+//! [ballast.infill]
+//! count = 300
+//! ```
+//!
+//! Without `parameters` every key is inline. The box (three bodies `box.left`, `box.right`,
+//! `box.bottom`, moved by the compaction drives) is added to the main system.
+
+use crate::error::ModelError;
+use crate::source::{ElemPath, Source};
+use mbs_ballast::bst::GeometryStats;
+use mbs_ballast::config::ConfigError;
+use mbs_ballast::{Ballast, BallastError, BallastParams};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The Ballast subsystem of a model, resolved and validated.
+#[derive(Clone, Debug)]
+pub struct BallastSetup {
+    /// The effective parameters (the `.blt` file's, overridden by the model's keys).
+    pub params: BallastParams,
+    /// The geometry statistics.
+    pub stats: GeometryStats,
+    /// The `.blt` file the parameters came from, if any.
+    pub parameters_file: Option<PathBuf>,
+    /// The `.bst` file the statistics came from, if any.
+    pub geometry_file: Option<PathBuf>,
+}
+
+impl BallastSetup {
+    /// A medium generated and placed from the parameters (the state at t = 0).
+    pub fn medium(&self) -> Result<Ballast, BallastError> {
+        mbs_ballast::ballast::medium(self.params.clone(), &self.stats)
+    }
+
+    /// An empty subsystem with these parameters, to restore a snapshot into.
+    pub fn empty(&self) -> Result<Ballast, BallastError> {
+        Ballast::new(self.params.clone())
+    }
+
+    /// The effective parameters as a self-contained `.blt` document (geometry inline).
+    pub fn blt_string(&self) -> Result<String, toml::ser::Error> {
+        let mut p = self.params.clone();
+        p.version = Some(1);
+        p.geometry_file = None;
+        p.geometry = Some(self.stats.clone());
+        toml::to_string(&p)
+    }
+
+    /// A readable summary for `ballast check`.
+    pub fn summary(&self) -> String {
+        use std::fmt::Write;
+        let p = &self.params;
+        let mut s = String::new();
+        let _ = writeln!(s, "ballast:");
+        if let Some(f) = &self.parameters_file {
+            let _ = writeln!(s, "  parameters   {}", f.display());
+        }
+        let _ = writeln!(
+            s,
+            "  box          width {} m, height {} m, walls {} m, shift {} m",
+            p.box_.width, p.box_.height, p.box_.wall_thickness, p.box_.shift
+        );
+        let _ = writeln!(
+            s,
+            "  infill       {:?}: {} particles, {} m wide from {} m, gap {} m, seed {}",
+            p.infill.method, p.infill.count, p.infill.width, p.infill.bottom, p.infill.gap, p.seed
+        );
+        let g = match &self.geometry_file {
+            Some(f) => f.display().to_string(),
+            None => "inline".into(),
+        };
+        let _ = writeln!(s, "  geometry     {g}");
+        for (i, f) in self.stats.fractions.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "    fraction {i}: {} {}, ratio {}, density {} kg/m^3, sizes {:?} x {:?} m",
+                f.vertices,
+                if f.circle { "(disks)" } else { "vertices" },
+                f.ratio,
+                f.density,
+                f.horizontal_sizes,
+                f.vertical_sizes
+            );
+        }
+        for (name, role) in [
+            ("particle", None),
+            ("vertical wall", Some(mbs_core::SurfaceRole::VerticalWall)),
+            ("bottom", Some(mbs_core::SurfaceRole::HorizontalWall)),
+            ("external", Some(mbs_core::SurfaceRole::External)),
+        ] {
+            let c = p.pair(role);
+            let law = match (c.k_c(), c.stiffness) {
+                (Some(k), _) => format!(
+                    "k_c {:.1} rad/s ({:.1} Hz), damping ratio {}",
+                    k,
+                    k / (2.0 * std::f64::consts::PI),
+                    c.damping_ratio.unwrap_or(0.0)
+                ),
+                (None, Some(st)) => format!(
+                    "stiffness {st} N/m, damping {} N s/m",
+                    c.damping.unwrap_or(0.0)
+                ),
+                _ => "none".into(),
+            };
+            let _ = writeln!(
+                s,
+                "  contact      {name:<13} {law}, friction {}",
+                c.friction
+            );
+        }
+        if let Some(f) = &p.feeding {
+            let _ = writeln!(
+                s,
+                "  feeding      drop height {} m, feed speed {} m/s",
+                f.drop_height, f.feed_speed
+            );
+        }
+        if let Some(l) = &p.ground_layer {
+            let _ = writeln!(
+                s,
+                "  ground layer {} kg/s, {} kg m^2/s below {} m",
+                l.damping, l.angular_damping, l.height
+            );
+        }
+        let c = &p.compaction;
+        if c.horizontal_amplitude > 0.0 || c.vertical_amplitude > 0.0 {
+            let _ = writeln!(
+                s,
+                "  compaction   horizontal {} m at {} Hz, vertical {} m at {} Hz",
+                c.horizontal_amplitude,
+                c.horizontal_frequency,
+                c.vertical_amplitude,
+                c.vertical_frequency
+            );
+        }
+        let _ = writeln!(
+            s,
+            "  rest         max speed {} m/s held for {} s",
+            p.rest.max_speed, p.rest.hold_time
+        );
+        s
+    }
+}
+
+// where a key of the effective parameters was written
+struct Origin<'a> {
+    model: &'a Source,
+    overlay: &'a toml::Table,
+    blt: Option<(&'a Source, &'a toml::Table)>,
+}
+
+impl Origin<'_> {
+    // the source and element path of a dotted key path inside the parameters
+    fn locate(&self, keys: &[String]) -> (&Source, ElemPath) {
+        let in_overlay = first_present(self.overlay, keys);
+        match (&self.blt, in_overlay) {
+            (Some((src, table)), false)
+                if first_present(table, keys) || self.overlay.is_empty() =>
+            {
+                (src, path_of(ElemPath::root(), keys))
+            }
+            _ => (self.model, path_of(ElemPath::root().key("ballast"), keys)),
+        }
+    }
+}
+
+fn first_present(t: &toml::Table, keys: &[String]) -> bool {
+    keys.first().is_some_and(|k| t.contains_key(k))
+}
+
+fn path_of(mut p: ElemPath, keys: &[String]) -> ElemPath {
+    for k in keys {
+        match k.parse::<usize>() {
+            Ok(i) => p = p.index(i),
+            Err(_) => p = p.key(k),
+        }
+    }
+    p
+}
+
+fn split_path(path: &str) -> Vec<String> {
+    path.split(['.', '[', ']'])
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect()
+}
+
+// recursive merge: tables merge, everything else is replaced by the overlay
+fn merge(base: &mut toml::Table, overlay: &toml::Table) {
+    for (k, v) in overlay {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+/// Resolves the `[ballast]` section of a model (`section`), whose file is `model` in
+/// directory `dir`.
+pub(crate) fn resolve(
+    model: &Arc<Source>,
+    section: &toml::Table,
+    dir: &Path,
+) -> Result<BallastSetup, ModelError> {
+    let root = ElemPath::root().key("ballast");
+    let mut overlay = section.clone();
+    // the .blt file, if any
+    let mut blt: Option<(Source, toml::Table, PathBuf)> = None;
+    if let Some(v) = overlay.remove("parameters") {
+        let at = model.locate(&root.clone().key("parameters"));
+        let name = v.as_str().ok_or_else(|| ModelError::InvalidValue {
+            at: at.clone(),
+            message: "`parameters` must be the path of a .blt file".into(),
+        })?;
+        let file = dir.join(name);
+        let text = std::fs::read_to_string(&file).map_err(|e| ModelError::Io {
+            at: at.clone(),
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        let src = Source::parse(&text, &file)?;
+        src.check_version()?;
+        let table: toml::Table = toml::from_str(&text).map_err(|e| ModelError::Syntax {
+            at: src.locate(&ElemPath::root()),
+            message: e.message().to_string(),
+        })?;
+        blt = Some((src, table, file));
+    }
+    let mut merged = match &blt {
+        Some((_, t, _)) => t.clone(),
+        None => toml::Table::new(),
+    };
+    merge(&mut merged, &overlay);
+    let origin = Origin {
+        model,
+        overlay: &overlay,
+        blt: blt.as_ref().map(|(s, t, _)| (s, t)),
+    };
+    let params: BallastParams = serde_path_to_error::deserialize(toml::Value::Table(merged))
+        .map_err(|e| {
+            let keys: Vec<String> = e
+                .path()
+                .iter()
+                .filter_map(|s| match s {
+                    serde_path_to_error::Segment::Map { key } => Some(key.clone()),
+                    serde_path_to_error::Segment::Seq { index } => Some(index.to_string()),
+                    _ => None,
+                })
+                .collect();
+            let (src, _) = origin.locate(&keys);
+            let prefix = if std::ptr::eq(src, &**model) {
+                root.clone()
+            } else {
+                ElemPath::root()
+            };
+            src.serde_error(e.path(), e.inner(), &prefix)
+        })?;
+    params.validate().map_err(|e| {
+        let ConfigError::Invalid { path, message } = &e else {
+            return ModelError::InvalidValue {
+                at: model.locate(&root),
+                message: e.to_string(),
+            };
+        };
+        let keys = split_path(path);
+        let (src, p) = origin.locate(&keys);
+        ModelError::InvalidValue {
+            at: src.locate(&p),
+            message: message.clone(),
+        }
+    })?;
+    // the geometry statistics: a file relative to the document that names it, or inline
+    let (stats, geometry_file) = match (&params.geometry_file, &params.geometry) {
+        (Some(name), None) => {
+            let keys = vec!["geometry_file".to_string()];
+            let (src, p) = origin.locate(&keys);
+            let base = if std::ptr::eq(src, &**model) {
+                dir.to_path_buf()
+            } else {
+                blt.as_ref()
+                    .and_then(|(_, _, f)| f.parent().map(Path::to_path_buf))
+                    .unwrap_or_else(|| dir.to_path_buf())
+            };
+            let file = base.join(name);
+            let stats = GeometryStats::from_path(&file).map_err(|e| ModelError::InvalidValue {
+                at: src.locate(&p),
+                message: e.to_string(),
+            })?;
+            (stats, Some(file))
+        }
+        (None, Some(stats)) => {
+            let keys = vec!["geometry".to_string()];
+            let (src, p) = origin.locate(&keys);
+            stats.validate().map_err(|e| ModelError::InvalidValue {
+                at: src.locate(&p),
+                message: e.to_string(),
+            })?;
+            (stats.clone(), None)
+        }
+        _ => {
+            return Err(ModelError::MissingKey {
+                at: model.locate(&root),
+                key: "geometry_file".into(),
+                hint: "the geometry statistics: a .bst file, or an inline [ballast.geometry] table"
+                    .into(),
+            });
+        }
+    };
+    Ok(BallastSetup {
+        params,
+        stats,
+        parameters_file: blt.map(|(_, _, f)| f),
+        geometry_file,
+    })
+}

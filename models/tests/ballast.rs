@@ -1,0 +1,154 @@
+//! The `[ballast]` section: resolution of `.blt` and `.bst` files, located errors, the box
+//! bodies, and the write-back of effective parameters.
+
+use mbs_models::LoadOptions;
+use std::path::{Path, PathBuf};
+
+const SECTION: &str = r#"
+[ballast]
+geometry_file = "../../../library/test1.bst"
+seed = 7
+[ballast.box]
+width = 1.0
+height = 1.0
+wall_thickness = 0.1
+[ballast.infill]
+count = 12
+width = 0.9
+[ballast.contact.particle]
+frequency = 100.0
+damping_ratio = 0.3
+friction = 0.5
+"#;
+
+fn dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ballast")
+}
+
+fn model(section: &str) -> String {
+    format!("version = 1\n[model]\nname = \"box\"\n{section}")
+}
+
+fn load(text: &str) -> Result<mbs_models::LoadedModel, mbs_models::ModelError> {
+    mbs_models::load_str(text, &dir().join("box.toml"), &LoadOptions::default())
+}
+
+#[test]
+fn inline_section_adds_the_three_box_bodies_and_builds_a_medium() {
+    let m = load(&model(SECTION)).unwrap();
+    let names: Vec<&str> = m.model.bodies.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(names, ["box.left", "box.right", "box.bottom"]);
+    let setup = m.ballast_setup().unwrap();
+    assert_eq!(setup.params.infill.count, 12);
+    assert_eq!(setup.stats.fractions[0].vertices, 5);
+    let sim = m.simulation().unwrap();
+    assert_eq!(sim.state().q.len(), 3 * 12);
+    // the raw section is kept and written back
+    let text = m.file.to_toml_string().unwrap();
+    let again =
+        mbs_models::load_str(&text, &dir().join("box.toml"), &LoadOptions::default()).unwrap();
+    assert_eq!(again.ballast_setup().unwrap().params, setup.params);
+}
+
+#[test]
+fn wrong_type_in_the_section_is_located_in_the_model_file() {
+    let text = model(&SECTION.replace("width = 0.9", "width = \"wide\""));
+    let e = load(&text).unwrap_err().to_string();
+    assert!(e.contains("box.toml:14:9: ballast.infill.width"), "{e}");
+}
+
+#[test]
+fn unknown_key_in_the_section_is_located_and_named() {
+    let text = model(&SECTION.replace("seed = 7", "seeed = 7"));
+    let e = load(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("box.toml:7:1: ballast.seeed") && e.contains("unknown"),
+        "{e}"
+    );
+}
+
+#[test]
+fn invalid_value_is_located_at_its_key() {
+    let text = model(&SECTION.replace("damping_ratio = 0.3", "damping_ratio = 1.5"));
+    let e = load(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("box.toml:17:17: ballast.contact.particle.damping_ratio: must be in [0, 1)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn missing_geometry_is_an_error_at_the_section() {
+    let text = model(&SECTION.replace("geometry_file = \"../../../library/test1.bst\"\n", ""));
+    let e = load(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("box.toml:5:1: ballast") && e.contains("geometry_file"),
+        "{e}"
+    );
+}
+
+#[test]
+fn too_many_particles_for_the_infill_say_how_many_fit() {
+    let text = model(
+        &SECTION
+            .replace("count = 12", "count = 500")
+            .replace("width = 0.9", "width = 0.9\ntop = 0.5"),
+    );
+    let m = load(&text).unwrap();
+    let e = m.simulation().err().unwrap().to_string();
+    assert!(
+        e.contains("ballast.infill") && e.contains("of the 500 particles fit"),
+        "{e}"
+    );
+}
+
+#[test]
+fn parameters_from_a_blt_file_are_overridden_by_the_model_and_errors_name_their_file() {
+    let blt = dir().join("params.blt");
+    // the .blt holds everything; the model overrides the seed and the count
+    let blt_text = format!(
+        "version = 1\n{}",
+        SECTION.replace("[ballast]\n", "").replace("[ballast.", "[")
+    );
+    std::fs::write(&blt, &blt_text).unwrap();
+    let text = model(
+        "[ballast]\nparameters = \"params.blt\"\nseed = 9\n[ballast.infill]\ncount = 5\nwidth = 0.9\n",
+    );
+    let m = load(&text).unwrap();
+    let p = &m.ballast_setup().unwrap().params;
+    assert_eq!((p.seed, p.infill.count, p.box_.width), (9, 5, 1.0));
+    // an error in a key that only the .blt file holds names that file and line
+    std::fs::write(&blt, blt_text.replace("height = 1.0", "height = -1.0")).unwrap();
+    let e = load(&text).unwrap_err().to_string();
+    assert!(e.contains("params.blt:") && e.contains("box.height"), "{e}");
+    std::fs::remove_file(&blt).ok();
+}
+
+#[test]
+fn exported_blt_loads_back_to_the_same_medium() {
+    let m = load(&model(SECTION)).unwrap();
+    let blt = m.ballast_setup().unwrap().blt_string().unwrap();
+    let path = dir().join("exported.blt");
+    std::fs::write(&path, &blt).unwrap();
+    let m2 = load(&model("[ballast]\nparameters = \"exported.blt\"\n")).unwrap();
+    std::fs::remove_file(&path).ok();
+    assert_eq!(
+        m.ballast_setup().unwrap().params.infill,
+        m2.ballast_setup().unwrap().params.infill
+    );
+    let (a, b) = (m.simulation().unwrap(), m2.simulation().unwrap());
+    assert_eq!(
+        a.snapshot().hash(),
+        b.snapshot().hash(),
+        "a different medium"
+    );
+}
+
+#[test]
+fn a_body_named_like_a_box_body_is_rejected() {
+    let text = format!(
+        "version = 1\n[model]\nname = \"b\"\n[[bodies]]\nname = \"box.left\"\nmass = 1.0\ninertia = 1.0\n[[joints]]\nname = \"j\"\nbody = \"box.left\"\nchain = [{{ tc = \"u\", value = 0.0 }}]\n{SECTION}"
+    );
+    let e = load(&text).unwrap_err().to_string();
+    assert!(e.contains(":5:") && e.contains("box body"), "{e}");
+}

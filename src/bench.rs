@@ -1,0 +1,200 @@
+//! The benchmark harness: named scenes, figures as text and JSON (never timed assertions).
+//!
+//! Each scene runs in a child process of its own (`ballast bench --child`), so that its peak
+//! memory (the child's resident high-water mark) is its own.
+
+use crate::cli::BenchArgs;
+use anyhow::{Context, Result, anyhow, bail};
+use mbs_ballast::scenes::PileScene;
+use mbs_core::{Method, SimOptions};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// The figures of one scene run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BenchResult {
+    /// Scene name.
+    pub scene: String,
+    /// Particles.
+    pub particles: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Method.
+    pub method: String,
+    /// Jacobian policy.
+    pub jacobian: String,
+    /// Step (s).
+    pub step: f64,
+    /// Accepted steps.
+    pub steps: u64,
+    /// Model time (s).
+    pub model_seconds: f64,
+    /// Wall time of the stepping (s).
+    pub wall_seconds: f64,
+    /// Particle-steps per wall second.
+    pub particle_steps_per_second: f64,
+    /// Model seconds per wall second.
+    pub model_seconds_per_second: f64,
+    /// Mean loaded contact points per step.
+    pub contacts_per_step: f64,
+    /// Mean Newton iterations per step (0 for explicit methods).
+    pub newton_iterations_per_step: f64,
+    /// Peak resident memory of the process (bytes).
+    pub peak_memory_bytes: u64,
+    /// Peak memory per particle (bytes).
+    pub bytes_per_particle: f64,
+    /// State hash at the end (the same on any number of threads).
+    pub state_hash: String,
+}
+
+/// Peak resident set size of this process (bytes), from `/proc/self/status` (`VmHWM`).
+pub fn peak_memory() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb * 1024)
+}
+
+fn policy(s: &str) -> Result<mbs_core::JacobianPolicy> {
+    Ok(match s {
+        "block-diagonal" => mbs_core::JacobianPolicy::BlockDiagonal,
+        "full" => mbs_core::JacobianPolicy::Full,
+        "none" => mbs_core::JacobianPolicy::None,
+        o => bail!("unknown Jacobian policy \"{o}\""),
+    })
+}
+
+/// Runs one scene in this process.
+pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchResult> {
+    let scene = PileScene::from_name(name).ok_or_else(|| {
+        anyhow!("unknown scene \"{name}\"; try pile-pentagons-1000 or pile-disks-10000")
+    })?;
+    let method: Method = args.integrator.parse().map_err(|e: String| anyhow!(e))?;
+    let options = SimOptions {
+        method,
+        jacobian: policy(&args.jacobian)?,
+        step: args.step.unwrap_or(1e-4),
+        auto_step: (method.is_explicit() && args.step.is_none()).then_some(0.5),
+        end_time: args.time,
+        ..Default::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting the thread pool")?;
+    pool.install(|| {
+        let mut sim = scene.simulation(options);
+        let step = sim.nominal_step();
+        let mut contacts = 0u64;
+        let start = Instant::now();
+        let run = sim
+            .run_until(
+                args.time,
+                &mut |s: &mbs_core::Simulation, _: &mbs_core::StepStats| {
+                    contacts += mbs_ballast::stages::ballast(s)
+                        .map_or(0, |(b, _)| b.loaded_contacts() as u64);
+                    Ok(())
+                },
+            )
+            .map_err(|e| anyhow!("{name}: {e}"))?;
+        let wall = start.elapsed().as_secs_f64();
+        let peak = peak_memory();
+        Ok(BenchResult {
+            scene: name.to_string(),
+            particles: scene.n,
+            threads,
+            method: method.name().into(),
+            jacobian: args.jacobian.clone(),
+            step,
+            steps: run.steps,
+            model_seconds: sim.time(),
+            wall_seconds: wall,
+            particle_steps_per_second: (run.steps as f64 * scene.n as f64) / wall,
+            model_seconds_per_second: sim.time() / wall,
+            contacts_per_step: contacts as f64 / run.steps.max(1) as f64,
+            newton_iterations_per_step: run.iterations_per_step(),
+            peak_memory_bytes: peak,
+            bytes_per_particle: peak as f64 / scene.n as f64,
+            state_hash: format!("{:016x}", sim.snapshot().hash()),
+        })
+    })
+}
+
+/// Runs every scene (each in a child process) and returns the results and a table.
+pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
+    let scenes = if args.scenes.is_empty() {
+        vec![
+            "pile-pentagons-1000".to_string(),
+            "pile-disks-1000".to_string(),
+            "pile-pentagons-10000".to_string(),
+            "pile-disks-10000".to_string(),
+        ]
+    } else {
+        args.scenes.clone()
+    };
+    let exe = std::env::current_exe().context("locating the ballast executable")?;
+    let mut results = Vec::new();
+    for name in &scenes {
+        PileScene::from_name(name).ok_or_else(|| anyhow!("unknown scene \"{name}\""))?;
+        for &threads in &args.thread_counts {
+            let mut cmd = std::process::Command::new(&exe);
+            cmd.arg("--threads")
+                .arg(threads.to_string())
+                .arg("bench")
+                .arg("--child")
+                .arg(name)
+                .arg("--time")
+                .arg(args.time.to_string())
+                .arg("--integrator")
+                .arg(&args.integrator)
+                .arg("--jacobian")
+                .arg(&args.jacobian);
+            if let Some(h) = args.step {
+                cmd.arg("--step").arg(h.to_string());
+            }
+            let out = cmd.output().context("running a benchmark child")?;
+            if !out.status.success() {
+                bail!(
+                    "{name} on {threads} threads failed: {}",
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            }
+            let r: BenchResult = serde_json::from_slice(&out.stdout)
+                .with_context(|| format!("reading the figures of {name}"))?;
+            eprintln!("{}", row(&r));
+            results.push(r);
+        }
+    }
+    let mut table = String::from(HEADER);
+    for r in &results {
+        table.push_str(&row(r));
+        table.push('\n');
+    }
+    Ok((results, table))
+}
+
+const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  hash\n";
+
+fn row(r: &BenchResult) -> String {
+    format!(
+        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0}  {}",
+        r.scene,
+        r.particles,
+        r.threads,
+        r.method,
+        r.step,
+        r.steps,
+        r.wall_seconds,
+        r.particle_steps_per_second,
+        r.model_seconds_per_second,
+        r.contacts_per_step,
+        r.newton_iterations_per_step,
+        r.bytes_per_particle,
+        r.state_hash
+    )
+}

@@ -1,0 +1,169 @@
+//! Command-line arguments (clap).
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Planar multibody simulator of railway ballast and other granular media.
+///
+/// Models are TOML files (see models/library for examples). Every command writes its results
+/// into the directory given by --out (created if needed); files are written atomically.
+#[derive(Debug, Parser)]
+#[command(name = "ballast", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// Worker threads for the contact loops (default: all cores). Results do not depend on it.
+    #[arg(short = 'j', long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validate a model and print a summary of its bodies, degrees of freedom, forces and
+    /// ballast parameters.
+    Check {
+        /// The model file (.toml).
+        model: PathBuf,
+        /// Directories searched for plugin libraries given by bare name.
+        #[arg(long = "plugin-dir", value_name = "DIR")]
+        plugin_dirs: Vec<PathBuf>,
+    },
+    /// Integrate a model and write a CSV time series of its coordinates and a run summary.
+    Run(RunArgs),
+    /// The filling stage: generate the medium and integrate until it is at rest (or the end
+    /// time); write a checkpoint, a time series, a summary and a picture.
+    Fill(FillArgs),
+    /// Generate particles from geometry statistics (.bst) and compare the realized statistics
+    /// with the requested ones; write a sheet of sample particles.
+    Geometry(GeometryArgs),
+    /// Write a model's effective ballast parameters (.blt) and geometry statistics (.bst).
+    Export(ExportArgs),
+    /// Run named benchmark scenes and print particle-steps per second, model seconds per wall
+    /// second, contacts and Newton iterations per step, and peak memory.
+    Bench(BenchArgs),
+}
+
+/// Options shared by the integrating commands.
+#[derive(Debug, Args, Clone)]
+pub struct IntegratorArgs {
+    /// Override the integration method: symplectic-euler, velocity-verlet, implicit-euler,
+    /// bdf2 or park.
+    #[arg(long, value_name = "METHOD")]
+    pub integrator: Option<String>,
+    /// Override the Jacobian policy of the implicit methods: block-diagonal, full or none.
+    #[arg(long, value_name = "POLICY")]
+    pub jacobian: Option<String>,
+    /// Override the step (s).
+    #[arg(long, value_name = "H")]
+    pub step: Option<f64>,
+    /// Directories searched for plugin libraries given by bare name.
+    #[arg(long = "plugin-dir", value_name = "DIR")]
+    pub plugin_dirs: Vec<PathBuf>,
+}
+
+/// `ballast run`.
+#[derive(Debug, Args, Clone)]
+pub struct RunArgs {
+    /// The model file (.toml).
+    pub model: PathBuf,
+    /// End time (s); default: the model's `integrator.end_time`.
+    #[arg(long, value_name = "T")]
+    pub until: Option<f64>,
+    /// Output directory.
+    #[arg(long, short, default_value = "out/run", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Integrator overrides.
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
+}
+
+/// `ballast fill`.
+#[derive(Debug, Args, Clone)]
+pub struct FillArgs {
+    /// The model file (.toml) with a [ballast] section.
+    pub model: PathBuf,
+    /// Longest model time (s); default: the model's `integrator.end_time`.
+    #[arg(long, value_name = "T")]
+    pub until: Option<f64>,
+    /// Output directory.
+    #[arg(long, short, default_value = "out/fill", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Continue from the checkpoint in the output directory.
+    #[arg(long)]
+    pub resume: bool,
+    /// Write a checkpoint every so many seconds of model time (default: 0.05 s).
+    #[arg(long, value_name = "S", default_value_t = 0.05)]
+    pub checkpoint_every: f64,
+    /// Width of the picture (pixels).
+    #[arg(long, default_value_t = 1200)]
+    pub picture_width: u32,
+    /// Integrator overrides.
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
+}
+
+/// `ballast geometry`.
+#[derive(Debug, Args, Clone)]
+pub struct GeometryArgs {
+    /// The geometry statistics (.bst).
+    pub file: PathBuf,
+    /// Number of particles to generate.
+    #[arg(long, default_value_t = 1000)]
+    pub count: usize,
+    /// Seed of the generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Out-of-plane thickness for the masses (m).
+    #[arg(long, default_value_t = 1.0)]
+    pub thickness: f64,
+    /// Output directory.
+    #[arg(long, short, default_value = "out/geometry", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `ballast export`.
+#[derive(Debug, Args, Clone)]
+pub struct ExportArgs {
+    /// The model file (.toml) with a [ballast] section.
+    pub model: PathBuf,
+    /// Where to write the ballast parameters (.blt).
+    #[arg(long, value_name = "FILE")]
+    pub blt: Option<PathBuf>,
+    /// Where to write the geometry statistics (.bst).
+    #[arg(long, value_name = "FILE")]
+    pub bst: Option<PathBuf>,
+}
+
+/// `ballast bench`.
+#[derive(Debug, Args, Clone)]
+pub struct BenchArgs {
+    /// Scenes: pile-pentagons-N or pile-disks-N (default: the 1,000 and 10,000 piles).
+    pub scenes: Vec<String>,
+    /// Model time per scene (s).
+    #[arg(long, default_value_t = 1.0)]
+    pub time: f64,
+    /// Method (default symplectic-euler at the automatic stable step).
+    #[arg(long, default_value = "symplectic-euler")]
+    pub integrator: String,
+    /// Jacobian policy of implicit methods.
+    #[arg(long, default_value = "block-diagonal")]
+    pub jacobian: String,
+    /// Step (s) for implicit methods (explicit ones use the automatic stable step).
+    #[arg(long)]
+    pub step: Option<f64>,
+    /// Thread counts to run each scene with (e.g. 1,2).
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    pub thread_counts: Vec<usize>,
+    /// Also write the results as JSON here.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Internal: run one scene in this process and print its JSON (used for clean memory
+    /// figures, one child process per scene).
+    #[arg(long, hide = true)]
+    pub child: bool,
+}

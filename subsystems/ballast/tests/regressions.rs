@@ -1,0 +1,105 @@
+//! Regressions of contact bugs found while filling the library media.
+
+mod common;
+use common::*;
+use mbs_ballast::config::PairConfig;
+use mbs_ballast::narrow::oracle;
+use mbs_core::*;
+
+fn overlap_ratio(sim: &Simulation, i: usize, j: usize) -> f64 {
+    let (b, k) = mbs_ballast::stages::ballast(sim).unwrap();
+    let q = sim.coords(k).q;
+    let wi = mbs_ballast::metrics::world_polygon(&b.shapes()[i], q, i).unwrap();
+    let wj = mbs_ballast::metrics::world_polygon(&b.shapes()[j], q, j).unwrap();
+    oracle::convex_overlap_area(&wi, &wj) / b.shapes()[i].area
+}
+
+#[test]
+fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
+    // a small square falls corner first on the face of a large one (central impact, no
+    // gravity); with soft contacts the corner goes ~1.6 cm deep, four times the large square's
+    // sensitivity depth (4 mm) but less than its inscribed radius (2 cm): it must bounce off,
+    // not pass through
+    let big = particle(square(0.04), 2600.0, Vec2::zeros(), 0.0, Vec2::zeros(), 0.0);
+    let corner = 0.01 * std::f64::consts::SQRT_2;
+    let small = particle(
+        square(0.02),
+        2600.0,
+        Vec2::new(0.0, 0.02 + corner + 1e-4),
+        std::f64::consts::FRAC_PI_4,
+        Vec2::new(0.0, -2.0),
+        0.0,
+    );
+    let mut sim = scene(
+        false,
+        Vec2::zeros(),
+        params(PairConfig::automatic(20.0, 0.1, 0.0)),
+        vec![big, small],
+        options(Method::VelocityVerlet, 2e-5),
+    );
+    let delta = ballast(&sim).shapes()[0].delta;
+    let mut deepest: f64 = 0.0;
+    sim.run_until(0.06, &mut |s: &Simulation, _: &StepStats| {
+        let q = &s.state().q;
+        deepest = deepest.max((0.02 + corner) - (q[4] - q[1]));
+        Ok(())
+    })
+    .unwrap();
+    let v = &sim.state().v;
+    eprintln!(
+        "deepest penetration {deepest:.3e} m, sensitivity depth {delta:.3e} m, relative velocity {:.3}",
+        v[4] - v[1]
+    );
+    assert!(deepest > 2.0 * delta, "the test must press beyond delta");
+    assert!(
+        v[4] - v[1] > 1.0,
+        "it did not bounce: relative velocity {}",
+        v[4] - v[1]
+    );
+    assert!(
+        sim.state().q[4] > sim.state().q[1] + 0.02,
+        "it went through"
+    );
+}
+
+#[test]
+fn equal_squares_face_to_face_with_nearly_coincident_corners_do_not_sink_into_each_other() {
+    // the top square lands flush on the bottom one, corners a millionth of a side apart: each
+    // corner is nearer the other square's side edge than the face it came through
+    let a = 0.002;
+    let bottom = particle(
+        square(a),
+        2400.0,
+        Vec2::new(0.0, a / 2.0),
+        0.0,
+        Vec2::zeros(),
+        0.0,
+    );
+    let top = particle(
+        square(a),
+        2400.0,
+        Vec2::new(1e-6 * a, 1.5 * a + 2e-5),
+        1e-7,
+        Vec2::zeros(),
+        0.0,
+    );
+    let mut sim = scene(
+        true,
+        Vec2::new(0.0, -9.81),
+        params(PairConfig::automatic(1500.0, 0.4, 0.4)),
+        vec![bottom, top],
+        options(Method::SymplecticEuler, 2e-6),
+    );
+    sim.run_until(0.05, &mut ()).unwrap();
+    let k = sim.model().nq();
+    let ratio = overlap_ratio(&sim, 0, 1);
+    eprintln!(
+        "overlap {ratio:.3e} of a square, top at {:.6e} m",
+        sim.state().q[k + 4]
+    );
+    assert!(
+        ratio < 1e-3,
+        "the squares sink into each other: overlap {ratio:.3e}"
+    );
+    assert!(sim.state().q[k + 4] > 1.49 * a);
+}

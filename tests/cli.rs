@@ -1,0 +1,289 @@
+//! The command end to end: every subcommand on library models, outputs, exit codes.
+
+mod common;
+use common::*;
+
+#[test]
+fn help_lists_every_command() {
+    let out = ok(&["--help"]);
+    for c in ["check", "run", "fill", "geometry", "export", "bench"] {
+        assert!(out.contains(c), "--help lacks {c}:\n{out}");
+    }
+    assert!(ok(&["fill", "--help"]).contains("--resume"));
+}
+
+#[test]
+fn check_summarizes_library_models() {
+    let out = ok(&["check", &arg(&library("double-pendulum.toml"))]);
+    assert!(out.contains("double"), "{out}");
+    let out = ok(&["check", &arg(&library("box-test1.toml"))]);
+    assert!(
+        out.contains("box.bottom") && out.contains("ballast:") && out.contains("k_c"),
+        "{out}"
+    );
+}
+
+#[test]
+fn run_writes_a_series_a_summary_and_a_state() {
+    let dir = scratch("run");
+    let out = ok(&[
+        "run",
+        &arg(&library("pendulum.toml")),
+        "--until",
+        "0.5",
+        "--out",
+        &arg(&dir),
+    ]);
+    assert!(out.contains("newton"), "{out}");
+    let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    let mut lines = series.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("t_s,theta_rad,theta_rate_rad_s"),
+        "{header}"
+    );
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((last[0] - 0.5).abs() < 1e-12);
+    // the pendulum released from 2 rad has swung down after 0.5 s
+    assert!(last[1] < 2.0 && last[1] > -2.0);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["method"], "bdf2");
+    assert!(summary["run"]["steps"].as_u64().unwrap() >= 500);
+    assert!(dir.join("state.mbs").exists() && dir.join("summary.txt").exists());
+}
+
+#[test]
+fn run_accepts_integrator_overrides() {
+    let dir = scratch("run-override");
+    ok(&[
+        "run",
+        &arg(&library("sleeper-on-springs.toml")),
+        "--until",
+        "0.1",
+        "--integrator",
+        "park",
+        "--jacobian",
+        "full",
+        "--step",
+        "2e-4",
+        "--out",
+        &arg(&dir),
+    ]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["method"], "park");
+    assert_eq!(summary["run"]["steps"].as_u64().unwrap(), 500);
+}
+
+#[test]
+fn run_loads_the_plugin_model() {
+    let dir = scratch("run-plugin");
+    let plugins = plugin_dir();
+    ok(&[
+        "run",
+        &arg(&library("hysteretic-plugin.toml")),
+        "--until",
+        "0.2",
+        "--plugin-dir",
+        &arg(&plugins),
+        "--out",
+        &arg(&dir),
+    ]);
+    assert!(dir.join("series.csv").exists());
+}
+
+#[test]
+fn a_malformed_model_exits_with_code_1_and_names_file_line_and_element() {
+    let dir = scratch("bad");
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "version = 1\n[model]\nname = \"m\"\n[[bodies]]\nname = \"b\"\nmass = -1.0\ninertia = 1.0\n",
+    )
+    .unwrap();
+    let o = ballast(&["check", &arg(&bad)]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("bad.toml:6:") && e.contains("mass"), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    let o = ballast(&["run", &arg(&dir.join("missing.toml"))]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("missing.toml"));
+}
+
+#[test]
+fn bad_usage_exits_with_code_2() {
+    let o = ballast(&["run"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = ballast(&[
+        "run",
+        &arg(&library("pendulum.toml")),
+        "--integrator",
+        "rk4",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("unknown method \"rk4\""));
+}
+
+#[test]
+fn fill_writes_checkpoint_series_summary_and_picture() {
+    let dir = scratch("fill");
+    let out = ok(&[
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--until",
+        "0.1",
+        "--out",
+        &arg(&dir),
+    ]);
+    assert!(
+        out.contains("porosity") && out.contains("particles   100"),
+        "{out}"
+    );
+    for f in [
+        "checkpoint.mbs",
+        "fill.csv",
+        "final.png",
+        "summary.json",
+        "summary.txt",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let png = std::fs::read(dir.join("final.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let csv = std::fs::read_to_string(dir.join("fill.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("box.bottom_Fw_N"));
+}
+
+#[test]
+fn a_resumed_fill_gives_the_same_bits_as_an_uninterrupted_one() {
+    // a round step, so that the first run's end is a step boundary of the whole run
+    let model = arg(&library("box-test1.toml"));
+    let whole = scratch("fill-whole");
+    let parts = scratch("fill-parts");
+    let common = ["--step", "2e-4", "--checkpoint-every", "0.01"];
+    let mut a = vec!["fill", model.as_str(), "--until", "0.06", "--out"];
+    let w = arg(&whole);
+    a.push(&w);
+    a.extend(common);
+    ok(&a);
+    let p = arg(&parts);
+    let mut b = vec!["fill", model.as_str(), "--until", "0.03", "--out", &p];
+    b.extend(common);
+    ok(&b);
+    let mut c = vec![
+        "fill",
+        model.as_str(),
+        "--until",
+        "0.06",
+        "--out",
+        &p,
+        "--resume",
+    ];
+    c.extend(common);
+    let out = ok(&c);
+    assert!(out.contains("(resumed)"), "{out}");
+    assert_eq!(
+        std::fs::read(whole.join("checkpoint.mbs")).unwrap(),
+        std::fs::read(parts.join("checkpoint.mbs")).unwrap(),
+        "the resumed state differs"
+    );
+    assert_eq!(
+        std::fs::read_to_string(whole.join("fill.csv")).unwrap(),
+        std::fs::read_to_string(parts.join("fill.csv")).unwrap(),
+        "the resumed time series differs"
+    );
+}
+
+#[test]
+fn fill_of_a_model_without_ballast_is_an_input_error() {
+    let o = ballast(&[
+        "fill",
+        &arg(&library("pendulum.toml")),
+        "--out",
+        &arg(&scratch("nofill")),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no [ballast] section"));
+}
+
+#[test]
+fn geometry_reports_requested_and_realized_statistics_and_draws_samples() {
+    let dir = scratch("geometry");
+    let out = ok(&[
+        "geometry",
+        &arg(&library("test1.bst")),
+        "--count",
+        "900",
+        "--seed",
+        "3",
+        "--out",
+        &arg(&dir),
+    ]);
+    assert!(
+        out.contains("requested") && out.contains("realized"),
+        "{out}"
+    );
+    assert!(dir.join("sample-sheet.png").exists());
+    // the written statistics load back to the same
+    let a = mbs_ballast::bst::GeometryStats::from_path(library("test1.bst")).unwrap();
+    let b = mbs_ballast::bst::GeometryStats::from_path(dir.join("geometry.bst")).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn export_writes_a_blt_and_a_bst_that_reproduce_the_medium() {
+    let dir = scratch("export");
+    let blt = dir.join("box.blt");
+    let bst = dir.join("box.bst");
+    ok(&[
+        "export",
+        &arg(&library("box-test1.toml")),
+        "--blt",
+        &arg(&blt),
+        "--bst",
+        &arg(&bst),
+    ]);
+    let model = dir.join("again.toml");
+    std::fs::write(
+        &model,
+        "version = 1\n[model]\nname = \"again\"\n[integrator]\nmethod = \"velocity-verlet\"\nauto_step = 0.5\n[ballast]\nparameters = \"box.blt\"\n",
+    )
+    .unwrap();
+    let a = mbs_models::load(&library("box-test1.toml")).unwrap();
+    let b = mbs_models::load(&model).unwrap();
+    assert_eq!(
+        a.simulation().unwrap().snapshot().hash(),
+        b.simulation().unwrap().snapshot().hash(),
+        "the exported parameters give another medium"
+    );
+    assert!(mbs_ballast::bst::GeometryStats::from_path(&bst).is_ok());
+}
+
+#[test]
+fn bench_prints_figures_for_a_scene() {
+    let dir = scratch("bench");
+    let json = dir.join("bench.json");
+    let out = ok(&[
+        "bench",
+        "pile-disks-1000",
+        "--time",
+        "0.002",
+        "--json",
+        &arg(&json),
+    ]);
+    assert!(
+        out.contains("particle-steps/s") && out.contains("pile-disks-1000"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    assert_eq!(v[0]["particles"], 1000);
+    assert!(v[0]["peak_memory_bytes"].as_u64().unwrap() > 0);
+}
