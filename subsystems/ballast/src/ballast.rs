@@ -212,6 +212,12 @@ pub struct Ballast {
     poses: Vec<Pose<f64>>,
     poses_q: Vec<f64>,
     points: Vec<Vec<ContactPoint>>,
+    claimed: Vec<bool>,
+    // 1/m and 1/J of each particle
+    inv_mass: Vec<f64>,
+    inv_inertia: Vec<f64>,
+    // the explicit stable frequency, computed when the particles change
+    max_frequency: Option<Option<f64>>,
     /// Narrow-phase calls in the last detection (particle pairs and body tests).
     pub narrow_calls: usize,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
@@ -263,6 +269,10 @@ impl Ballast {
             poses: Vec::new(),
             poses_q: Vec::new(),
             points: Vec::new(),
+            claimed: Vec::new(),
+            inv_mass: Vec::new(),
+            inv_inertia: Vec::new(),
+            max_frequency: None,
             narrow_calls: 0,
             tracked: 0,
             rest_since: None,
@@ -345,6 +355,8 @@ impl Ballast {
             self.shapes.push(p.shape);
             self.mass.push(m);
             self.inertia.push(j);
+            self.inv_mass.push(1.0 / m);
+            self.inv_inertia.push(1.0 / j);
             self.info.push(ParticleInfo {
                 id: self.next_id,
                 fraction: p.fraction,
@@ -355,6 +367,7 @@ impl Ballast {
         }
         self.pending = Some((q, v));
         self.version += 1;
+        self.max_frequency = None;
     }
 
     /// Moves the particles with the given ids by `offset` (m) (the manual's "shift of
@@ -365,18 +378,27 @@ impl Ballast {
         ids: &[u64],
         offset: Vec2,
     ) -> Result<(), BallastError> {
-        let (mut q, v) = match self.pending.take() {
-            Some(p) => p,
-            None => (current.q.to_vec(), current.v.to_vec()),
-        };
         let index: HashMap<u64, usize> = self
             .info
             .iter()
             .enumerate()
             .map(|(i, p)| (p.id, i))
             .collect();
-        for id in ids {
-            let &i = index.get(id).ok_or(BallastError::UnknownParticle(*id))?;
+        // every id must exist before anything moves
+        let chosen: Vec<usize> = ids
+            .iter()
+            .map(|id| {
+                index
+                    .get(id)
+                    .copied()
+                    .ok_or(BallastError::UnknownParticle(*id))
+            })
+            .collect::<Result<_, _>>()?;
+        let (mut q, v) = match self.pending.take() {
+            Some(p) => p,
+            None => (current.q.to_vec(), current.v.to_vec()),
+        };
+        for i in chosen {
             q[3 * i] += offset.x;
             q[3 * i + 1] += offset.y;
             let b = self.tight_box(&self.shapes[i], Vec2::new(q[3 * i], q[3 * i + 1]));
@@ -501,22 +523,27 @@ impl Ballast {
         }
     }
 
-    // the committed history of a contact and its slot; entries of earlier steps are dead
-    fn committed(&self, key: &ContactKey, edge: u16, es: &Shape) -> (f64, u32) {
-        let Some(&slot) = self.history.get(key) else {
-            return (0.0, NO_SLOT);
-        };
+    // the history slot of a contact key ([`NO_SLOT`] for a new contact)
+    #[inline]
+    fn lookup(&self, key: &ContactKey) -> u32 {
+        self.history.get(key).copied().unwrap_or(NO_SLOT)
+    }
+
+    // the committed history in a slot; entries of earlier steps are dead
+    fn committed(&self, slot: u32, edge: u16, es: &Shape) -> f64 {
+        if slot == NO_SLOT {
+            return 0.0;
+        }
         let c = &self.slots[slot as usize];
         if c.stamp != self.stamp {
-            return (0.0, slot);
+            return 0.0;
         }
-        let s = if c.edge == edge || c.edge == NO_FEATURE || edge == NO_FEATURE {
+        if c.edge == edge || c.edge == NO_FEATURE || edge == NO_FEATURE {
             c.s
         } else {
             // the vertex moved to another edge: re-project on the new tangent
             c.s * es.edge_dirs[c.edge as usize].dot(&es.edge_dirs[edge as usize])
-        };
-        (s, slot)
+        }
     }
 
     // True when the point `local` (edge body's frame) is under edge k: inside the body, below
@@ -543,7 +570,7 @@ impl Ballast {
     // under it (hysteresis); failing that, the sensitivity areas decide.
     fn choose_edge(
         &self,
-        key: &ContactKey,
+        slot: u32,
         cp: &ContactPoint,
         vs: &Shape,
         v_angle: f64,
@@ -580,7 +607,7 @@ impl Ballast {
         if best != k0 {
             return best as u16;
         }
-        if let Some(&slot) = self.history.get(key) {
+        if slot != NO_SLOT {
             let c = &self.slots[slot as usize];
             let k = c.edge as usize;
             if c.stamp == self.stamp
@@ -720,6 +747,67 @@ impl Ballast {
     }
 }
 
+impl Ballast {
+    /// The frequency (rad/s) that sets the explicit stable step; see below.
+    fn stable_frequency(&self) -> Option<f64> {
+        // A contact at distance R from the centre of mass moves the contact point with
+        // effective mass 1 / (1/m + R^2/J): with the UM parametrization its frequency is
+        // k_c sqrt(1 + m R^2 / J). Up to Z = 6 stiff contacts (a dense 2-D packing) act in
+        // parallel: omega_max = k_c sqrt(Z (1 + m R^2 / J)).
+        //
+        // Explicit stability of a damped mode (symplectic Euler, velocity Verlet): with
+        // x = h omega, |trace| < 1 + det gives x^2 + 4 beta x - 4 < 0, i.e.
+        // x < 2 (sqrt(1 + beta^2) - beta), for the normal spring-dashpot; the sticking spring
+        // advanced by h v_t adds a damping c_t h, so 3 x^2 + 4 beta_t x - 4 < 0, i.e.
+        // x < (sqrt(16 beta_t^2 + 48) - 4 beta_t) / 6. The simulation takes
+        // h = safety * 2 / omega, so the reported omega is omega_max * 2 / x_crit.
+        const Z: f64 = 6.0;
+        let mut rot: f64 = 1.0;
+        let mut m_min = f64::INFINITY;
+        let mut damping_rate: f64 = 0.0;
+        let layer = self.params.ground_layer.as_ref();
+        for i in 0..self.len() {
+            let r = self.shapes[i].radius;
+            rot = rot.max(1.0 + self.mass[i] * r * r / self.inertia[i]);
+            m_min = m_min.min(self.mass[i]);
+            if let Some(l) = layer {
+                damping_rate = damping_rate
+                    .max(l.damping / self.mass[i])
+                    .max(l.angular_damping / self.inertia[i]);
+            }
+        }
+        if !m_min.is_finite() {
+            return None;
+        }
+        let p = &self.params;
+        let mut omega: f64 = 0.0;
+        for pair in [
+            p.pair(None),
+            p.pair(Some(SurfaceRole::VerticalWall)),
+            p.pair(Some(SurfaceRole::HorizontalWall)),
+            p.pair(Some(SurfaceRole::External)),
+        ] {
+            let k = pair.constants(m_min);
+            if k.stiffness <= 0.0 {
+                continue;
+            }
+            let w = (k.stiffness / m_min).sqrt() * (Z * rot).sqrt();
+            let beta = k.damping / (2.0 * (k.stiffness * m_min).sqrt());
+            let mut x_crit = 2.0 * ((1.0 + beta * beta).sqrt() - beta);
+            if k.stick_stiffness > 0.0 && k.friction > 0.0 {
+                let bt = k.stick_damping / (2.0 * (k.stick_stiffness * m_min).sqrt());
+                let wt = (k.stick_stiffness / m_min).sqrt() * (Z * rot).sqrt();
+                let xt = ((16.0 * bt * bt + 48.0).sqrt() - 4.0 * bt) / 6.0;
+                // the tangential mode's limit expressed on the normal frequency
+                x_crit = x_crit.min(xt * w / wt);
+            }
+            omega = omega.max(2.0 * w / x_crit);
+        }
+        // an explicit step of 2 / lambda also bounds a viscous rate lambda
+        Some(omega.max(damping_rate))
+    }
+}
+
 impl Subsystem for Ballast {
     fn name(&self) -> &str {
         "ballast"
@@ -734,6 +822,11 @@ impl Subsystem for Ballast {
     }
 
     fn write_coordinates(&self, q: &mut [f64], v: &mut [f64]) {
+        // a topology change always leaves the new coordinates pending
+        debug_assert!(
+            self.pending.is_some() || q.is_empty(),
+            "the ballast topology changed without new coordinates"
+        );
         if let Some((pq, pv)) = &self.pending {
             q.copy_from_slice(pq);
             v.copy_from_slice(pv);
@@ -764,6 +857,9 @@ impl Subsystem for Ballast {
     fn prepare(&mut self, _ctx: &StepContext, _x: Coords<'_>) -> Result<(), CoreError> {
         // the coordinates are in the simulation's vectors now
         self.pending = None;
+        if self.max_frequency.is_none() {
+            self.max_frequency = Some(self.stable_frequency());
+        }
         Ok(())
     }
 
@@ -836,9 +932,10 @@ impl Subsystem for Ballast {
                 };
                 let e_pose = Self::pose_of(q, ei);
                 let mut cp = *cp;
-                cp.edge = self.choose_edge(&key, &cp, vs, q[3 * vi + 2], es, &e_pose);
+                let slot = self.lookup(&key);
+                cp.edge = self.choose_edge(slot, &cp, vs, q[3 * vi + 2], es, &e_pose);
                 let cp = &cp;
-                let (history, slot) = self.committed(&key, cp.edge, es);
+                let history = self.committed(slot, cp.edge, es);
                 contacts.push(Contact {
                     v: BodyRef::Particle(vi as u32),
                     e: BodyRef::Particle(ei as u32),
@@ -912,10 +1009,11 @@ impl Subsystem for Ballast {
                         BodyRef::Particle(i) => q[3 * i as usize + 2],
                         BodyRef::Body(_) => bpose.angle,
                     };
-                    cp.edge = self.choose_edge(&key, &cp, vs, v_angle, es, &e_pose);
+                    let slot = self.lookup(&key);
+                    cp.edge = self.choose_edge(slot, &cp, vs, v_angle, es, &e_pose);
                     let cp = &cp;
                     let pair = PairType::Body(role);
-                    let (history, slot) = self.committed(&key, cp.edge, es);
+                    let history = self.committed(slot, cp.edge, es);
                     contacts.push(Contact {
                         v,
                         e,
@@ -932,7 +1030,9 @@ impl Subsystem for Ballast {
         }
         // contacts that carried force in the last step and that the sensitivity areas lost
         // (a vertex deeper than delta) stay tracked while the vertex is inside the other body
-        let mut claimed = vec![false; self.slots.len()];
+        let mut claimed = std::mem::take(&mut self.claimed);
+        claimed.clear();
+        claimed.resize(self.slots.len(), false);
         for c in &contacts {
             if c.slot != NO_SLOT {
                 claimed[c.slot as usize] = true;
@@ -984,7 +1084,8 @@ impl Subsystem for Ballast {
                 && depth < eshape.inscribed_radius
                 && mbs_core::geometry::point_in_polygon(&eshape.vertices, local)
             {
-                let (history, slot) = self.committed(&c.key, c.edge, eshape);
+                let history = self.committed(live, c.edge, eshape);
+                let slot = live;
                 claimed[live as usize] = true;
                 contacts.push(Contact {
                     history,
@@ -995,6 +1096,7 @@ impl Subsystem for Ballast {
             }
         }
         self.contacts = contacts;
+        self.claimed = claimed;
         Ok(())
     }
 
@@ -1187,9 +1289,9 @@ impl Subsystem for Ballast {
         out: &mut [f64],
     ) -> Result<(), CoreError> {
         for i in 0..self.len() {
-            out[3 * i] = f[3 * i] / self.mass[i];
-            out[3 * i + 1] = f[3 * i + 1] / self.mass[i];
-            out[3 * i + 2] = f[3 * i + 2] / self.inertia[i];
+            out[3 * i] = f[3 * i] * self.inv_mass[i];
+            out[3 * i + 1] = f[3 * i + 1] * self.inv_mass[i];
+            out[3 * i + 2] = f[3 * i + 2] * self.inv_inertia[i];
         }
         Ok(())
     }
@@ -1235,61 +1337,10 @@ impl Subsystem for Ballast {
     }
 
     fn max_frequency(&self) -> Option<f64> {
-        // A contact at distance R from the centre of mass moves the contact point with
-        // effective mass 1 / (1/m + R^2/J): with the UM parametrization its frequency is
-        // k_c sqrt(1 + m R^2 / J). Up to Z = 6 stiff contacts (a dense 2-D packing) act in
-        // parallel: omega_max = k_c sqrt(Z (1 + m R^2 / J)).
-        //
-        // Explicit stability of a damped mode (symplectic Euler, velocity Verlet): with
-        // x = h omega, |trace| < 1 + det gives x^2 + 4 beta x - 4 < 0, i.e.
-        // x < 2 (sqrt(1 + beta^2) - beta), for the normal spring-dashpot; the sticking spring
-        // advanced by h v_t adds a damping c_t h, so 3 x^2 + 4 beta_t x - 4 < 0, i.e.
-        // x < (sqrt(16 beta_t^2 + 48) - 4 beta_t) / 6. The simulation takes
-        // h = safety * 2 / omega, so the reported omega is omega_max * 2 / x_crit.
-        const Z: f64 = 6.0;
-        let mut rot: f64 = 1.0;
-        let mut m_min = f64::INFINITY;
-        let mut damping_rate: f64 = 0.0;
-        let layer = self.params.ground_layer.as_ref();
-        for i in 0..self.len() {
-            let r = self.shapes[i].radius;
-            rot = rot.max(1.0 + self.mass[i] * r * r / self.inertia[i]);
-            m_min = m_min.min(self.mass[i]);
-            if let Some(l) = layer {
-                damping_rate = damping_rate
-                    .max(l.damping / self.mass[i])
-                    .max(l.angular_damping / self.inertia[i]);
-            }
+        match self.max_frequency {
+            Some(w) => w,
+            None => self.stable_frequency(),
         }
-        if !m_min.is_finite() {
-            return None;
-        }
-        let p = &self.params;
-        let mut omega: f64 = 0.0;
-        for pair in [
-            p.pair(None),
-            p.pair(Some(SurfaceRole::VerticalWall)),
-            p.pair(Some(SurfaceRole::HorizontalWall)),
-            p.pair(Some(SurfaceRole::External)),
-        ] {
-            let k = pair.constants(m_min);
-            if k.stiffness <= 0.0 {
-                continue;
-            }
-            let w = (k.stiffness / m_min).sqrt() * (Z * rot).sqrt();
-            let beta = k.damping / (2.0 * (k.stiffness * m_min).sqrt());
-            let mut x_crit = 2.0 * ((1.0 + beta * beta).sqrt() - beta);
-            if k.stick_stiffness > 0.0 && k.friction > 0.0 {
-                let bt = k.stick_damping / (2.0 * (k.stick_stiffness * m_min).sqrt());
-                let wt = (k.stick_stiffness / m_min).sqrt() * (Z * rot).sqrt();
-                let xt = ((16.0 * bt * bt + 48.0).sqrt() - 4.0 * bt) / 6.0;
-                // the tangential mode's limit expressed on the normal frequency
-                x_crit = x_crit.min(xt * w / wt);
-            }
-            omega = omega.max(2.0 * w / x_crit);
-        }
-        // an explicit step of 2 / lambda also bounds a viscous rate lambda
-        Some(omega.max(damping_rate))
     }
 
     fn kinetic_energy(&self, x: Coords<'_>) -> f64 {
@@ -1300,7 +1351,6 @@ impl Subsystem for Ballast {
             })
             .sum()
     }
-
     fn save(&self) -> SubsystemSnapshot {
         let history = self.live_history();
         let snap = Snapshot {
@@ -1334,8 +1384,11 @@ impl Subsystem for Ballast {
         let s: Snapshot =
             postcard::from_bytes(&snapshot.payload).map_err(|e| err(e.to_string()))?;
         self.shapes = s.shapes;
+        self.inv_mass = s.mass.iter().map(|m| 1.0 / m).collect();
+        self.inv_inertia = s.inertia.iter().map(|j| 1.0 / j).collect();
         self.mass = s.mass;
         self.inertia = s.inertia;
+        self.max_frequency = None;
         self.info = s.info;
         self.next_id = s.next_id;
         self.rng = s.rng;

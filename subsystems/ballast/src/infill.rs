@@ -1,11 +1,12 @@
 //! The initial placement of the particles ("infill", PHYSICS.md §2.2).
 //!
 //! Particles are laid left to right, row after row, inside the infill width, each on top of
-//! what is already there: a skyline (height profile) over narrow columns keeps, for every
-//! column, the top of the highest bounding box placed over it. A particle's bounding box goes
-//! at the highest skyline point under it plus the gap, so bounding boxes never overlap and
-//! the rows follow the lower boundary, flat for a rectangle or
-//! `bottom + amplitude (1 + sin(2 pi u / wavelength)) / 2` for the sinusoidal form.
+//! what is already there: a skyline (an exact piecewise-constant height profile) keeps the top
+//! of the bounding boxes placed so far, each widened by the gap to its right-hand neighbour. A
+//! particle's bounding box goes at the highest skyline point under it, plus the gap when it
+//! rests on another particle, so bounding boxes never overlap and the first row follows the
+//! lower boundary: flat for a rectangle, `bottom + amplitude (1 + sin(2 pi u / wavelength)) / 2`
+//! for the sinusoidal form (followed by a fine staircase that never dips below it).
 
 use crate::ballast::NewParticle;
 use crate::config::{BallastParams, InfillMethod};
@@ -13,6 +14,53 @@ use crate::error::BallastError;
 use crate::generate::GeneratedParticle;
 use crate::narrow;
 use mbs_core::{Pose2, Vec2};
+
+/// A skyline: the top of what has been placed, as a piecewise-constant height over `u`,
+/// segments `(u_start, height)` sorted by `u_start` over `[left, right)`.
+struct Skyline {
+    starts: Vec<f64>,
+    heights: Vec<f64>,
+    right: f64,
+}
+
+impl Skyline {
+    // the highest point over the open interval (a, b)
+    fn max_over(&self, a: f64, b: f64) -> f64 {
+        let mut m = f64::NEG_INFINITY;
+        // the first segment that ends after a
+        let first = self.starts.partition_point(|&s| s <= a).saturating_sub(1);
+        for k in first..self.starts.len() {
+            if self.starts[k] >= b {
+                break;
+            }
+            let end = self.starts.get(k + 1).copied().unwrap_or(self.right);
+            if end > a {
+                m = m.max(self.heights[k]);
+            }
+        }
+        m
+    }
+
+    // sets the height over [a, b) (a and b inside the skyline's range)
+    fn set(&mut self, a: f64, b: f64, h: f64) {
+        let height_at = |sk: &Skyline, u: f64| {
+            let k = sk.starts.partition_point(|&s| s <= u).saturating_sub(1);
+            sk.heights[k]
+        };
+        let after = height_at(self, b);
+        // drop the breakpoints inside [a, b], then insert a and b
+        let lo = self.starts.partition_point(|&s| s < a);
+        let hi = self.starts.partition_point(|&s| s <= b);
+        self.starts.drain(lo..hi);
+        self.heights.drain(lo..hi);
+        self.starts.insert(lo, a);
+        self.heights.insert(lo, h);
+        if b < self.right {
+            self.starts.insert(lo + 1, b);
+            self.heights.insert(lo + 1, after);
+        }
+    }
+}
 
 /// Places generated particles (already oriented) according to the infill parameters.
 ///
@@ -26,16 +74,9 @@ pub fn place(
     let inf = &params.infill;
     let left = -0.5 * inf.width;
     let right = 0.5 * inf.width;
-    let min_width = particles
-        .iter()
-        .map(|p| bbox(&p.shape).1.x - bbox(&p.shape).0.x)
-        .fold(f64::INFINITY, f64::min);
     if particles.is_empty() {
         return Ok(Vec::new());
     }
-    // columns a quarter of the narrowest particle wide, at most a million
-    let dx = (0.25 * min_width).max(inf.width / 1.0e6);
-    let ncol = (inf.width / dx).ceil() as usize + 1;
     let boundary = |u: f64| match inf.method {
         InfillMethod::Rectangle => inf.bottom,
         InfillMethod::Sinusoidal => {
@@ -43,50 +84,62 @@ pub fn place(
             inf.bottom + inf.amplitude * 0.5 * (1.0 + (2.0 * std::f64::consts::PI * u / l).sin())
         }
     };
-    // the skyline starts one gap below the boundary so the first row sits on it
-    let mut sky: Vec<f64> = (0..ncol)
-        .map(|k| boundary(left + (k as f64 + 0.5) * dx) - inf.gap)
-        .collect();
+    // the lower boundary as a staircase that never lies below the curve: each of a few
+    // thousand pieces takes the highest point of the curve over it
+    let pieces = match inf.method {
+        InfillMethod::Rectangle => 1,
+        InfillMethod::Sinusoidal => 4096,
+    };
+    let du = inf.width / pieces as f64;
+    let mut sky = Skyline {
+        starts: (0..pieces).map(|k| left + k as f64 * du).collect(),
+        heights: (0..pieces)
+            .map(|k| {
+                let (a, b) = (left + k as f64 * du, left + (k + 1) as f64 * du);
+                (0..=8)
+                    .map(|j| boundary(a + (b - a) * j as f64 / 8.0))
+                    .fold(f64::NEG_INFINITY, f64::max)
+                    + inf.amplitude
+                        * (std::f64::consts::PI * du / inf.wavelength.unwrap_or(1.0)).powi(2)
+            })
+            .collect(),
+        right,
+    };
     let top = inf.top.unwrap_or(f64::INFINITY);
     let feed = params.feeding.as_ref();
     let requested = particles.len();
+    let too_small = |fitted: usize| BallastError::InfillTooSmall {
+        requested,
+        fitted,
+        width: inf.width,
+        bottom: inf.bottom,
+        top,
+    };
     let mut out = Vec::with_capacity(requested);
     let mut cursor = left;
     for p in particles {
         let (lo, hi) = bbox(&p.shape);
         let w = hi.x - lo.x;
         if w > inf.width {
-            return Err(BallastError::InfillTooSmall {
-                requested,
-                fitted: out.len(),
-                width: inf.width,
-                bottom: inf.bottom,
-                top,
-            });
+            return Err(too_small(out.len()));
         }
         if cursor + w > right {
             cursor = left;
         }
-        let c0 = ((cursor - left) / dx).floor() as usize;
-        let c1 = (((cursor + w - left) / dx).ceil() as usize).min(ncol);
-        let base = sky[c0..c1.max(c0 + 1)]
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max)
-            + inf.gap;
+        // on the boundary itself, or a gap above what lies under it
+        let under = sky.max_over(cursor, cursor + w);
+        let base = if out.is_empty() || under <= boundary(cursor).min(boundary(cursor + w)) {
+            under
+        } else {
+            under + inf.gap
+        };
         let height = hi.y - lo.y;
         if base + height > top {
-            return Err(BallastError::InfillTooSmall {
-                requested,
-                fitted: out.len(),
-                width: inf.width,
-                bottom: inf.bottom,
-                top,
-            });
+            return Err(too_small(out.len()));
         }
-        for s in &mut sky[c0..c1.max(c0 + 1)] {
-            *s = base + height;
-        }
+        // the gap to the next particle of the row is part of this one's footprint
+        let end = (cursor + w + inf.gap).min(right);
+        sky.set(cursor, end, base + height);
         let centre = Vec2::new(cursor - lo.x, base - lo.y + inf.vertical_translation);
         let falling = feed.is_some_and(|f| centre.y > f.drop_height);
         let speed = if falling {
@@ -102,7 +155,7 @@ pub fn place(
             omega: 0.0,
             shape: p.shape,
         });
-        cursor += w + inf.gap;
+        cursor = end;
     }
     Ok(out)
 }

@@ -1,0 +1,240 @@
+//! The medium: infill forms and checks, feeding, the ground layer, adding and shifting
+//! particles.
+
+mod common;
+use common::*;
+use mbs_ballast::ballast::{Ballast, NewParticle};
+use mbs_ballast::config::*;
+use mbs_ballast::{BallastError, infill, stages};
+use mbs_core::*;
+
+const PENTAGONS: &str = r#"
+version = 1
+convex = true
+irregularity = 0.2
+[[fractions]]
+vertices = 5
+ratio = 1.0
+density = 2600.0
+horizontal_sizes = [0.02]
+vertical_sizes = [0.02]
+rates = [[1.0]]
+"#;
+
+fn generated(n: usize, seed: u64) -> Vec<mbs_ballast::generate::GeneratedParticle> {
+    let stats = mbs_ballast::bst::GeometryStats::from_toml_str(PENTAGONS).unwrap();
+    let g = mbs_ballast::generate::ParticleGenerator::new(&stats).unwrap();
+    g.generate_many(n, &mut Rng::new(seed))
+}
+
+#[test]
+fn sinusoidal_infill_follows_its_lower_boundary_without_overlaps() {
+    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    p.infill.method = InfillMethod::Sinusoidal;
+    p.infill.width = 0.4;
+    p.infill.bottom = 0.01;
+    p.infill.amplitude = 0.05;
+    p.infill.wavelength = Some(0.4);
+    p.infill.gap = 0.001;
+    let placed = infill::place(&p, generated(120, 1)).unwrap();
+    infill::check_no_overlap(&placed).unwrap();
+    // the lowest particle under the crest (u = 0.1) sits about an amplitude higher than the
+    // lowest under the trough (u = -0.1)
+    let lowest = |u: f64| {
+        placed
+            .iter()
+            .filter(|q| (q.pose.pos.x - u).abs() < 0.02)
+            .map(|q| q.pose.pos.y)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let rise = lowest(0.1) - lowest(-0.1);
+    assert!((rise - 0.05).abs() < 0.015, "rise {rise}");
+}
+
+#[test]
+fn overlapping_placement_is_rejected_naming_the_pair() {
+    let shape = regular(5, 0.01);
+    let mk = |x: f64| NewParticle {
+        shape: shape.clone(),
+        density: 2600.0,
+        fraction: 0,
+        pose: Pose2::new(Vec2::new(x, 0.05), 0.0),
+        vel: Vec2::zeros(),
+        omega: 0.0,
+    };
+    let r = infill::check_no_overlap(&[mk(0.0), mk(0.1), mk(0.015)]);
+    assert_eq!(r, Err(BallastError::Overlap { a: 0, b: 2 }));
+    assert!(infill::check_no_overlap(&[mk(0.0), mk(0.1), mk(0.03)]).is_ok());
+}
+
+#[test]
+fn a_particle_above_the_drop_height_falls_at_the_feed_speed_then_under_gravity() {
+    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    p.feeding = Some(FeedingConfig {
+        drop_height: 0.5,
+        feed_speed: 0.8,
+    });
+    let one = particle(
+        regular(5, 0.01),
+        2600.0,
+        Vec2::new(0.0, 0.6),
+        0.0,
+        Vec2::new(0.0, -0.8),
+        0.0,
+    );
+    let mut sim = scene(
+        false,
+        Vec2::new(0.0, -9.81),
+        p,
+        vec![one],
+        options(Method::VelocityVerlet, 1e-4),
+    );
+    // above the drop height: constant speed, no gravity
+    sim.run_until(0.1, &mut ()).unwrap();
+    assert!(
+        (sim.state().v[1] + 0.8).abs() < 1e-12,
+        "{}",
+        sim.state().v[1]
+    );
+    assert!(!ballast(&sim).info()[0].fed);
+    // it crosses 0.5 m at t = 0.125 s, then accelerates for good
+    sim.run_until(0.3, &mut ()).unwrap();
+    assert!(ballast(&sim).info()[0].fed);
+    let expect = -0.8 - 9.81 * (0.3 - 0.125);
+    assert!(
+        (sim.state().v[1] - expect).abs() < 0.01,
+        "{} vs {expect}",
+        sim.state().v[1]
+    );
+}
+
+#[test]
+fn the_ground_layer_gives_the_terminal_speed_m_g_over_mu() {
+    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    p.ground_layer = Some(GroundLayerConfig {
+        damping: 7.5,
+        angular_damping: 1.3,
+        height: 10.0,
+    });
+    let one = particle(
+        regular(5, 0.02),
+        2600.0,
+        Vec2::new(0.0, 5.0),
+        0.0,
+        Vec2::zeros(),
+        3.0,
+    );
+    let mut sim = scene(
+        false,
+        Vec2::new(0.0, -9.81),
+        p,
+        vec![one],
+        options(Method::Bdf2, 1e-3),
+    );
+    let m = ballast(&sim).masses()[0];
+    // the relaxation time is m / mu = 0.33 s: after 6 s the speed is terminal
+    sim.run_until(6.0, &mut ()).unwrap();
+    let terminal = -m * 9.81 / 7.5;
+    assert!(
+        (sim.state().v[1] - terminal).abs() < 1e-6 * terminal.abs(),
+        "{} vs {terminal}",
+        sim.state().v[1]
+    );
+    // the spin decays with the rate eta / J
+    assert!(sim.state().v[2].abs() < 1e-3);
+}
+
+#[test]
+fn particles_added_to_a_running_medium_join_it() {
+    let p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    let first = particle(
+        regular(5, 0.01),
+        2600.0,
+        Vec2::new(0.0, 0.011),
+        0.0,
+        Vec2::zeros(),
+        0.0,
+    );
+    let mut sim = scene(
+        true,
+        Vec2::new(0.0, -9.81),
+        p,
+        vec![first],
+        options(Method::VelocityVerlet, 1e-4),
+    );
+    sim.run_until(0.05, &mut ()).unwrap();
+    let t = sim.time();
+    let (b, q, v) = stages::ballast_mut(&mut sim).unwrap();
+    let more = (0..3)
+        .map(|k| {
+            particle(
+                regular(5, 0.01),
+                2600.0,
+                Vec2::new(0.03 * k as f64 - 0.03, 0.1),
+                0.0,
+                Vec2::zeros(),
+                0.0,
+            )
+        })
+        .collect();
+    b.add_particles(Coords { q: &q, v: &v }, more, t);
+    sim.run_until(0.4, &mut ()).unwrap();
+    let (b, k) = stages::ballast(&sim).unwrap();
+    assert_eq!(b.len(), 4);
+    assert_eq!(b.info()[3].birth, t);
+    let q = sim.coords(k).q;
+    // the first particle stayed put; the new ones fell onto the floor
+    assert!(
+        (q[0]).abs() < 1e-3 && (q[1] - 0.0081).abs() < 3e-3,
+        "{} {}",
+        q[0],
+        q[1]
+    );
+    for i in 1..4 {
+        assert!(
+            q[3 * i + 1] < 0.05,
+            "particle {i} did not fall: {}",
+            q[3 * i + 1]
+        );
+    }
+}
+
+#[test]
+fn selected_particles_shift_by_id_and_by_rectangle() {
+    let p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    let ps: Vec<_> = (0..4)
+        .map(|k| {
+            particle(
+                regular(5, 0.01),
+                2600.0,
+                Vec2::new(0.05 * k as f64, 0.5),
+                0.0,
+                Vec2::zeros(),
+                0.0,
+            )
+        })
+        .collect();
+    let mut sim = scene(
+        false,
+        Vec2::zeros(),
+        p,
+        ps,
+        options(Method::VelocityVerlet, 1e-4),
+    );
+    sim.step().unwrap();
+    let (b, q, v) = stages::ballast_mut(&mut sim).unwrap();
+    let c = Coords { q: &q, v: &v };
+    let chosen = b.select_in_rectangle(c, Vec2::new(0.04, 0.4), Vec2::new(0.11, 0.6));
+    assert_eq!(chosen, vec![1, 2]);
+    b.shift_particles(c, &chosen, Vec2::new(0.0, 0.1)).unwrap();
+    assert_eq!(
+        b.shift_particles(c, &[99], Vec2::zeros()),
+        Err(BallastError::UnknownParticle(99))
+    );
+    sim.step().unwrap();
+    let (_, k) = stages::ballast(&sim).unwrap();
+    let q = sim.coords(k).q;
+    assert!((q[4] - 0.6).abs() < 1e-9 && (q[7] - 0.6).abs() < 1e-9);
+    assert!((q[1] - 0.5).abs() < 1e-9 && (q[10] - 0.5).abs() < 1e-9);
+    let _ = Ballast::new(params(PairConfig::automatic(1.0, 0.0, 0.0))).unwrap();
+}
