@@ -500,6 +500,19 @@ impl Simulation {
 
     // names the first non-finite coordinate
     fn check_finite(&self, q: &[f64], v: &[f64]) -> Result<(), CoreError> {
+        use rayon::prelude::*;
+        let all_finite = |x: &[f64]| {
+            if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
+                x.par_iter()
+                    .with_min_len(PARALLEL_MIN / 2)
+                    .all(|z| z.is_finite())
+            } else {
+                x.iter().all(|z| z.is_finite())
+            }
+        };
+        if all_finite(q) && all_finite(v) {
+            return Ok(());
+        }
         for (what, x) in [("position", q), ("velocity", v)] {
             if let Some(g) = x.iter().position(|z| !z.is_finite()) {
                 let i = (0..self.ws.layout.len())
@@ -630,10 +643,10 @@ impl Simulation {
                         self.inverse_mass(&q, &v, &f, &mut a)
                     })();
                     stats.evaluations += 1;
-                    for i in 0..q.len() {
-                        vn[i] = v[i] + h * a[i];
-                        qn[i] = q[i] + h * vn[i];
-                    }
+                    par_update(&mut vn, &mut qn, |i, vn, qn| {
+                        *vn = v[i] + h * a[i];
+                        *qn = q[i] + h * *vn;
+                    });
                     self.state.q = q;
                     self.state.v = v;
                     r?;
@@ -1028,4 +1041,23 @@ fn history_value(state: &State, target: f64, h: f64) -> Option<HistoryValue<'_>>
         return Some((Cow::Owned(q), Cow::Owned(v)));
     }
     None
+}
+
+/// Vectors at least this long are updated on all threads (elementwise: the same bits).
+const PARALLEL_MIN: usize = 65_536;
+
+// (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors
+fn par_update(vn: &mut [f64], qn: &mut [f64], f: impl Fn(usize, &mut f64, &mut f64) + Sync) {
+    use rayon::prelude::*;
+    if vn.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
+        vn.par_iter_mut()
+            .zip(qn.par_iter_mut())
+            .enumerate()
+            .with_min_len(PARALLEL_MIN / 4)
+            .for_each(|(i, (v, q))| f(i, v, q));
+    } else {
+        for (i, (v, q)) in vn.iter_mut().zip(qn.iter_mut()).enumerate() {
+            f(i, v, q);
+        }
+    }
 }

@@ -64,10 +64,12 @@ impl Hasher for KeyHasher {
 
 type KeyMap<V> = HashMap<ContactKey, V, BuildHasherDefault<KeyHasher>>;
 
-/// Below this many items a per-step loop runs on the calling thread: handing small jobs to
-/// other threads costs more than it saves. Results do not depend on the choice (every item is
-/// computed by the same pure function and collected in order).
-const PARALLEL_MIN: usize = 4096;
+/// Below this many items a per-step loop runs on the calling thread: waking another thread for
+/// a job of less than a few hundred microseconds costs more than it saves (measured on the
+/// benchmark scenes: two threads were slower than one at 10,000 particles with a threshold of
+/// 4,096). Results do not depend on the choice (every item is computed by the same pure
+/// function and collected in order).
+pub const PARALLEL_MIN: usize = 32_768;
 
 fn parallel(n: usize) -> bool {
     n >= PARALLEL_MIN && rayon::current_num_threads() > 1
@@ -211,8 +213,13 @@ pub struct Ballast {
     body_mass: Vec<Option<f64>>,
     poses: Vec<Pose<f64>>,
     poses_q: Vec<f64>,
-    points: Vec<Vec<ContactPoint>>,
     claimed: Vec<bool>,
+    moved: Vec<(usize, Aabb)>,
+    // the contacts of each particle, in contact order: (contact, on its vertex side)
+    incidence_start: Vec<u32>,
+    incidence: Vec<(u32, bool)>,
+    // the contacts that touch a main-system body
+    body_contacts: Vec<u32>,
     // 1/m and 1/J of each particle
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
@@ -268,8 +275,11 @@ impl Ballast {
             body_mass: Vec::new(),
             poses: Vec::new(),
             poses_q: Vec::new(),
-            points: Vec::new(),
             claimed: Vec::new(),
+            moved: Vec::new(),
+            incidence_start: Vec::new(),
+            incidence: Vec::new(),
+            body_contacts: Vec::new(),
             inv_mass: Vec::new(),
             inv_inertia: Vec::new(),
             max_frequency: None,
@@ -523,6 +533,138 @@ impl Ballast {
         }
     }
 
+    // the contacts of each particle in contact order (a counting sort), and those that touch a
+    // main-system body
+    fn index_contacts(&mut self) {
+        let n = self.len();
+        let start = &mut self.incidence_start;
+        start.clear();
+        start.resize(n + 1, 0);
+        self.body_contacts.clear();
+        for (k, c) in self.contacts.iter().enumerate() {
+            let mut body = false;
+            for b in [c.v, c.e] {
+                match b {
+                    BodyRef::Particle(i) => start[i as usize + 1] += 1,
+                    BodyRef::Body(_) => body = true,
+                }
+            }
+            if body {
+                self.body_contacts.push(k as u32);
+            }
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill: Vec<u32> = start[..n].to_vec();
+        self.incidence.clear();
+        self.incidence.resize(start[n] as usize, (0, false));
+        for (k, c) in self.contacts.iter().enumerate() {
+            for (b, on_v) in [(c.v, true), (c.e, false)] {
+                if let BodyRef::Particle(i) = b {
+                    let at = &mut fill[i as usize];
+                    self.incidence[*at as usize] = (k as u32, on_v);
+                    *at += 1;
+                }
+            }
+        }
+    }
+
+    // the placement of particle i for the narrow phase (its cached rotation)
+    #[inline]
+    fn frame(&self, i: usize) -> narrow::Frame {
+        let p = &self.poses[i];
+        narrow::Frame {
+            pos: Vec2::new(p.pos.x, p.pos.y),
+            sin: p.s,
+            cos: p.c,
+        }
+    }
+
+    // the contact record of a narrow-phase point between particles a and b
+    fn particle_contact(&self, a: usize, b: usize, cp: &ContactPoint, q: &[f64]) -> Contact {
+        let (vi, ei) = match cp.vertex_side {
+            Side::A => (a, b),
+            Side::B => (b, a),
+        };
+        let (vs, es) = (&self.shapes[vi], &self.shapes[ei]);
+        let key = ContactKey {
+            vertex_body: self.info[vi].id,
+            vertex: cp.vertex,
+            edge_body: self.info[ei].id,
+        };
+        let e_pose = Self::pose_of(q, ei);
+        let mut cp = *cp;
+        let slot = self.lookup(&key);
+        cp.edge = self.choose_edge(slot, &cp, vs, q[3 * vi + 2], es, &e_pose);
+        Contact {
+            v: BodyRef::Particle(vi as u32),
+            e: BodyRef::Particle(ei as u32),
+            geometry: Self::geometry(vs, es, &cp, &e_pose),
+            key,
+            edge: cp.edge,
+            pair: PairType::Particle,
+            constants: self.constants(PairType::Particle, Some(self.mass[vi]), Some(self.mass[ei])),
+            history: self.committed(slot, cp.edge, es),
+            slot,
+        }
+    }
+
+    // the contact record of a narrow-phase point between particle i and main body bi
+    fn body_contact(
+        &self,
+        bi: usize,
+        bpose: &Pose2,
+        i: usize,
+        cp: &ContactPoint,
+        q: &[f64],
+    ) -> Contact {
+        let (ps, bshape) = (&self.shapes[i], &self.body_shapes[bi]);
+        let pp = Self::pose_of(q, i);
+        let (v, e, vs, es, vid, eid, e_pose, v_angle) = match cp.vertex_side {
+            Side::A => (
+                BodyRef::Particle(i as u32),
+                BodyRef::Body(bi as u32),
+                ps,
+                bshape,
+                self.info[i].id,
+                body_uid(bi as u32),
+                *bpose,
+                pp.angle,
+            ),
+            Side::B => (
+                BodyRef::Body(bi as u32),
+                BodyRef::Particle(i as u32),
+                bshape,
+                ps,
+                body_uid(bi as u32),
+                self.info[i].id,
+                pp,
+                bpose.angle,
+            ),
+        };
+        let key = ContactKey {
+            vertex_body: vid,
+            vertex: cp.vertex,
+            edge_body: eid,
+        };
+        let mut cp = *cp;
+        let slot = self.lookup(&key);
+        cp.edge = self.choose_edge(slot, &cp, vs, v_angle, es, &e_pose);
+        let pair = PairType::Body(self.body_roles[bi]);
+        Contact {
+            v,
+            e,
+            geometry: Self::geometry(vs, es, &cp, &e_pose),
+            key,
+            edge: cp.edge,
+            pair,
+            constants: self.constants(pair, Some(self.mass[i]), self.body_mass[bi]),
+            history: self.committed(slot, cp.edge, es),
+            slot,
+        }
+    }
+
     // the history slot of a contact key ([`NO_SLOT`] for a new contact)
     #[inline]
     fn lookup(&self, key: &ContactKey) -> u32 {
@@ -663,29 +805,43 @@ impl Ballast {
         )
     }
 
-    // one sine and cosine per particle per configuration (detection and the force
-    // evaluation of an explicit step share them)
+    // one sine and cosine per particle per configuration (detection and the force evaluation
+    // of an explicit step share them), and none for a particle whose angle has not changed
     fn update_poses(&mut self, q: &[f64]) {
-        if self.poses_q.as_slice() == q && self.poses.len() == self.len() {
+        let n = self.len();
+        if self.poses_q.as_slice() == q && self.poses.len() == n {
             return;
         }
-        let n = self.len();
-        self.poses.clear();
+        let fresh = self.poses.len() != n || self.poses_q.len() != q.len();
+        self.poses.resize(n, Pose::new(0.0, 0.0, 0.0));
+        self.poses_q.resize(q.len(), f64::NAN);
         let shapes = &self.shapes;
-        self.poses.extend((0..n).map(|i| {
+        let old_q = &self.poses_q;
+        let update = |(i, p): (usize, &mut Pose<f64>)| {
+            let (x, y, phi) = (q[3 * i], q[3 * i + 1], q[3 * i + 2]);
             if shapes[i].kind == ShapeKind::Disk {
                 // a disk's contact geometry never uses its rotation
-                Pose {
-                    pos: crate::dual::V2::new(q[3 * i], q[3 * i + 1]),
+                *p = Pose {
+                    pos: crate::dual::V2::new(x, y),
                     c: 1.0,
                     s: 0.0,
-                }
+                };
+            } else if !fresh && old_q[3 * i + 2].to_bits() == phi.to_bits() {
+                p.pos = crate::dual::V2::new(x, y);
             } else {
-                Pose::new(q[3 * i], q[3 * i + 1], q[3 * i + 2])
+                *p = Pose::new(x, y, phi);
             }
-        }));
-        self.poses_q.clear();
-        self.poses_q.extend_from_slice(q);
+        };
+        if parallel(n) {
+            self.poses
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(2048)
+                .for_each(update);
+        } else {
+            self.poses.iter_mut().enumerate().for_each(update);
+        }
+        self.poses_q.copy_from_slice(q);
     }
 
     /// Sum of contact force magnitudes on each particle at the last evaluation (N): the
@@ -865,97 +1021,97 @@ impl Subsystem for Ballast {
 
     fn detect(
         &mut self,
-        _ctx: &StepContext,
+        ctx: &StepContext,
         x: Coords<'_>,
         env: &dyn Contactable,
     ) -> Result<(), CoreError> {
         self.ensure_body_shapes(env)?;
         let n = self.len();
-        // refresh the fat boxes that no longer contain their particle
+        // refresh the fat boxes that no longer contain their particle: the box is the tight one
+        // grown by the margin and stretched along the velocity by the travel of a few steps,
+        // so that fast particles are re-sorted less often
         let margin = self.params.aabb_margin;
-        for i in 0..n {
-            let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
-            let tight = self.tight_box(&self.shapes[i], c);
-            if !self.broad.boxes()[i].contains(&tight) {
-                self.broad
-                    .update(i, tight.inflated(margin * self.shapes[i].radius));
+        const STEPS_AHEAD: f64 = 8.0;
+        let boxes = self.broad.boxes();
+        let shapes = &self.shapes;
+        let check = |range: std::ops::Range<usize>| {
+            let mut out = Vec::new();
+            for i in range {
+                let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
+                let r = Vec2::new(shapes[i].radius, shapes[i].radius);
+                let tight = Aabb {
+                    min: c - r,
+                    max: c + r,
+                };
+                if !boxes[i].contains(&tight) {
+                    let mut fat = tight.inflated(margin * shapes[i].radius);
+                    let travel = Vec2::new(x.v[3 * i], x.v[3 * i + 1]) * (STEPS_AHEAD * ctx.h);
+                    fat.min += travel.inf(&Vec2::zeros());
+                    fat.max += travel.sup(&Vec2::zeros());
+                    out.push((i, fat));
+                }
+            }
+            out
+        };
+        let mut moved = std::mem::take(&mut self.moved);
+        moved.clear();
+        if parallel(n) {
+            let size = (n / (4 * rayon::current_num_threads())).max(4096);
+            let parts: Vec<_> = (0..n.div_ceil(size))
+                .into_par_iter()
+                .map(|k| check(k * size..((k + 1) * size).min(n)))
+                .collect();
+            for p in parts {
+                moved.extend(p);
+            }
+        } else {
+            moved.extend(check(0..n));
+        }
+        // many moves: one sorting pass; a few: one proxy at a time
+        if moved.len() > n / 8 {
+            self.broad.update_many(&moved);
+        } else {
+            for &(i, fat) in &moved {
+                self.broad.update(i, fat);
             }
         }
-        // narrow phase of the particle pairs, in parallel, collected in pair order
+        self.moved = moved;
+        // narrow phase and contact records of the particle pairs, in chunks (in parallel for
+        // large media), concatenated in pair order: the same list on any number of threads
         self.update_poses(x.q);
-        let shapes = &self.shapes;
-        let poses = &self.poses;
-        let frame = |i: usize| {
-            let p = &poses[i];
-            narrow::Frame {
-                pos: Vec2::new(p.pos.x, p.pos.y),
-                sin: p.s,
-                cos: p.c,
-            }
-        };
         let q = x.q;
         let pairs = self.broad.pairs();
-        let mut points = std::mem::take(&mut self.points);
-        points.resize_with(pairs.len(), Vec::new);
-        let narrow_pair = |(&(a, b), out): (&(u32, u32), &mut Vec<ContactPoint>)| {
-            out.clear();
-            let (a, b) = (a as usize, b as usize);
-            let (sa, sb) = (&shapes[a], &shapes[b]);
-            let (fa, fb) = (frame(a), frame(b));
-            if (fa.pos - fb.pos).norm_squared() > (sa.radius + sb.radius).powi(2) {
-                return;
+        let this = &*self;
+        let chunk_of_pairs = |chunk: &[(u32, u32)]| {
+            let mut out = Vec::with_capacity(chunk.len());
+            let mut points = Vec::new();
+            for &(a, b) in chunk {
+                points.clear();
+                let (a, b) = (a as usize, b as usize);
+                let (sa, sb) = (&this.shapes[a], &this.shapes[b]);
+                let (fa, fb) = (this.frame(a), this.frame(b));
+                if (fa.pos - fb.pos).norm_squared() > (sa.radius + sb.radius).powi(2) {
+                    continue;
+                }
+                narrow::collide_framed(sa, &fa, sb, &fb, sa.delta, sb.delta, &mut points);
+                for cp in &points {
+                    out.push(this.particle_contact(a, b, cp, q));
+                }
             }
-            narrow::collide_framed(sa, &fa, sb, &fb, sa.delta, sb.delta, out);
+            out
         };
-        if parallel(pairs.len()) {
+        let mut contacts: Vec<Contact> = if parallel(pairs.len()) {
+            let size = (pairs.len() / (4 * rayon::current_num_threads())).max(512);
             pairs
-                .par_iter()
-                .zip(points.par_iter_mut())
-                .with_min_len(512)
-                .for_each(narrow_pair);
+                .par_chunks(size)
+                .map(chunk_of_pairs)
+                .collect::<Vec<_>>()
+                .concat()
         } else {
-            pairs.iter().zip(points.iter_mut()).for_each(narrow_pair);
-        }
+            chunk_of_pairs(pairs)
+        };
         self.narrow_calls = pairs.len();
-        let mut contacts = Vec::with_capacity(self.contacts.len());
-        for (k, &(a, b)) in pairs.iter().enumerate() {
-            for cp in &points[k] {
-                let (vi, ei) = match cp.vertex_side {
-                    Side::A => (a as usize, b as usize),
-                    Side::B => (b as usize, a as usize),
-                };
-                let (vs, es) = (&self.shapes[vi], &self.shapes[ei]);
-                let key = ContactKey {
-                    vertex_body: self.info[vi].id,
-                    vertex: cp.vertex,
-                    edge_body: self.info[ei].id,
-                };
-                let e_pose = Self::pose_of(q, ei);
-                let mut cp = *cp;
-                let slot = self.lookup(&key);
-                cp.edge = self.choose_edge(slot, &cp, vs, q[3 * vi + 2], es, &e_pose);
-                let cp = &cp;
-                let history = self.committed(slot, cp.edge, es);
-                contacts.push(Contact {
-                    v: BodyRef::Particle(vi as u32),
-                    e: BodyRef::Particle(ei as u32),
-                    geometry: Self::geometry(vs, es, cp, &e_pose),
-                    key,
-                    edge: cp.edge,
-                    pair: PairType::Particle,
-                    constants: self.constants(
-                        PairType::Particle,
-                        Some(self.mass[vi]),
-                        Some(self.mass[ei]),
-                    ),
-                    history,
-                    slot,
-                });
-            }
-        }
-        self.points = points;
         // particles against main-system bodies
-        let mut out = Vec::new();
         for (bi, cb) in env.contact_bodies().iter().enumerate() {
             let bshape = &self.body_shapes[bi];
             let bpose = Pose2::new(cb.com, cb.frame.angle);
@@ -966,67 +1122,38 @@ impl Subsystem for Ballast {
                 .collect();
             let (lo, hi) = mbs_core::geometry::bounds(&world);
             let bbox = Aabb { min: lo, max: hi };
-            let role = self.body_roles[bi];
-            for i in 0..n {
-                if !self.broad.boxes()[i].overlaps(&bbox) {
-                    continue;
+            let this = &*self;
+            let chunk_of_particles = |range: std::ops::Range<usize>| {
+                let mut out = Vec::new();
+                let mut points = Vec::new();
+                for i in range {
+                    if !this.broad.boxes()[i].overlaps(&bbox) {
+                        continue;
+                    }
+                    points.clear();
+                    let ps = &this.shapes[i];
+                    // the body's edges get a sensitivity depth relative to the particle
+                    let d_body = bshape.delta.min(ps.radius);
+                    let fp = this.frame(i);
+                    let fb = narrow::Frame::new(&bpose);
+                    narrow::collide_framed(ps, &fp, bshape, &fb, ps.delta, d_body, &mut points);
+                    for cp in &points {
+                        out.push(this.body_contact(bi, &bpose, i, cp, q));
+                    }
                 }
-                self.narrow_calls += 1;
-                out.clear();
-                let ps = &self.shapes[i];
-                let pp = Self::pose_of(q, i);
-                // the body's edges get a sensitivity depth relative to the particle
-                let d_body = bshape.delta.min(ps.radius);
-                narrow::collide(ps, &pp, bshape, &bpose, ps.delta, d_body, &mut out);
-                for cp in &out {
-                    let (v, e, vs, es, vid, eid, e_pose) = match cp.vertex_side {
-                        Side::A => (
-                            BodyRef::Particle(i as u32),
-                            BodyRef::Body(bi as u32),
-                            ps,
-                            bshape,
-                            self.info[i].id,
-                            body_uid(bi as u32),
-                            bpose,
-                        ),
-                        Side::B => (
-                            BodyRef::Body(bi as u32),
-                            BodyRef::Particle(i as u32),
-                            bshape,
-                            ps,
-                            body_uid(bi as u32),
-                            self.info[i].id,
-                            pp,
-                        ),
-                    };
-                    let key = ContactKey {
-                        vertex_body: vid,
-                        vertex: cp.vertex,
-                        edge_body: eid,
-                    };
-                    let mut cp = *cp;
-                    let v_angle = match v {
-                        BodyRef::Particle(i) => q[3 * i as usize + 2],
-                        BodyRef::Body(_) => bpose.angle,
-                    };
-                    let slot = self.lookup(&key);
-                    cp.edge = self.choose_edge(slot, &cp, vs, v_angle, es, &e_pose);
-                    let cp = &cp;
-                    let pair = PairType::Body(role);
-                    let history = self.committed(slot, cp.edge, es);
-                    contacts.push(Contact {
-                        v,
-                        e,
-                        geometry: Self::geometry(vs, es, cp, &e_pose),
-                        key,
-                        edge: cp.edge,
-                        pair,
-                        constants: self.constants(pair, Some(self.mass[i]), self.body_mass[bi]),
-                        history,
-                        slot,
-                    });
-                }
-            }
+                out
+            };
+            let found: Vec<Contact> = if parallel(n) {
+                let size = (n / (4 * rayon::current_num_threads())).max(1024);
+                (0..n.div_ceil(size))
+                    .into_par_iter()
+                    .map(|k| chunk_of_particles(k * size..((k + 1) * size).min(n)))
+                    .collect::<Vec<_>>()
+                    .concat()
+            } else {
+                chunk_of_particles(0..n)
+            };
+            contacts.extend(found);
         }
         // contacts that carried force in the last step and that the sensitivity areas lost
         // (a vertex deeper than delta) stay tracked while the vertex is inside the other body
@@ -1097,6 +1224,7 @@ impl Subsystem for Ballast {
         }
         self.contacts = contacts;
         self.claimed = claimed;
+        self.index_contacts();
         Ok(())
     }
 
@@ -1140,41 +1268,55 @@ impl Subsystem for Ballast {
                 )
             })
             .collect_into_vec(&mut results);
-        // sum in contact order: the same bits on any number of threads
-        for (c, r) in self.contacts.iter().zip(&results) {
-            for (b, g) in [(c.v, r.on_v), (c.e, r.on_e)] {
-                match b {
-                    BodyRef::Particle(i) => {
-                        let i = 3 * i as usize;
-                        f[i] += g[0];
-                        f[i + 1] += g[1];
-                        f[i + 2] += g[2];
-                    }
-                    BodyRef::Body(k) => loads.add(
-                        bodies[k as usize].body,
-                        Wrench2 {
-                            force: Vec2::new(g[0], g[1]),
-                            moment: g[2],
-                        },
-                    ),
-                }
-            }
-        }
+        // each particle sums its own contacts in contact order, then gravity and the ground
+        // layer: the same bits on any number of threads
         self.results = results;
-        // gravity on fed particles, the ground layer near the bottom
         let g = ctx.gravity;
         let layer = self.params.ground_layer.clone();
-        for i in 0..self.len() {
-            if self.info[i].fed {
-                f[3 * i] += self.mass[i] * g.x;
-                f[3 * i + 1] += self.mass[i] * g.y;
+        let (start, incidence, results) = (&self.incidence_start, &self.incidence, &self.results);
+        let (info, mass) = (&self.info, &self.mass);
+        let per_particle = |(i, fi): (usize, &mut [f64])| {
+            for &(k, on_v) in &incidence[start[i] as usize..start[i + 1] as usize] {
+                let r = &results[k as usize];
+                let w = if on_v { &r.on_v } else { &r.on_e };
+                fi[0] += w[0];
+                fi[1] += w[1];
+                fi[2] += w[2];
+            }
+            if info[i].fed {
+                fi[0] += mass[i] * g.x;
+                fi[1] += mass[i] * g.y;
             }
             if let Some(l) = &layer
                 && x.q[3 * i + 1] < l.height
             {
-                f[3 * i] -= l.damping * x.v[3 * i];
-                f[3 * i + 1] -= l.damping * x.v[3 * i + 1];
-                f[3 * i + 2] -= l.angular_damping * x.v[3 * i + 2];
+                fi[0] -= l.damping * x.v[3 * i];
+                fi[1] -= l.damping * x.v[3 * i + 1];
+                fi[2] -= l.angular_damping * x.v[3 * i + 2];
+            }
+        };
+        let n = self.len();
+        if parallel(n) {
+            f.par_chunks_mut(3)
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(per_particle);
+        } else {
+            f.chunks_mut(3).enumerate().for_each(per_particle);
+        }
+        // reactions on main-system bodies
+        for &k in &self.body_contacts {
+            let (c, r) = (&self.contacts[k as usize], &self.results[k as usize]);
+            for (b, w) in [(c.v, r.on_v), (c.e, r.on_e)] {
+                if let BodyRef::Body(j) = b {
+                    loads.add(
+                        bodies[j as usize].body,
+                        Wrench2 {
+                            force: Vec2::new(w[0], w[1]),
+                            moment: w[2],
+                        },
+                    );
+                }
             }
         }
         Ok(())
@@ -1288,10 +1430,23 @@ impl Subsystem for Ballast {
         f: &[f64],
         out: &mut [f64],
     ) -> Result<(), CoreError> {
-        for i in 0..self.len() {
-            out[3 * i] = f[3 * i] * self.inv_mass[i];
-            out[3 * i + 1] = f[3 * i + 1] * self.inv_mass[i];
-            out[3 * i + 2] = f[3 * i + 2] * self.inv_inertia[i];
+        let (im, ij) = (&self.inv_mass, &self.inv_inertia);
+        let each = |(i, (o, f)): (usize, (&mut [f64], &[f64]))| {
+            o[0] = f[0] * im[i];
+            o[1] = f[1] * im[i];
+            o[2] = f[2] * ij[i];
+        };
+        if parallel(self.len()) {
+            out.par_chunks_mut(3)
+                .zip(f.par_chunks(3))
+                .enumerate()
+                .with_min_len(4096)
+                .for_each(each);
+        } else {
+            out.chunks_mut(3)
+                .zip(f.chunks(3))
+                .enumerate()
+                .for_each(each);
         }
         Ok(())
     }

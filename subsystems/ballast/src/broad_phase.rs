@@ -308,6 +308,67 @@ impl SweepAndPrune {
         }
     }
 
+    /// Moves many proxies at once: all boxes take their new values, then one insertion-sort
+    /// pass per axis finds the swaps. When boxes move together (a falling column, a shaking
+    /// box) this sees only the net crossings, where one-at-a-time updates would swap each box
+    /// past neighbours that have not moved yet and back again.
+    ///
+    /// The two axes are sorted independently (on two threads when a pool has them); each pass
+    /// records its events against the final boxes, and the events are applied afterwards,
+    /// removals of the u axis, then of the w axis, then additions in the same order. The pair
+    /// set is the same: a pair changes status only if its intervals' order changes on some axis,
+    /// an addition needs the final boxes to overlap, and a removal is only recorded for an axis
+    /// on which the final intervals are apart; the order of the pairs depends on the events
+    /// alone, not on the threads.
+    pub fn update_many(&mut self, updates: &[(usize, Aabb)]) {
+        if updates.is_empty() {
+            return;
+        }
+        for &(p, b) in updates {
+            debug_assert!(
+                b.min.x <= b.max.x && b.min.y <= b.max.y,
+                "inverted box {b:?}"
+            );
+            self.boxes[p] = b;
+            for axis in 0..2 {
+                let (lo, hi) = if axis == 0 {
+                    (b.min.x, b.max.x)
+                } else {
+                    (b.min.y, b.max.y)
+                };
+                let kb = self.slot[axis][2 * p] as usize;
+                self.axes[axis][kb].value = lo;
+                let ke = self.slot[axis][2 * p + 1] as usize;
+                self.axes[axis][ke].value = hi;
+            }
+        }
+        let boxes = &self.boxes;
+        let [ax, ay] = &mut self.axes;
+        let [sx, sy] = &mut self.slot;
+        // two threads only pay for long lists (see `crate::ballast::PARALLEL_MIN`)
+        let ((ev_x, nx), (ev_y, ny)) =
+            if ax.len() >= crate::ballast::PARALLEL_MIN && rayon::current_num_threads() > 1 {
+                rayon::join(|| sort_axis(ax, sx, boxes), || sort_axis(ay, sy, boxes))
+            } else {
+                (sort_axis(ax, sx, boxes), sort_axis(ay, sy, boxes))
+            };
+        self.swaps += nx + ny;
+        for ev in [&ev_x, &ev_y] {
+            for &(a, b, add) in ev.iter() {
+                if !add {
+                    self.remove_pair(a, b);
+                }
+            }
+        }
+        for ev in [&ev_x, &ev_y] {
+            for &(a, b, add) in ev.iter() {
+                if add {
+                    self.add_pair(a, b);
+                }
+            }
+        }
+    }
+
     // sets the value of endpoint `tag` on `axis` and moves it into place with swap events
     fn set_and_move(&mut self, axis: usize, tag: usize, value: f64) {
         let mut k = self.slot[axis][tag] as usize;
@@ -316,7 +377,7 @@ impl SweepAndPrune {
         // leftwards
         while k > 0 && less(e, self.axes[axis][k - 1]) {
             let f = self.axes[axis][k - 1];
-            self.swap_event(e, f, true);
+            self.swap_event(axis, e, f, true, true);
             self.axes[axis][k] = f;
             self.slot[axis][f.tag as usize] = k as u32;
             k -= 1;
@@ -325,7 +386,7 @@ impl SweepAndPrune {
         let n = self.axes[axis].len();
         while k + 1 < n && less(self.axes[axis][k + 1], e) {
             let f = self.axes[axis][k + 1];
-            self.swap_event(e, f, false);
+            self.swap_event(axis, e, f, false, true);
             self.axes[axis][k] = f;
             self.slot[axis][f.tag as usize] = k as u32;
             k += 1;
@@ -334,9 +395,11 @@ impl SweepAndPrune {
         self.slot[axis][e.tag as usize] = k as u32;
     }
 
-    // E (moving) passes F leftwards (`left`) or rightwards
+    // E (moving, on `axis`) passes F leftwards (`left`) or rightwards; `other_known` says that
+    // the other axis still holds the intervals the pair set was built from (one-at-a-time
+    // updates), so that only boxes overlapping there can have been a pair
     #[inline]
-    fn swap_event(&mut self, e: Endpoint, f: Endpoint, left: bool) {
+    fn swap_event(&mut self, axis: usize, e: Endpoint, f: Endpoint, left: bool, other_known: bool) {
         self.swaps += 1;
         if e.is_end() == f.is_end() {
             return;
@@ -349,12 +412,22 @@ impl SweepAndPrune {
             // an end moving after a begin
             e.is_end()
         };
+        let (ba, bb) = (&self.boxes[a as usize], &self.boxes[b as usize]);
         if starts {
-            if self.boxes[a as usize].overlaps(&self.boxes[b as usize]) {
+            if ba.overlaps(bb) {
                 self.add_pair(a, b);
             }
         } else {
-            self.remove_pair(a, b);
+            // only boxes that overlap on the other axis can have been a pair
+            let other = !other_known
+                || if axis == 0 {
+                    ba.min.y <= bb.max.y && bb.min.y <= ba.max.y
+                } else {
+                    ba.min.x <= bb.max.x && bb.min.x <= ba.max.x
+                };
+            if other {
+                self.remove_pair(a, b);
+            }
         }
     }
 
@@ -429,4 +502,43 @@ impl SweepAndPrune {
             }
         }
     }
+}
+
+// one insertion-sort pass over an axis; returns the pair events `(a, b, add)` found against
+// the final boxes, and the number of swaps
+fn sort_axis(
+    list: &mut [Endpoint],
+    slot: &mut [u32],
+    boxes: &[Aabb],
+) -> (Vec<(u32, u32, bool)>, u64) {
+    let mut events = Vec::new();
+    let mut swaps = 0;
+    for k in 1..list.len() {
+        let e = list[k];
+        if !less(e, list[k - 1]) {
+            continue;
+        }
+        let mut j = k;
+        while j > 0 && less(e, list[j - 1]) {
+            let f = list[j - 1];
+            swaps += 1;
+            if e.is_end() != f.is_end() {
+                let (a, b) = (e.proxy(), f.proxy());
+                // e moves before f: a begin before an end starts an overlap on this axis
+                if !e.is_end() {
+                    if boxes[a as usize].overlaps(&boxes[b as usize]) {
+                        events.push((a, b, true));
+                    }
+                } else {
+                    events.push((a, b, false));
+                }
+            }
+            list[j] = f;
+            slot[f.tag as usize] = j as u32;
+            j -= 1;
+        }
+        list[j] = e;
+        slot[e.tag as usize] = j as u32;
+    }
+    (events, swaps)
 }

@@ -84,6 +84,24 @@ proptest! {
                 sap.swap_remove(p);
             }
             prop_assert_eq!(pair_set(&sap), brute_force(&boxes), "round {}", round);
+            // a batch of moves: all boxes drift together, some jitter, a few jump
+            let mut batch = Vec::new();
+            let drift = Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+            for i in 0..boxes.len() {
+                let r = rng.uniform();
+                let d = if r < 0.05 {
+                    Vec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0))
+                } else {
+                    drift + Vec2::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05))
+                };
+                if r < 0.8 {
+                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
+                    boxes[i] = b;
+                    batch.push((i, b));
+                }
+            }
+            sap.update_many(&batch);
+            prop_assert_eq!(pair_set(&sap), brute_force(&boxes), "batch of round {}", round);
         }
     }
 }
