@@ -219,7 +219,7 @@ fn adaptive_step_meets_its_tolerance_on_the_oscillator() {
         });
         o
     };
-    let mut sim = adaptive_oscillator(omega, parts_model);
+    let mut sim = oscillator_with(omega, parts_model);
     let run = sim.run_until(1.0, &mut ()).unwrap();
     let err = (sim.state().q[0] - (omega * sim.time()).cos()).abs();
     eprintln!(
@@ -229,37 +229,4 @@ fn adaptive_step_meets_its_tolerance_on_the_oscillator() {
     // the tolerance is local (per step): the global error stays within steps x tolerance
     assert!(err < run.steps as f64 * 1e-7, "error {err}");
     assert!(run.max_step > 1e-3, "the step never grew");
-}
-
-fn adaptive_oscillator(omega: f64, options: SimOptions) -> Simulation {
-    use mbs_core::force::JointSpringDamper;
-    use std::sync::Arc;
-    let parts = ModelParts {
-        name: "oscillator".into(),
-        gravity: Vec2::zeros(),
-        bodies: vec![body("mass", 1.0, 1.0)],
-        joints: vec![Joint {
-            name: "slider".into(),
-            parent: None,
-            child: BodyId(0),
-            chain: vec![Elementary {
-                axis: ElementaryAxis::TranslateU,
-                motion: Motion::Dof(DofId(0)),
-            }],
-        }],
-        dofs: vec![dof("x", 0, DofKind::Translation, 1.0, 0.0)],
-        forces: vec![ForceSlot {
-            name: "spring".into(),
-            ports: vec![Port::Dof(DofId(0))],
-            element: Box::new(JointSpringDamper {
-                stiffness: omega * omega,
-                damping: 0.0,
-                free_value: 0.0,
-                preload: 0.0,
-            }),
-        }],
-        options,
-        ..Default::default()
-    };
-    Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap()
 }

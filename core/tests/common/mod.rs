@@ -41,6 +41,23 @@ pub fn body(name: &str, mass: f64, inertia: f64) -> Body {
 
 /// Linear oscillator: unit mass on a `tv u` joint with a spring of stiffness omega^2.
 pub fn oscillator(omega: f64, method: Method, h: f64, policy: JacobianPolicy) -> Simulation {
+    oscillator_with(
+        omega,
+        SimOptions {
+            method,
+            step: h,
+            jacobian: policy,
+            newton: mbs_core::integrate::NewtonOptions {
+                tolerance: 1e-12,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+    )
+}
+
+/// The oscillator with the given options.
+pub fn oscillator_with(omega: f64, options: SimOptions) -> Simulation {
     let parts = ModelParts {
         name: "oscillator".into(),
         gravity: Vec2::zeros(),
@@ -65,16 +82,7 @@ pub fn oscillator(omega: f64, method: Method, h: f64, policy: JacobianPolicy) ->
                 preload: 0.0,
             }),
         }],
-        options: SimOptions {
-            method,
-            step: h,
-            jacobian: policy,
-            newton: mbs_core::integrate::NewtonOptions {
-                tolerance: 1e-12,
-                ..Default::default()
-            },
-            ..Default::default()
-        },
+        options,
         ..Default::default()
     };
     Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap()

@@ -221,6 +221,31 @@ fn wrenches<S: Scalar>(f: &Frame<S>, normal: S, tangential: S) -> ([S; 3], [S; 3
     )
 }
 
+// the rates of a frame and the law's answer at their values
+#[inline]
+fn evaluate<S: Scalar>(
+    law: &dyn ContactLaw,
+    k: &PairConstants,
+    f: &Frame<S>,
+    tv: &Twist,
+    te: &Twist,
+    history: f64,
+    h: f64,
+) -> (S, S, LawOutput) {
+    let (rate, slip) = rates(f, tv, te);
+    let out = law.evaluate(
+        k,
+        &LawInput {
+            penetration: f.delta.val(),
+            penetration_rate: rate.val(),
+            slip_rate: slip.val(),
+            history,
+            h,
+        },
+    );
+    (rate, slip, out)
+}
+
 /// Forces of a contact at poses `(pv, pe)` and twists `(tv, te)`.
 #[inline]
 pub fn forces(
@@ -243,17 +268,7 @@ pub fn forces(
             ..Default::default()
         };
     }
-    let (rate, slip) = rates(&f, tv, te);
-    let out = law.evaluate(
-        k,
-        &LawInput {
-            penetration: f.delta,
-            penetration_rate: rate,
-            slip_rate: slip,
-            history,
-            h,
-        },
-    );
+    let (_, _, out) = evaluate(law, k, &f, tv, te, history, h);
     let (on_v, on_e) = wrenches(&f, out.normal, out.tangential);
     ContactForces {
         on_v,
@@ -287,17 +302,7 @@ pub fn jacobian(
     if f.delta.v <= 0.0 {
         return;
     }
-    let (rate, slip) = rates(&f, tv, te);
-    let out = law.evaluate(
-        k,
-        &LawInput {
-            penetration: f.delta.v,
-            penetration_rate: rate.v,
-            slip_rate: slip.v,
-            history,
-            h,
-        },
-    );
+    let (rate, slip, out) = evaluate(law, k, &f, tv, te, history, h);
     if out.normal <= 0.0 {
         return;
     }

@@ -189,39 +189,26 @@ pub fn check_no_overlap(particles: &[NewParticle]) -> Result<(), BallastError> {
     let mut pts = Vec::new();
     for &(a, b) in sap.pairs() {
         let (pa, pb) = (&particles[a as usize], &particles[b as usize]);
-        let overlap = match (pa.shape.vertices.is_empty(), pb.shape.vertices.is_empty()) {
-            (false, false) => {
-                let wa = narrow::oracle::placed_vertices(&pa.shape, &pa.pose);
-                let wb = narrow::oracle::placed_vertices(&pb.shape, &pb.pose);
-                // touching counts as a contact with zero depth, not an overlap
-                narrow::oracle::polygons_overlap(&wa, &wb) && {
-                    pts.clear();
-                    narrow::collide(
-                        &pa.shape,
-                        &pa.pose,
-                        &pb.shape,
-                        &pb.pose,
-                        f64::MAX,
-                        f64::MAX,
-                        &mut pts,
-                    );
-                    !pts.is_empty()
-                }
-            }
-            _ => {
-                pts.clear();
-                narrow::collide(
-                    &pa.shape,
-                    &pa.pose,
-                    &pb.shape,
-                    &pb.pose,
-                    f64::MAX,
-                    f64::MAX,
-                    &mut pts,
-                );
-                !pts.is_empty()
-            }
-        };
+        // a vertex (or disk) strictly inside the other, found with unbounded sensitivity
+        // depths; touching gives no contact, so it is not an overlap
+        pts.clear();
+        narrow::collide(
+            &pa.shape,
+            &pa.pose,
+            &pb.shape,
+            &pb.pose,
+            f64::MAX,
+            f64::MAX,
+            &mut pts,
+        );
+        // two polygons can also cross with no vertex inside the other (a '+')
+        let overlap = !pts.is_empty()
+            || (!pa.shape.vertices.is_empty()
+                && !pb.shape.vertices.is_empty()
+                && edges_cross(
+                    &narrow::oracle::placed_vertices(&pa.shape, &pa.pose),
+                    &narrow::oracle::placed_vertices(&pb.shape, &pb.pose),
+                ));
         if overlap {
             return Err(BallastError::Overlap {
                 a: a as usize,
@@ -230,4 +217,21 @@ pub fn check_no_overlap(particles: &[NewParticle]) -> Result<(), BallastError> {
         }
     }
     Ok(())
+}
+
+// true when an edge of `a` and an edge of `b` cross properly (each straddles the other's line)
+fn edges_cross(a: &[Vec2], b: &[Vec2]) -> bool {
+    use mbs_core::math::cross;
+    let (na, nb) = (a.len(), b.len());
+    (0..na).any(|i| {
+        let (p, q) = (a[i], a[(i + 1) % na]);
+        (0..nb).any(|j| {
+            let (r, s) = (b[j], b[(j + 1) % nb]);
+            let d1 = cross(q - p, r - p);
+            let d2 = cross(q - p, s - p);
+            let d3 = cross(s - r, p - r);
+            let d4 = cross(s - r, q - r);
+            d1 * d2 < 0.0 && d3 * d4 < 0.0
+        })
+    })
 }

@@ -65,6 +65,17 @@ fn overlapping_placement_is_rejected_naming_the_pair() {
     let r = infill::check_no_overlap(&[mk(0.0), mk(0.1), mk(0.015)]);
     assert_eq!(r, Err(BallastError::Overlap { a: 0, b: 2 }));
     assert!(infill::check_no_overlap(&[mk(0.0), mk(0.1), mk(0.03)]).is_ok());
+    // two thin bars crossing like a '+': no vertex of either is inside the other
+    let bar = |angle: f64| NewParticle {
+        shape: rectangle(0.1, 0.01),
+        density: 2600.0,
+        fraction: 0,
+        pose: Pose2::new(Vec2::new(0.5, 0.5), angle),
+        vel: Vec2::zeros(),
+        omega: 0.0,
+    };
+    let r = infill::check_no_overlap(&[bar(0.0), bar(std::f64::consts::FRAC_PI_2)]);
+    assert_eq!(r, Err(BallastError::Overlap { a: 0, b: 1 }));
 }
 
 #[test]
