@@ -92,6 +92,23 @@ fn run(
     }
 }
 
+/// One markdown table row of a scored run.
+fn table_row(r: &Row) -> String {
+    format!(
+        "| {} | {} | {:.2e} | {} | {} | {:.2} | {:.1} | {:.3} | {:.5} | {:+.2}% |",
+        r.method,
+        r.jacobian,
+        r.step,
+        r.steps,
+        r.rejected,
+        r.newton_per_step,
+        r.wall_s,
+        r.ke_error,
+        r.top_level_m,
+        100.0 * r.top_error
+    )
+}
+
 fn main() {
     let t_end: f64 = std::env::args()
         .nth(1)
@@ -106,35 +123,36 @@ fn main() {
         use Method::{Bdf2, ImplicitEuler, Park, SymplecticEuler, VelocityVerlet};
         let reference = run(VelocityVerlet, BlockDiagonal, None, 0.125, t_end);
         eprintln!("reference: h = {:.2e} s, {:.1} s wall", reference.step, reference.wall_s);
+        let peak = reference.ke.iter().copied().fold(0.0, f64::max);
+        // each row is scored and printed as soon as it is run, so a long study that is cut
+        // short still leaves its finished rows on stderr
+        let score = |mut r: Row| {
+            let n = r.ke.len().min(reference.ke.len());
+            r.ke_error = (0..n).map(|i| (r.ke[i] - reference.ke[i]).abs()).sum::<f64>() / (n as f64 * peak);
+            r.top_error = (r.top_level_m - reference.top_level_m) / reference.top_level_m;
+            eprintln!("{}", table_row(&r));
+            r
+        };
         let mut rows = vec![
-            run(VelocityVerlet, BlockDiagonal, None, 0.5, t_end),
-            run(SymplecticEuler, BlockDiagonal, None, 0.5, t_end),
+            score(run(VelocityVerlet, BlockDiagonal, None, 0.5, t_end)),
+            score(run(SymplecticEuler, BlockDiagonal, None, 0.5, t_end)),
         ];
         for h in [5e-5, 1e-4, 2e-4, 4e-4] {
             for (m, j) in [(Bdf2, BlockDiagonal), (ImplicitEuler, BlockDiagonal), (Park, BlockDiagonal)] {
                 eprintln!("{} {:?} h = {h:e}", m.name(), j);
-                rows.push(run(m, j, Some(h), 0.5, t_end));
+                rows.push(score(run(m, j, Some(h), 0.5, t_end)));
             }
         }
         // the full sparse LU refactorizes ~3,000 dofs at every iteration: the larger steps only
         for h in [2e-4, 4e-4] {
             eprintln!("bdf2 Full h = {h:e}");
-            rows.push(run(Bdf2, Full, Some(h), 0.5, t_end));
-        }
-        let peak = reference.ke.iter().copied().fold(0.0, f64::max);
-        for r in &mut rows {
-            let n = r.ke.len().min(reference.ke.len());
-            r.ke_error = (0..n).map(|i| (r.ke[i] - reference.ke[i]).abs()).sum::<f64>() / (n as f64 * peak);
-            r.top_error = (r.top_level_m - reference.top_level_m) / reference.top_level_m;
+            rows.push(score(run(Bdf2, Full, Some(h), 0.5, t_end)));
         }
         println!("reference: velocity-verlet at h = {:.3e} s (a quarter of its stable step), top level {:.5} m, {:.1} s wall\n", reference.step, reference.top_level_m, reference.wall_s);
         println!("| method | jacobian | step (s) | steps | rejected | Newton it./step | wall (s) | KE history error | top level (m) | top level error |");
         println!("|---|---|---|---|---|---|---|---|---|---|");
         for r in &rows {
-            println!(
-                "| {} | {} | {:.2e} | {} | {} | {:.2} | {:.1} | {:.3} | {:.5} | {:+.2}% |",
-                r.method, r.jacobian, r.step, r.steps, r.rejected, r.newton_per_step, r.wall_s, r.ke_error, r.top_level_m, 100.0 * r.top_error
-            );
+            println!("{}", table_row(r));
         }
         std::fs::create_dir_all("out").ok();
         let mut all = vec![reference];

@@ -43,6 +43,15 @@ pub struct BenchResult {
     pub peak_memory_bytes: u64,
     /// Peak memory per particle (bytes).
     pub bytes_per_particle: f64,
+    /// Wall time per particle-step in the broad phase: fat boxes and sweep-and-prune (ns).
+    pub broad_ns_per_particle_step: f64,
+    /// Wall time per particle-step in the narrow phase and contact records (ns).
+    pub narrow_ns_per_particle_step: f64,
+    /// Wall time per particle-step in the contact forces, over all force evaluations (ns).
+    pub forces_ns_per_particle_step: f64,
+    /// The rest of the wall time per particle-step: integration, the other subsystems,
+    /// observers (ns).
+    pub other_ns_per_particle_step: f64,
     /// State hash at the end (the same on any number of threads).
     pub state_hash: String,
 }
@@ -104,6 +113,11 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
             .map_err(|e| anyhow!("{name}: {e}"))?;
         let wall = start.elapsed().as_secs_f64();
         let peak = peak_memory();
+        let phases = mbs_ballast::stages::ballast(&sim)
+            .map(|(b, _)| b.phase_times)
+            .unwrap_or_default();
+        let particle_steps = (run.steps as f64 * scene.n as f64).max(1.0);
+        let ns = |s: f64| s * 1e9 / particle_steps;
         Ok(BenchResult {
             scene: name.to_string(),
             particles: scene.n,
@@ -120,6 +134,13 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
             newton_iterations_per_step: run.iterations_per_step(),
             peak_memory_bytes: peak,
             bytes_per_particle: peak as f64 / scene.n as f64,
+            broad_ns_per_particle_step: ns(phases.broad_phase),
+            narrow_ns_per_particle_step: ns(phases.narrow_phase),
+            forces_ns_per_particle_step: ns(phases.forces),
+            other_ns_per_particle_step: ns(wall
+                - phases.broad_phase
+                - phases.narrow_phase
+                - phases.forces),
             state_hash: format!("{:016x}", sim.snapshot().hash()),
         })
     })
@@ -178,11 +199,11 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
     Ok((results, table))
 }
 
-const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  hash\n";
+const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  broad ns  narrow ns  forces ns  other ns  hash\n";
 
 fn row(r: &BenchResult) -> String {
     format!(
-        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0}  {}",
+        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>9.1} {:>10.1} {:>10.1} {:>9.1}  {}",
         r.scene,
         r.particles,
         r.threads,
@@ -195,6 +216,10 @@ fn row(r: &BenchResult) -> String {
         r.contacts_per_step,
         r.newton_iterations_per_step,
         r.bytes_per_particle,
+        r.broad_ns_per_particle_step,
+        r.narrow_ns_per_particle_step,
+        r.forces_ns_per_particle_step,
+        r.other_ns_per_particle_step,
         r.state_hash
     )
 }

@@ -36,6 +36,7 @@ use serde::{Deserialize, Serialize};
 use std::any::Any;
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
+use std::time::Instant;
 
 /// A fast deterministic hasher for contact keys (the map is only looked up, never iterated in
 /// an order that matters).
@@ -233,6 +234,24 @@ pub struct Ballast {
     /// Time since which the medium has been at rest by the fill criterion (saved, so that a
     /// resumed fill stops at the same step).
     pub rest_since: Option<f64>,
+    /// Wall time spent in each phase so far (workspace, not state: never saved or hashed).
+    pub phase_times: PhaseTimes,
+}
+
+/// Wall time spent in the phases of the contact computation, accumulated over a run (s).
+///
+/// Three clock reads per phase call, so the cost is nothing beside the phase itself. The
+/// benchmark divides them by particle-steps to show how each phase scales with N.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Refreshing fat boxes and the sweep-and-prune pair set (s).
+    pub broad_phase: f64,
+    /// Narrow phase and contact records, particle pairs and main-system bodies (s).
+    pub narrow_phase: f64,
+    /// Contact forces and their per-particle sums (s), over every force evaluation.
+    pub forces: f64,
+    /// Force evaluations (one per explicit step, one or more per Newton iteration).
+    pub force_evaluations: u64,
 }
 
 impl std::fmt::Debug for Ballast {
@@ -286,6 +305,7 @@ impl Ballast {
             narrow_calls: 0,
             tracked: 0,
             rest_since: None,
+            phase_times: PhaseTimes::default(),
         })
     }
 
@@ -1025,6 +1045,7 @@ impl Subsystem for Ballast {
         x: Coords<'_>,
         env: &dyn Contactable,
     ) -> Result<(), CoreError> {
+        let started = Instant::now();
         self.ensure_body_shapes(env)?;
         let n = self.len();
         // refresh the fat boxes that no longer contain their particle: the box is the tight one
@@ -1076,6 +1097,8 @@ impl Subsystem for Ballast {
             }
         }
         self.moved = moved;
+        let sorted = Instant::now();
+        self.phase_times.broad_phase += (sorted - started).as_secs_f64();
         // narrow phase and contact records of the particle pairs, in chunks (in parallel for
         // large media), concatenated in pair order: the same list on any number of threads
         self.update_poses(x.q);
@@ -1225,6 +1248,7 @@ impl Subsystem for Ballast {
         self.contacts = contacts;
         self.claimed = claimed;
         self.index_contacts();
+        self.phase_times.narrow_phase += sorted.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -1236,6 +1260,7 @@ impl Subsystem for Ballast {
         f: &mut [f64],
         loads: &mut BodyLoads,
     ) -> Result<(), CoreError> {
+        let started = Instant::now();
         self.update_poses(x.q);
         let bodies = env.contact_bodies();
         let body_state: Vec<(Pose<f64>, Twist)> = (0..bodies.len() as u32)
@@ -1319,6 +1344,8 @@ impl Subsystem for Ballast {
                 }
             }
         }
+        self.phase_times.forces += started.elapsed().as_secs_f64();
+        self.phase_times.force_evaluations += 1;
         Ok(())
     }
 

@@ -18,7 +18,7 @@ pub mod scenes;
 pub mod shape;
 pub mod stages;
 
-pub use ballast::Ballast;
+pub use ballast::{Ballast, PhaseTimes};
 pub use config::BallastParams;
 pub use error::BallastError;
 pub use shape::{Shape, ShapeKind};
