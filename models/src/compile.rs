@@ -17,11 +17,15 @@ use mbs_core::math::Vec2;
 use mbs_core::{
     Body, BodyId, ContactSurface, Dof, DofId, DofKind, Drive, DriveId, Elementary, ElementaryAxis,
     ForceElement, ForceSlot, Joint, Model, ModelBuildError, ModelParts, Motion, NamedDrive,
-    Polygon, Port, PortKind, SimOptions,
+    Method, Polygon, Port, PortKind, SimOptions,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// Safety factor of the automatic explicit step of a model with a `[ballast]` section that
+/// gives neither `step` nor `auto_step` (dimensionless; docs/integrator-study.md).
+pub const GRANULAR_AUTO_STEP: f64 = 0.5;
 
 /// Reads and loads a model file with default options.
 pub fn load(path: &Path) -> Result<LoadedModel, ModelError> {
@@ -732,7 +736,15 @@ impl Compiler<'_> {
                 format!("`{key}` must be positive and finite, got {x}{unit}"),
             )),
         };
-        let method = s.method.unwrap_or(d.method);
+        // a granular medium runs explicit at half its stable step unless the file says
+        // otherwise: the implicit methods reject many steps at impacts and were two to three
+        // times slower at the same accuracy (docs/integrator-study.md)
+        let granular = self.file.ballast.is_some();
+        let method = s.method.unwrap_or(if granular {
+            Method::VelocityVerlet
+        } else {
+            d.method
+        });
         let step = positive(s.step, "step", " s", d.step)?;
         let end_time = positive(s.end_time, "end_time", " s", d.end_time)?;
         let tolerance = positive(
@@ -747,6 +759,9 @@ impl Compiler<'_> {
                     &p.clone().key("auto_step"),
                     format!("the automatic step's safety factor must be in (0, 1], got {f}"),
                 ));
+            }
+            None if granular && method.is_explicit() && s.step.is_none() => {
+                Some(GRANULAR_AUTO_STEP)
             }
             other => other,
         };

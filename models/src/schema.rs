@@ -1166,7 +1166,9 @@ impl<'de> Deserialize<'de> for ForceDef {
 // options
 
 /// `[integrator]`: method, step and Newton options. Every key is optional; an omitted key takes
-/// the value of [`mbs_core::SimOptions::default`].
+/// the value of [`mbs_core::SimOptions::default`], except in a model with a `[ballast]`
+/// section, where the method defaults to velocity Verlet and an explicit method without `step`
+/// or `auto_step` takes the automatic step with safety 0.5 (docs/integrator-study.md).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IntegratorSection {
