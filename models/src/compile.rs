@@ -16,8 +16,8 @@ use mbs_core::integrate::{AdaptiveOptions, NewtonOptions};
 use mbs_core::math::Vec2;
 use mbs_core::{
     Body, BodyId, ContactSurface, Dof, DofId, DofKind, Drive, DriveId, Elementary, ElementaryAxis,
-    ForceElement, ForceSlot, Joint, Model, ModelBuildError, ModelParts, Motion, NamedDrive,
-    Method, Polygon, Port, PortKind, SimOptions,
+    ForceElement, ForceSlot, Joint, Method, Model, ModelBuildError, ModelParts, Motion, NamedDrive,
+    Polygon, Port, PortKind, SimOptions,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

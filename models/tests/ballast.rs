@@ -170,6 +170,9 @@ fn a_granular_model_without_integrator_keys_runs_velocity_verlet_at_half_its_sta
 #[test]
 fn a_model_without_ballast_keeps_the_cores_default_method() {
     let m = load("version = 1\n[model]\nname = \"empty\"\n").unwrap();
-    assert_eq!(m.model.options.method, mbs_core::SimOptions::default().method);
+    assert_eq!(
+        m.model.options.method,
+        mbs_core::SimOptions::default().method
+    );
     assert_eq!(m.model.options.auto_step, None);
 }

@@ -221,3 +221,38 @@ fn free_collision_conserves_linear_momentum_to_round_off() {
     // and the collision did something
     assert!((sim.state().v[0] - 1.0).abs() > 0.1);
 }
+
+#[test]
+fn force_factor_of_a_resting_disk_stack_sums_the_weights_each_disk_carries() {
+    let r = 0.01;
+    let ps: Vec<_> = (0..2)
+        .map(|i| {
+            particle(
+                mbs_ballast::Shape::disk(r, 0.2),
+                2600.0,
+                Vec2::new(0.0, r + i as f64 * (2.0 * r + 1e-4)),
+                0.0,
+                Vec2::zeros(),
+                0.0,
+            )
+        })
+        .collect();
+    let mut sim = scene(
+        true,
+        Vec2::new(0.0, -G),
+        params(PairConfig::automatic(200.0, 0.5, 0.5)),
+        ps,
+        options(Method::Bdf2, 2e-5),
+    );
+    settle(&mut sim, 0.3);
+    let b = ballast(&sim);
+    let w: Vec<f64> = b.masses().iter().map(|m| m * G).collect();
+    let ff = b.force_factor();
+    eprintln!("force factor {ff:?}, weights {w:?}");
+    // the upper disk carries its weight on one contact; the lower one feels that contact
+    // and the floor's, which carries both weights
+    let expected = [w[1] + (w[0] + w[1]), w[1]];
+    for (f, e) in ff.iter().zip(expected) {
+        assert!((f - e).abs() < 1e-6 * e, "{f} vs {e}");
+    }
+}
