@@ -616,7 +616,7 @@ impl Ballast {
         let e_pose = Self::pose_of(q, ei);
         let mut cp = *cp;
         let slot = self.lookup(&key);
-        cp.edge = self.choose_edge(slot, &cp, vs, q[3 * vi + 2], es, &e_pose);
+        cp.edge = self.choose_edge(slot, &cp, vs, &self.frame(vi), es, &self.frame(ei));
         Contact {
             v: BodyRef::Particle(vi as u32),
             e: BodyRef::Particle(ei as u32),
@@ -635,13 +635,15 @@ impl Ballast {
         &self,
         bi: usize,
         bpose: &Pose2,
+        bframe: &narrow::Frame,
         i: usize,
         cp: &ContactPoint,
         q: &[f64],
     ) -> Contact {
         let (ps, bshape) = (&self.shapes[i], &self.body_shapes[bi]);
         let pp = Self::pose_of(q, i);
-        let (v, e, vs, es, vid, eid, e_pose, v_angle) = match cp.vertex_side {
+        let (fp, fb) = (self.frame(i), *bframe);
+        let (v, e, vs, es, vid, eid, e_pose, fv, fe) = match cp.vertex_side {
             Side::A => (
                 BodyRef::Particle(i as u32),
                 BodyRef::Body(bi as u32),
@@ -650,7 +652,8 @@ impl Ballast {
                 self.info[i].id,
                 body_uid(bi as u32),
                 *bpose,
-                pp.angle,
+                fp,
+                fb,
             ),
             Side::B => (
                 BodyRef::Body(bi as u32),
@@ -660,7 +663,8 @@ impl Ballast {
                 body_uid(bi as u32),
                 self.info[i].id,
                 pp,
-                bpose.angle,
+                fb,
+                fp,
             ),
         };
         let key = ContactKey {
@@ -670,7 +674,7 @@ impl Ballast {
         };
         let mut cp = *cp;
         let slot = self.lookup(&key);
-        cp.edge = self.choose_edge(slot, &cp, vs, v_angle, es, &e_pose);
+        cp.edge = self.choose_edge(slot, &cp, vs, &fv, es, &fe);
         let pair = PairType::Body(self.body_roles[bi]);
         Contact {
             v,
@@ -735,33 +739,36 @@ impl Ballast {
         slot: u32,
         cp: &ContactPoint,
         vs: &Shape,
-        v_angle: f64,
+        fv: &narrow::Frame,
         es: &Shape,
-        e_pose: &Pose2,
+        fe: &narrow::Frame,
     ) -> u16 {
         if vs.kind != ShapeKind::Polygon || es.kind != ShapeKind::Polygon || cp.edge == NO_FEATURE {
             return cp.edge;
         }
-        let local = e_pose.inverse_transform_point(cp.point);
+        // the rotations are the step's evaluated ones: no sine or cosine per contact
+        let local = fe.local_point(cp.point);
         let n = es.len();
         let nv = vs.len();
         let v = cp.vertex as usize;
-        // the vertex's adjacent edge normals, in the edge body's frame
-        let rel = v_angle - e_pose.angle;
+        // the vertex's adjacent edge normals, in the edge body's frame: R_e^T R_v
+        let c = fv.cos * fe.cos + fv.sin * fe.sin;
+        let s = fv.sin * fe.cos - fv.cos * fe.sin;
         let own = [
-            mbs_core::math::rotate(vs.normals[(v + nv - 1) % nv], rel),
-            mbs_core::math::rotate(vs.normals[v], rel),
+            mbs_core::math::rotate_sc(vs.normals[(v + nv - 1) % nv], s, c),
+            mbs_core::math::rotate_sc(vs.normals[v], s, c),
         ];
         let facing = |k: usize| {
             own.iter()
                 .map(|a| -a.dot(&es.normals[k]))
                 .fold(f64::NEG_INFINITY, f64::max)
         };
+        // the cheap facing test before the point-in-polygon one
         let k0 = cp.edge as usize;
         let mut best = k0;
         let mut best_facing = facing(k0);
         for k in [(k0 + n - 1) % n, (k0 + 1) % n] {
-            if Self::under_edge(es, k, local) && facing(k) > best_facing + 0.2 {
+            if facing(k) > best_facing + 0.2 && Self::under_edge(es, k, local) {
                 best = k;
                 best_facing = facing(k);
             }
@@ -775,8 +782,8 @@ impl Ballast {
             if c.stamp == self.stamp
                 && c.edge != cp.edge
                 && k < n
-                && Self::under_edge(es, k, local)
                 && facing(k) + 0.2 >= facing(k0)
+                && Self::under_edge(es, k, local)
             {
                 return c.edge;
             }
@@ -1138,6 +1145,7 @@ impl Subsystem for Ballast {
         for (bi, cb) in env.contact_bodies().iter().enumerate() {
             let bshape = &self.body_shapes[bi];
             let bpose = Pose2::new(cb.com, cb.frame.angle);
+            let bframe = narrow::Frame::new(&bpose);
             let world: Vec<Vec2> = bshape
                 .vertices
                 .iter()
@@ -1158,10 +1166,9 @@ impl Subsystem for Ballast {
                     // the body's edges get a sensitivity depth relative to the particle
                     let d_body = bshape.delta.min(ps.radius);
                     let fp = this.frame(i);
-                    let fb = narrow::Frame::new(&bpose);
-                    narrow::collide_framed(ps, &fp, bshape, &fb, ps.delta, d_body, &mut points);
+                    narrow::collide_framed(ps, &fp, bshape, &bframe, ps.delta, d_body, &mut points);
                     for cp in &points {
-                        out.push(this.body_contact(bi, &bpose, i, cp, q));
+                        out.push(this.body_contact(bi, &bpose, &bframe, i, cp, q));
                     }
                 }
                 out
@@ -1274,25 +1281,31 @@ impl Subsystem for Ballast {
             BodyRef::Body(b) => body_state[b as usize],
         };
         let mut results = std::mem::take(&mut self.results);
-        self.contacts
-            .par_iter()
-            .with_min_len(512)
-            .map(|c| {
-                let (pv, tv) = state(c.v);
-                let (pe, te) = state(c.e);
-                contact::forces(
-                    law,
-                    &c.constants,
-                    &c.geometry,
-                    &pv,
-                    &pe,
-                    &tv,
-                    &te,
-                    c.history,
-                    h,
-                )
-            })
-            .collect_into_vec(&mut results);
+        let evaluate = |c: &Contact| {
+            let (pv, tv) = state(c.v);
+            let (pe, te) = state(c.e);
+            contact::forces(
+                law,
+                &c.constants,
+                &c.geometry,
+                &pv,
+                &pe,
+                &tv,
+                &te,
+                c.history,
+                h,
+            )
+        };
+        if parallel(self.contacts.len()) {
+            self.contacts
+                .par_iter()
+                .with_min_len(512)
+                .map(evaluate)
+                .collect_into_vec(&mut results);
+        } else {
+            results.clear();
+            results.extend(self.contacts.iter().map(evaluate));
+        }
         // each particle sums its own contacts in contact order, then gravity and the ground
         // layer: the same bits on any number of threads
         self.results = results;
