@@ -228,6 +228,10 @@ pub struct Ballast {
     max_frequency: Option<Option<f64>>,
     /// Narrow-phase calls in the last detection (particle pairs and body tests).
     pub narrow_calls: usize,
+    // the broad phase's pairs in ascending order, and the broad phase's change count they
+    // were sorted at (workspace; None after a restore)
+    ordered_pairs: Vec<(u32, u32)>,
+    ordered_at: Option<u64>,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
     /// impacts: penetrations should stay well below the particle size).
     pub tracked: u64,
@@ -303,6 +307,8 @@ impl Ballast {
             inv_inertia: Vec::new(),
             max_frequency: None,
             narrow_calls: 0,
+            ordered_pairs: Vec::new(),
+            ordered_at: None,
             tracked: 0,
             rest_since: None,
             phase_times: PhaseTimes::default(),
@@ -1110,7 +1116,19 @@ impl Subsystem for Ballast {
         // large media), concatenated in pair order: the same list on any number of threads
         self.update_poses(x.q);
         let q = x.q;
-        let pairs = self.broad.pairs();
+        // the pairs in ascending order: the shapes and poses of a chunk are then read nearly
+        // in memory order (the broad phase keeps its pairs in the order they appeared, which
+        // scatters the reads over the whole medium and was 4x slower per pair at 10,000
+        // particles), and the contact list no longer depends on the broad phase's history
+        // (sorted again only when the pair set has changed)
+        let mut ordered = std::mem::take(&mut self.ordered_pairs);
+        if self.ordered_at != Some(self.broad.pair_changes()) {
+            ordered.clear();
+            ordered.extend_from_slice(self.broad.pairs());
+            ordered.sort_unstable();
+            self.ordered_at = Some(self.broad.pair_changes());
+        }
+        let pairs = ordered.as_slice();
         let this = &*self;
         let chunk_of_pairs = |chunk: &[(u32, u32)]| {
             let mut out = Vec::with_capacity(chunk.len());
@@ -1141,6 +1159,7 @@ impl Subsystem for Ballast {
             chunk_of_pairs(pairs)
         };
         self.narrow_calls = pairs.len();
+        self.ordered_pairs = ordered;
         // particles against main-system bodies
         for (bi, cb) in env.contact_bodies().iter().enumerate() {
             let bshape = &self.body_shapes[bi];
@@ -1589,6 +1608,7 @@ impl Subsystem for Ballast {
         self.rng = s.rng;
         self.version = s.version;
         self.broad = s.broad;
+        self.ordered_at = None;
         self.broad.reindex();
         self.stamp = s.stamp;
         self.set_history(s.history);

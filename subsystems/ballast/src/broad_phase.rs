@@ -136,6 +136,9 @@ pub struct SweepAndPrune {
     /// Swaps done since the counter was last reset (for the benchmark).
     #[serde(skip)]
     pub swaps: u64,
+    // pair insertions and removals so far (workspace: tells callers the set has changed)
+    #[serde(skip)]
+    pair_changes: u64,
 }
 
 impl SweepAndPrune {
@@ -152,6 +155,13 @@ impl SweepAndPrune {
     /// True without proxies.
     pub fn is_empty(&self) -> bool {
         self.boxes.is_empty()
+    }
+
+    /// Counts every change of the pair set (insertions, removals, rebuilds) since this value
+    /// was created or deserialized: while it stays the same, [`Self::pairs`] holds the same
+    /// pairs in the same order.
+    pub fn pair_changes(&self) -> u64 {
+        self.pair_changes
     }
 
     /// The current (fattened) boxes, one per proxy.
@@ -212,6 +222,7 @@ impl SweepAndPrune {
             }
         }
         // sweep along u with an active set
+        self.pair_changes += 1;
         self.pairs.clear();
         self.index.clear();
         let mut active: Vec<u32> = Vec::new();
@@ -436,6 +447,7 @@ impl SweepAndPrune {
         if let std::collections::hash_map::Entry::Vacant(v) = self.index.entry(k) {
             v.insert(self.pairs.len() as u32);
             self.pairs.push((a.min(b), a.max(b)));
+            self.pair_changes += 1;
         }
     }
 
@@ -444,6 +456,7 @@ impl SweepAndPrune {
             let i = i as usize;
             let last = self.pairs.len() - 1;
             self.pairs.swap_remove(i);
+            self.pair_changes += 1;
             if i != last {
                 let (x, y) = self.pairs[i];
                 self.index.insert(pair_key(x, y), i as u32);
@@ -493,6 +506,7 @@ impl SweepAndPrune {
                 self.pairs[i] = (a.min(b), a.max(b));
                 self.index.insert(pair_key(a, b), i as u32);
             }
+            self.pair_changes += 1;
         }
         for axis in 0..2 {
             let slot = &mut self.slot[axis];

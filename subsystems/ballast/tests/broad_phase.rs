@@ -161,3 +161,26 @@ fn serialized_broad_phase_continues_identically() {
     }
     assert_eq!(a.pairs(), b.pairs(), "same pairs in the same order");
 }
+
+#[test]
+fn pair_change_count_moves_only_when_the_pair_set_changes() {
+    let unit = |x: f64| Aabb {
+        min: Vec2::new(x, 0.0),
+        max: Vec2::new(x + 1.0, 1.0),
+    };
+    let mut sap = SweepAndPrune::new();
+    sap.rebuild(&[unit(0.0), unit(0.5), unit(5.0)]);
+    let at_rebuild = sap.pair_changes();
+    assert_eq!(pair_set(&sap), BTreeSet::from([(0, 1)]));
+    // a move that keeps every overlap leaves the count (and the pair list) as it was
+    sap.update(1, unit(0.6));
+    assert_eq!(sap.pair_changes(), at_rebuild);
+    // a move that creates an overlap changes it, and so does one that ends it
+    sap.update(2, unit(1.2));
+    let after_add = sap.pair_changes();
+    assert!(after_add > at_rebuild);
+    assert_eq!(pair_set(&sap), BTreeSet::from([(0, 1), (1, 2)]));
+    sap.update(2, unit(5.0));
+    assert!(sap.pair_changes() > after_add);
+    assert_eq!(pair_set(&sap), BTreeSet::from([(0, 1)]));
+}
