@@ -232,6 +232,8 @@ pub struct Ballast {
     // were sorted at (workspace; None after a restore)
     ordered_pairs: Vec<(u32, u32)>,
     ordered_at: Option<u64>,
+    // the contact list of the step before, kept as the next step's buffer (workspace)
+    spare_contacts: Vec<Contact>,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
     /// impacts: penetrations should stay well below the particle size).
     pub tracked: u64,
@@ -309,6 +311,7 @@ impl Ballast {
             narrow_calls: 0,
             ordered_pairs: Vec::new(),
             ordered_at: None,
+            spare_contacts: Vec::new(),
             tracked: 0,
             rest_since: None,
             phase_times: PhaseTimes::default(),
@@ -1118,9 +1121,9 @@ impl Subsystem for Ballast {
         let q = x.q;
         // the pairs in ascending order: the shapes and poses of a chunk are then read nearly
         // in memory order (the broad phase keeps its pairs in the order they appeared, which
-        // scatters the reads over the whole medium and was 4x slower per pair at 10,000
-        // particles), and the contact list no longer depends on the broad phase's history
-        // (sorted again only when the pair set has changed)
+        // scatters the reads over the whole medium: 15 % slower at 10,000 particles), and the
+        // contact list no longer depends on the broad phase's history; sorted again only when
+        // the pair set has changed
         let mut ordered = std::mem::take(&mut self.ordered_pairs);
         if self.ordered_at != Some(self.broad.pair_changes()) {
             ordered.clear();
@@ -1129,9 +1132,12 @@ impl Subsystem for Ballast {
             self.ordered_at = Some(self.broad.pair_changes());
         }
         let pairs = ordered.as_slice();
+        // the list of the step before last is the buffer: no allocation per step once the
+        // medium has settled
+        let mut contacts = std::mem::take(&mut self.spare_contacts);
+        contacts.clear();
         let this = &*self;
-        let chunk_of_pairs = |chunk: &[(u32, u32)]| {
-            let mut out = Vec::with_capacity(chunk.len());
+        let chunk_of_pairs = |chunk: &[(u32, u32)], out: &mut Vec<Contact>| {
             let mut points = Vec::new();
             for &(a, b) in chunk {
                 points.clear();
@@ -1146,18 +1152,23 @@ impl Subsystem for Ballast {
                     out.push(this.particle_contact(a, b, cp, q));
                 }
             }
-            out
         };
-        let mut contacts: Vec<Contact> = if parallel(pairs.len()) {
+        if parallel(pairs.len()) {
             let size = (pairs.len() / (4 * rayon::current_num_threads())).max(512);
-            pairs
+            let parts: Vec<Vec<Contact>> = pairs
                 .par_chunks(size)
-                .map(chunk_of_pairs)
-                .collect::<Vec<_>>()
-                .concat()
+                .map(|chunk| {
+                    let mut out = Vec::new();
+                    chunk_of_pairs(chunk, &mut out);
+                    out
+                })
+                .collect();
+            for p in parts {
+                contacts.extend(p);
+            }
         } else {
-            chunk_of_pairs(pairs)
-        };
+            chunk_of_pairs(pairs, &mut contacts);
+        }
         self.narrow_calls = pairs.len();
         self.ordered_pairs = ordered;
         // particles against main-system bodies
@@ -1272,6 +1283,7 @@ impl Subsystem for Ballast {
             }
         }
         self.contacts = contacts;
+        self.spare_contacts = previous;
         self.claimed = claimed;
         self.index_contacts();
         self.phase_times.narrow_phase += sorted.elapsed().as_secs_f64();
