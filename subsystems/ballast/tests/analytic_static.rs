@@ -67,28 +67,34 @@ fn square_on_two_contacts_penetrates_g_over_two_k_c_squared() {
     assert!((pen - exact).abs() < 1e-3 * exact);
 }
 
-#[test]
-fn bottom_reaction_of_a_resting_stack_equals_its_weight() {
-    let a = 0.02;
-    let ps: Vec<_> = (0..3)
+// `count` copies of `shape` (height `size`) on the floor, 0.1 mm apart, each shifted right by
+// `shift` (m) from the one below, friction 0.5
+fn stack(shape: mbs_ballast::Shape, size: f64, count: usize, shift: f64) -> Simulation {
+    let ps: Vec<_> = (0..count)
         .map(|i| {
             particle(
-                square(a),
+                shape.clone(),
                 2600.0,
-                Vec2::new(0.0005 * i as f64, a / 2.0 + i as f64 * (a + 1e-4)),
+                Vec2::new(shift * i as f64, size / 2.0 + i as f64 * (size + 1e-4)),
                 0.0,
                 Vec2::zeros(),
                 0.0,
             )
         })
         .collect();
-    let mut sim = scene(
+    scene(
         true,
         Vec2::new(0.0, -G),
         params(PairConfig::automatic(200.0, 0.5, 0.5)),
         ps,
         options(Method::Bdf2, 2e-5),
-    );
+    )
+}
+
+#[test]
+fn bottom_reaction_of_a_resting_stack_equals_its_weight() {
+    let a = 0.02;
+    let mut sim = stack(square(a), a, 3, 0.0005);
     // the slight offsets make the stack rock; its kinetic energy decays below 1e-18 J by 0.8 s
     settle(&mut sim, 0.8);
     assert!(
@@ -225,25 +231,7 @@ fn free_collision_conserves_linear_momentum_to_round_off() {
 #[test]
 fn force_factor_of_a_resting_disk_stack_sums_the_weights_each_disk_carries() {
     let r = 0.01;
-    let ps: Vec<_> = (0..2)
-        .map(|i| {
-            particle(
-                mbs_ballast::Shape::disk(r, 0.2),
-                2600.0,
-                Vec2::new(0.0, r + i as f64 * (2.0 * r + 1e-4)),
-                0.0,
-                Vec2::zeros(),
-                0.0,
-            )
-        })
-        .collect();
-    let mut sim = scene(
-        true,
-        Vec2::new(0.0, -G),
-        params(PairConfig::automatic(200.0, 0.5, 0.5)),
-        ps,
-        options(Method::Bdf2, 2e-5),
-    );
+    let mut sim = stack(mbs_ballast::Shape::disk(r, 0.2), 2.0 * r, 2, 0.0);
     settle(&mut sim, 0.3);
     let b = ballast(&sim);
     let w: Vec<f64> = b.masses().iter().map(|m| m * G).collect();
