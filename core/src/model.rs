@@ -133,6 +133,27 @@ pub struct Elementary {
     pub motion: Motion,
 }
 
+impl Elementary {
+    /// The chain of a body moving freely in the plane (or driven in all three directions):
+    /// translation along u, then along w, then rotation about the normal.
+    pub fn planar(u: Motion, w: Motion, rotation: Motion) -> Vec<Elementary> {
+        vec![
+            Elementary {
+                axis: ElementaryAxis::TranslateU,
+                motion: u,
+            },
+            Elementary {
+                axis: ElementaryAxis::TranslateW,
+                motion: w,
+            },
+            Elementary {
+                axis: ElementaryAxis::Rotate,
+                motion: rotation,
+            },
+        ]
+    }
+}
+
 /// A generalized joint: the child body's frame is the parent's frame (or the base) followed by
 /// the chain of elementary transformations, in order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

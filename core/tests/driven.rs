@@ -54,20 +54,11 @@ fn tool_model_with(method: Method, drives: Vec<NamedDrive>) -> Simulation {
                 name: "drive".into(),
                 parent: None,
                 child: BodyId(0),
-                chain: vec![
-                    Elementary {
-                        axis: ElementaryAxis::TranslateU,
-                        motion: Motion::Driven(DriveId(0)),
-                    },
-                    Elementary {
-                        axis: ElementaryAxis::TranslateW,
-                        motion: Motion::Driven(DriveId(1)),
-                    },
-                    Elementary {
-                        axis: ElementaryAxis::Rotate,
-                        motion: Motion::Driven(DriveId(2)),
-                    },
-                ],
+                chain: Elementary::planar(
+                    Motion::Driven(DriveId(0)),
+                    Motion::Driven(DriveId(1)),
+                    Motion::Driven(DriveId(2)),
+                ),
             },
             Joint {
                 name: "hinge".into(),

@@ -143,20 +143,11 @@ pub fn hanging_block(method: Method, h: f64, policy: JacobianPolicy) -> Simulati
 
 /// The hanging block with the given options.
 pub fn hanging_block_with(options: SimOptions) -> Simulation {
-    let chain = vec![
-        Elementary {
-            axis: ElementaryAxis::TranslateU,
-            motion: Motion::Dof(DofId(0)),
-        },
-        Elementary {
-            axis: ElementaryAxis::TranslateW,
-            motion: Motion::Dof(DofId(1)),
-        },
-        Elementary {
-            axis: ElementaryAxis::Rotate,
-            motion: Motion::Dof(DofId(2)),
-        },
-    ];
+    let chain = Elementary::planar(
+        Motion::Dof(DofId(0)),
+        Motion::Dof(DofId(1)),
+        Motion::Dof(DofId(2)),
+    );
     let parts = ModelParts {
         name: "hanging".into(),
         gravity: Vec2::new(0.0, -9.81),

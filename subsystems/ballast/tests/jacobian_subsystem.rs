@@ -17,20 +17,11 @@ fn slab_model() -> Arc<Model> {
         Vec2::new(-0.05, 0.01),
     ])
     .unwrap();
-    let chain = vec![
-        Elementary {
-            axis: ElementaryAxis::TranslateU,
-            motion: Motion::Dof(DofId(0)),
-        },
-        Elementary {
-            axis: ElementaryAxis::TranslateW,
-            motion: Motion::Dof(DofId(1)),
-        },
-        Elementary {
-            axis: ElementaryAxis::Rotate,
-            motion: Motion::Dof(DofId(2)),
-        },
-    ];
+    let chain = Elementary::planar(
+        Motion::Dof(DofId(0)),
+        Motion::Dof(DofId(1)),
+        Motion::Dof(DofId(2)),
+    );
     let dof = |name: &str, v: f64| Dof {
         name: name.into(),
         joint: 0,
