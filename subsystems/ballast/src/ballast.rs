@@ -232,6 +232,7 @@ pub struct Ballast {
     // were sorted at (workspace; None after a restore)
     ordered_pairs: Vec<(u32, u32)>,
     ordered_at: Option<u64>,
+    pair_counts: Vec<u32>,
     // the contact list of the step before, kept as the next step's buffer (workspace)
     spare_contacts: Vec<Contact>,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
@@ -311,6 +312,7 @@ impl Ballast {
             narrow_calls: 0,
             ordered_pairs: Vec::new(),
             ordered_at: None,
+            pair_counts: Vec::new(),
             spare_contacts: Vec::new(),
             tracked: 0,
             rest_since: None,
@@ -1126,9 +1128,8 @@ impl Subsystem for Ballast {
         // the pair set has changed
         let mut ordered = std::mem::take(&mut self.ordered_pairs);
         if self.ordered_at != Some(self.broad.pair_changes()) {
-            ordered.clear();
-            ordered.extend_from_slice(self.broad.pairs());
-            ordered.sort_unstable();
+            self.broad
+                .ordered_pairs_into(&mut ordered, &mut self.pair_counts);
             self.ordered_at = Some(self.broad.pair_changes());
         }
         let pairs = ordered.as_slice();
@@ -1171,49 +1172,70 @@ impl Subsystem for Ballast {
         }
         self.narrow_calls = pairs.len();
         self.ordered_pairs = ordered;
-        // particles against main-system bodies
-        for (bi, cb) in env.contact_bodies().iter().enumerate() {
-            let bshape = &self.body_shapes[bi];
-            let bpose = Pose2::new(cb.com, cb.frame.angle);
-            let bframe = narrow::Frame::new(&bpose);
-            let world: Vec<Vec2> = bshape
-                .vertices
-                .iter()
-                .map(|p| bpose.transform_point(*p))
-                .collect();
-            let (lo, hi) = mbs_core::geometry::bounds(&world);
-            let bbox = Aabb { min: lo, max: hi };
+        // particles against main-system bodies: one pass over the particles' boxes tests
+        // every body (the boxes are read once, not once per body)
+        let bodies: Vec<(Pose2, narrow::Frame, Aabb)> = env
+            .contact_bodies()
+            .iter()
+            .zip(&self.body_shapes)
+            .map(|(cb, bshape)| {
+                let bpose = Pose2::new(cb.com, cb.frame.angle);
+                let world: Vec<Vec2> = bshape
+                    .vertices
+                    .iter()
+                    .map(|p| bpose.transform_point(*p))
+                    .collect();
+                let (lo, hi) = mbs_core::geometry::bounds(&world);
+                (bpose, narrow::Frame::new(&bpose), Aabb { min: lo, max: hi })
+            })
+            .collect();
+        if !bodies.is_empty() {
             let this = &*self;
-            let chunk_of_particles = |range: std::ops::Range<usize>| {
-                let mut out = Vec::new();
+            let bodies = &bodies;
+            let chunk_of_particles = |range: std::ops::Range<usize>, out: &mut Vec<Contact>| {
                 let mut points = Vec::new();
                 for i in range {
-                    if !this.broad.boxes()[i].overlaps(&bbox) {
-                        continue;
-                    }
-                    points.clear();
-                    let ps = &this.shapes[i];
-                    // the body's edges get a sensitivity depth relative to the particle
-                    let d_body = bshape.delta.min(ps.radius);
-                    let fp = this.frame(i);
-                    narrow::collide_framed(ps, &fp, bshape, &bframe, ps.delta, d_body, &mut points);
-                    for cp in &points {
-                        out.push(this.body_contact(bi, &bpose, &bframe, i, cp, q));
+                    let pbox = &this.broad.boxes()[i];
+                    for (bi, (bpose, bframe, bbox)) in bodies.iter().enumerate() {
+                        if !pbox.overlaps(bbox) {
+                            continue;
+                        }
+                        points.clear();
+                        let (ps, bshape) = (&this.shapes[i], &this.body_shapes[bi]);
+                        // the body's edges get a sensitivity depth relative to the particle
+                        let d_body = bshape.delta.min(ps.radius);
+                        let fp = this.frame(i);
+                        narrow::collide_framed(
+                            ps,
+                            &fp,
+                            bshape,
+                            bframe,
+                            ps.delta,
+                            d_body,
+                            &mut points,
+                        );
+                        for cp in &points {
+                            out.push(this.body_contact(bi, bpose, bframe, i, cp, q));
+                        }
                     }
                 }
-                out
             };
-            let found: Vec<Contact> = if parallel(n) {
+            if parallel(n) {
                 let size = (n / (4 * rayon::current_num_threads())).max(1024);
-                (0..n.div_ceil(size))
+                let parts: Vec<Vec<Contact>> = (0..n.div_ceil(size))
                     .into_par_iter()
-                    .map(|k| chunk_of_particles(k * size..((k + 1) * size).min(n)))
-                    .collect::<Vec<_>>()
-                    .concat()
+                    .map(|k| {
+                        let mut out = Vec::new();
+                        chunk_of_particles(k * size..((k + 1) * size).min(n), &mut out);
+                        out
+                    })
+                    .collect();
+                for p in parts {
+                    contacts.extend(p);
+                }
             } else {
-                chunk_of_particles(0..n)
-            };
-            contacts.extend(found);
+                chunk_of_particles(0..n, &mut contacts);
+            }
         }
         // contacts that carried force in the last step and that the sensitivity areas lost
         // (a vertex deeper than delta) stay tracked while the vertex is inside the other body

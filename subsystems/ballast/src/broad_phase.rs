@@ -174,6 +174,45 @@ impl SweepAndPrune {
         &self.pairs
     }
 
+    /// Writes the pairs into `out` in ascending order, whatever order they were found in.
+    ///
+    /// A counting sort on the first index (`counts` is its scratch: one entry per proxy),
+    /// then an insertion sort of each particle's few partners: linear in the pairs and the
+    /// proxies, where a comparison sort of every pair cost a sixth of a step in a falling
+    /// column of 10,000 disks, whose pair set changes at nearly every step.
+    pub fn ordered_pairs_into(&self, out: &mut Vec<(u32, u32)>, counts: &mut Vec<u32>) {
+        let n = self.boxes.len();
+        counts.clear();
+        counts.resize(n + 1, 0);
+        for &(a, _) in &self.pairs {
+            counts[a as usize + 1] += 1;
+        }
+        for i in 0..n {
+            counts[i + 1] += counts[i];
+        }
+        out.clear();
+        out.resize(self.pairs.len(), (0, 0));
+        // counts[a] runs from the start of a's run to its end while the run is filled
+        for &(a, b) in &self.pairs {
+            let at = &mut counts[a as usize];
+            out[*at as usize] = (a, b);
+            *at += 1;
+        }
+        // counts[a] is now the end of a's run, which is where a + 1's run starts
+        let mut start = 0;
+        for &end in &counts[..n] {
+            let run = &mut out[start..end as usize];
+            for k in 1..run.len() {
+                let mut j = k;
+                while j > 0 && run[j - 1].1 > run[j].1 {
+                    run.swap(j - 1, j);
+                    j -= 1;
+                }
+            }
+            start = end as usize;
+        }
+    }
+
     /// Rebuilds the index of pairs after deserialization.
     pub fn reindex(&mut self) {
         self.index.clear();

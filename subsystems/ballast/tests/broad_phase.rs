@@ -23,6 +23,19 @@ fn pair_set(sap: &SweepAndPrune) -> BTreeSet<(u32, u32)> {
     s
 }
 
+// the pairs as the counting sort orders them, and as a comparison sort does
+fn ordered(sap: &SweepAndPrune) -> Vec<(u32, u32)> {
+    let (mut out, mut counts) = (vec![(7, 7)], Vec::new());
+    sap.ordered_pairs_into(&mut out, &mut counts);
+    out
+}
+
+fn sorted(sap: &SweepAndPrune) -> Vec<(u32, u32)> {
+    let mut v = sap.pairs().to_vec();
+    v.sort_unstable();
+    v
+}
+
 fn random_box(rng: &mut Rng, extent: f64, size: f64) -> Aabb {
     let c = Vec2::new(rng.range(0.0, extent), rng.range(0.0, extent));
     let h = Vec2::new(rng.range(0.1, 1.0) * size, rng.range(0.1, 1.0) * size);
@@ -102,6 +115,30 @@ proptest! {
             }
             sap.update_many(&batch);
             prop_assert_eq!(pair_set(&sap), brute_force(&boxes), "batch of round {}", round);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    #[test]
+    fn ordered_pairs_equal_a_comparison_sort_of_the_pairs(seed in any::<u64>(), n in 2usize..150) {
+        let mut rng = Rng::new(seed);
+        let mut boxes: Vec<Aabb> = (0..n).map(|_| random_box(&mut rng, 6.0, 0.6)).collect();
+        let mut sap = SweepAndPrune::new();
+        sap.rebuild(&boxes);
+        prop_assert_eq!(ordered(&sap), sorted(&sap));
+        // moves one at a time leave the pairs in the order they were found, not sorted
+        for _ in 0..10 {
+            for i in 0..boxes.len() {
+                if rng.uniform() < 0.4 {
+                    let b = random_box(&mut rng, 6.0, 0.6);
+                    boxes[i] = b;
+                    sap.update(i, b);
+                }
+            }
+            prop_assert_eq!(ordered(&sap), sorted(&sap));
         }
     }
 }
