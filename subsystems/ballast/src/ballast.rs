@@ -23,6 +23,7 @@ use crate::broad_phase::{Aabb, SweepAndPrune};
 use crate::config::BallastParams;
 use crate::contact::{self, ContactForces, Geometry, Pose, Twist};
 use crate::error::BallastError;
+use crate::history::{CommittedHistory, NO_SLOT};
 use crate::law::{ContactLaw, LinearViscoelasticCoulomb, PairConstants};
 use crate::narrow::{self, ContactPoint, NO_FEATURE, Side};
 use crate::shape::{Shape, ShapeKind};
@@ -35,35 +36,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::any::Any;
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 use std::time::Instant;
-
-/// A fast deterministic hasher for contact keys (the map is only looked up, never iterated in
-/// an order that matters).
-#[derive(Default)]
-struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 33;
-        x = x.wrapping_mul(0xff51_afd7_ed55_8ccd);
-        x ^ (x >> 33)
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    fn write_u16(&mut self, x: u16) {
-        self.write_u64(x as u64);
-    }
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(23) ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
-}
-
-type KeyMap<V> = HashMap<ContactKey, V, BuildHasherDefault<KeyHasher>>;
 
 /// Below this many items a per-step loop runs on the calling thread: waking another thread for
 /// a job of less than a few hundred microseconds costs more than it saves (measured on the
@@ -97,18 +70,17 @@ pub struct ContactKey {
 }
 
 /// A committed tangential displacement.
+///
+/// Only the last accepted step's entries are kept (see [`crate::history`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Committed {
     /// Tangential displacement `s` (m).
     pub s: f64,
     /// The edge it was measured along ([`NO_FEATURE`] without one).
     pub edge: u16,
-    /// The accepted step that committed it: only the last step's entries are live.
+    /// The accepted step that committed it.
     pub stamp: u64,
 }
-
-/// No history slot (a contact new in this step).
-const NO_SLOT: u32 = u32::MAX;
 
 /// The pair type of a contact, which selects its constants.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -201,9 +173,8 @@ pub struct Ballast {
     version: u64,
     pending: Option<(Vec<f64>, Vec<f64>)>,
     broad: SweepAndPrune,
-    // committed tangential histories: key -> slot, and the slots
-    history: KeyMap<u32>,
-    slots: Vec<Committed>,
+    // the committed tangential histories of the last accepted step
+    history: CommittedHistory,
     stamp: u64,
     // the frozen contacts of the step and the last evaluation's forces
     contacts: Vec<Contact>,
@@ -291,8 +262,7 @@ impl Ballast {
             version: 1,
             pending: Some((Vec::new(), Vec::new())),
             broad: SweepAndPrune::new(),
-            history: KeyMap::default(),
-            slots: Vec::new(),
+            history: CommittedHistory::default(),
             stamp: 0,
             contacts: Vec::new(),
             results: Vec::new(),
@@ -626,7 +596,7 @@ impl Ballast {
         };
         let e_pose = Self::pose_of(q, ei);
         let mut cp = *cp;
-        let slot = self.lookup(&key);
+        let slot = self.history.find(a.min(b), &key);
         cp.edge = self.choose_edge(slot, &cp, vs, &self.frame(vi), es, &self.frame(ei));
         Contact {
             v: BodyRef::Particle(vi as u32),
@@ -684,7 +654,7 @@ impl Ballast {
             edge_body: eid,
         };
         let mut cp = *cp;
-        let slot = self.lookup(&key);
+        let slot = self.history.find(i, &key);
         cp.edge = self.choose_edge(slot, &cp, vs, &fv, es, &fe);
         let pair = PairType::Body(self.body_roles[bi]);
         Contact {
@@ -700,21 +670,21 @@ impl Ballast {
         }
     }
 
-    // the history slot of a contact key ([`NO_SLOT`] for a new contact)
-    #[inline]
-    fn lookup(&self, key: &ContactKey) -> u32 {
-        self.history.get(key).copied().unwrap_or(NO_SLOT)
+    // the history group of a contact: its lowest particle index
+    fn group(c: &Contact) -> usize {
+        match (c.v, c.e) {
+            (BodyRef::Particle(a), BodyRef::Particle(b)) => a.min(b) as usize,
+            (BodyRef::Particle(a), _) | (_, BodyRef::Particle(a)) => a as usize,
+            _ => usize::MAX,
+        }
     }
 
-    // the committed history in a slot; entries of earlier steps are dead
+    // the committed history in a slot ([`NO_SLOT`]: a new contact, none)
     fn committed(&self, slot: u32, edge: u16, es: &Shape) -> f64 {
         if slot == NO_SLOT {
             return 0.0;
         }
-        let c = &self.slots[slot as usize];
-        if c.stamp != self.stamp {
-            return 0.0;
-        }
+        let c = self.history.get(slot);
         if c.edge == edge || c.edge == NO_FEATURE || edge == NO_FEATURE {
             c.s
         } else {
@@ -788,10 +758,9 @@ impl Ballast {
             return best as u16;
         }
         if slot != NO_SLOT {
-            let c = &self.slots[slot as usize];
+            let c = self.history.get(slot);
             let k = c.edge as usize;
-            if c.stamp == self.stamp
-                && c.edge != cp.edge
+            if c.edge != cp.edge
                 && k < n
                 && facing(k) + 0.2 >= facing(k0)
                 && Self::under_edge(es, k, local)
@@ -802,27 +771,19 @@ impl Ballast {
         cp.edge
     }
 
-    // keeps only the live entries, in key order (also the form that is saved)
+    // the saved form of the history: in key order, whatever the particle order
     fn live_history(&self) -> Vec<(ContactKey, Committed)> {
-        let mut h: Vec<(ContactKey, Committed)> = self
-            .history
-            .iter()
-            .filter_map(|(k, &slot)| {
-                let c = self.slots[slot as usize];
-                (c.stamp == self.stamp).then_some((*k, c))
-            })
-            .collect();
-        h.sort_by_key(|e| e.0);
-        h
+        self.history.sorted_by_key()
     }
 
     fn set_history(&mut self, live: Vec<(ContactKey, Committed)>) {
-        self.history.clear();
-        self.slots.clear();
-        for (k, c) in live {
-            self.history.insert(k, self.slots.len() as u32);
-            self.slots.push(c);
-        }
+        let index_of: HashMap<u64, u32> = self
+            .info
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.id, i as u32))
+            .collect();
+        self.history = CommittedHistory::from_saved(&live, &index_of, self.len());
     }
 
     fn twist(v: &[f64], i: usize) -> Twist {
@@ -1241,7 +1202,7 @@ impl Subsystem for Ballast {
         // (a vertex deeper than delta) stay tracked while the vertex is inside the other body
         let mut claimed = std::mem::take(&mut self.claimed);
         claimed.clear();
-        claimed.resize(self.slots.len(), false);
+        claimed.resize(self.history.len(), false);
         for c in &contacts {
             if c.slot != NO_SLOT {
                 claimed[c.slot as usize] = true;
@@ -1253,11 +1214,10 @@ impl Subsystem for Ballast {
             let Geometry::VertexEdge { rho, .. } = c.geometry else {
                 continue;
             };
-            // the slot numbers of the last step may have been renumbered: look the key up
-            let Some(&live) = self.history.get(&c.key) else {
-                continue;
-            };
-            if r.law.normal <= 0.0 || claimed[live as usize] {
+            // the slots of the contact list before may be out of date (a rejected attempt
+            // came in between): look the key up
+            let live = self.history.find(Self::group(c), &c.key);
+            if live == NO_SLOT || r.law.normal <= 0.0 || claimed[live as usize] {
                 continue;
             }
             let (vpose, epose, eshape) = match (c.v, c.e) {
@@ -1554,26 +1514,18 @@ impl Subsystem for Ballast {
         // stamp of the previous step
         self.stamp += 1;
         let stamp = self.stamp;
-        for (c, r) in self.contacts.iter().zip(&self.results) {
-            if r.law.normal > 0.0 {
+        let (contacts, results) = (&self.contacts, &self.results);
+        self.history.rebuild(self.len(), contacts.len(), |k| {
+            let (c, r) = (&contacts[k], &results[k]);
+            (r.law.normal > 0.0).then(|| {
                 let entry = Committed {
                     s: r.law.history,
                     edge: c.edge,
                     stamp,
                 };
-                if c.slot != NO_SLOT {
-                    self.slots[c.slot as usize] = entry;
-                } else {
-                    self.history.insert(c.key, self.slots.len() as u32);
-                    self.slots.push(entry);
-                }
-            }
-        }
-        // drop the dead entries now and then
-        if self.slots.len() > 64 && self.slots.len() > 2 * self.contacts.len() {
-            let live = self.live_history();
-            self.set_history(live);
-        }
+                (Self::group(c) as u32, c.key, entry)
+            })
+        });
         if let Some(feed) = &self.params.feeding {
             for i in 0..self.len() {
                 if !self.info[i].fed && x.q[3 * i + 1] <= feed.drop_height {

@@ -10,6 +10,7 @@ pub mod dual;
 pub mod error;
 pub mod generate;
 pub mod hard_box;
+pub mod history;
 pub mod infill;
 pub mod law;
 pub mod metrics;

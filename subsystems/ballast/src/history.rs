@@ -1,0 +1,218 @@
+//! The committed tangential histories of the last accepted step, grouped by particle.
+//!
+//! Each contact belongs to the group of the lowest particle index it touches (a particle pair
+//! `(a, b)` with `a < b` to `a`; a particle against a main-system body to the particle). The
+//! entries are stored group after group (a compressed-row list), so that the next detection,
+//! which walks the pairs in ascending order, finds a contact's history by scanning the few
+//! entries of its group, nearly in memory order, instead of hashing its key into a table
+//! spread over the whole medium (a cache miss per contact at 10,000 particles).
+//!
+//! Every entry is live: the list is rebuilt from the contacts that carry force when a step is
+//! accepted, and a contact that carried none forgets its history.
+
+use crate::ballast::{Committed, ContactKey};
+use std::collections::HashMap;
+
+/// No history entry (a contact new in this step).
+pub const NO_SLOT: u32 = u32::MAX;
+
+/// A history entry for [`CommittedHistory::rebuild`]: its group, key and value.
+pub type Pending = (u32, ContactKey, Committed);
+
+/// Committed histories grouped by particle (see the module documentation).
+#[derive(Clone, Debug, Default)]
+pub struct CommittedHistory {
+    // entries of group g: entries[start[g]..start[g + 1]]
+    start: Vec<u32>,
+    entries: Vec<(ContactKey, Committed)>,
+}
+
+impl CommittedHistory {
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// True without entries.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// The slot of `key` in `group`, or [`NO_SLOT`].
+    #[inline]
+    pub fn find(&self, group: usize, key: &ContactKey) -> u32 {
+        if group >= self.start.len().saturating_sub(1) {
+            return NO_SLOT;
+        }
+        let (lo, hi) = (self.start[group] as usize, self.start[group + 1] as usize);
+        self.entries[lo..hi]
+            .iter()
+            .position(|(k, _)| k == key)
+            .map_or(NO_SLOT, |p| (lo + p) as u32)
+    }
+
+    /// The entry in `slot` (from [`Self::find`]).
+    #[inline]
+    pub fn get(&self, slot: u32) -> &Committed {
+        &self.entries[slot as usize].1
+    }
+
+    /// Replaces every entry by the `count` items of `item` that are some, grouped for
+    /// `groups` groups (a counting sort: the entries of a group keep the order of their
+    /// items). `item` is called twice per index, so it must be a pure function; entries whose
+    /// group is out of range are dropped.
+    pub fn rebuild(
+        &mut self,
+        groups: usize,
+        count: usize,
+        item: impl Fn(usize) -> Option<Pending>,
+    ) {
+        self.start.clear();
+        self.start.resize(groups + 1, 0);
+        for k in 0..count {
+            if let Some((g, _, _)) = item(k)
+                && (g as usize) < groups
+            {
+                self.start[g as usize + 1] += 1;
+            }
+        }
+        for g in 0..groups {
+            self.start[g + 1] += self.start[g];
+        }
+        let filler = (
+            ContactKey {
+                vertex_body: 0,
+                vertex: 0,
+                edge_body: 0,
+            },
+            Committed {
+                s: 0.0,
+                edge: 0,
+                stamp: 0,
+            },
+        );
+        self.entries.clear();
+        self.entries.resize(self.start[groups] as usize, filler);
+        // start[g] walks through g's run while it is filled, then is shifted back
+        for k in 0..count {
+            if let Some((g, key, c)) = item(k)
+                && (g as usize) < groups
+            {
+                let at = &mut self.start[g as usize];
+                self.entries[*at as usize] = (key, c);
+                *at += 1;
+            }
+        }
+        for g in (1..=groups).rev() {
+            self.start[g] = self.start[g - 1];
+        }
+        self.start[0] = 0;
+    }
+
+    /// Every entry, in key order: the form that is saved, independent of the particle order.
+    pub fn sorted_by_key(&self) -> Vec<(ContactKey, Committed)> {
+        let mut v = self.entries.clone();
+        v.sort_by_key(|e| e.0);
+        v
+    }
+
+    /// The history of a saved list: `index_of` maps a particle's stable id to its index;
+    /// keys whose bodies are no particle of the medium (main-system bodies) take the group
+    /// of the other side; an entry with no particle at all is dropped.
+    pub fn from_saved(
+        saved: &[(ContactKey, Committed)],
+        index_of: &HashMap<u64, u32>,
+        groups: usize,
+    ) -> Self {
+        let pending: Vec<Pending> = saved
+            .iter()
+            .filter_map(|&(key, c)| {
+                let a = index_of.get(&key.vertex_body).copied();
+                let b = index_of.get(&key.edge_body).copied();
+                let g = match (a, b) {
+                    (Some(a), Some(b)) => a.min(b),
+                    (Some(a), None) | (None, Some(a)) => a,
+                    (None, None) => return None,
+                };
+                Some((g, key, c))
+            })
+            .collect();
+        let mut h = Self::default();
+        h.rebuild(groups, pending.len(), |k| Some(pending[k]));
+        h
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(v: u64, vertex: u16, e: u64) -> ContactKey {
+        ContactKey {
+            vertex_body: v,
+            vertex,
+            edge_body: e,
+        }
+    }
+
+    fn committed(s: f64) -> Committed {
+        Committed {
+            s,
+            edge: 1,
+            stamp: 3,
+        }
+    }
+
+    #[test]
+    fn every_rebuilt_entry_is_found_in_its_group_and_nowhere_else() {
+        let pending: Vec<Pending> = vec![
+            (2, key(2, 0, 5), committed(1.0)),
+            (0, key(7, 1, 0), committed(2.0)),
+            (2, key(9, 3, 2), committed(3.0)),
+            (4, key(4, 2, u64::MAX), committed(4.0)),
+        ];
+        let mut h = CommittedHistory::default();
+        h.rebuild(5, pending.len(), |k| Some(pending[k]));
+        assert_eq!(h.len(), 4);
+        for (g, k, c) in &pending {
+            let slot = h.find(*g as usize, k);
+            assert_ne!(slot, NO_SLOT);
+            assert_eq!(h.get(slot), c);
+            for other in (0..5usize).filter(|&o| o != *g as usize) {
+                assert_eq!(h.find(other, k), NO_SLOT);
+            }
+        }
+        // beyond the groups (a particle added since) there is nothing
+        assert_eq!(h.find(9, &key(2, 0, 5)), NO_SLOT);
+    }
+
+    #[test]
+    fn a_group_keeps_the_order_of_its_pending_entries() {
+        let pending: Vec<Pending> = vec![
+            (1, key(5, 0, 1), committed(1.0)),
+            (0, key(0, 0, 3), committed(2.0)),
+            (1, key(1, 0, 5), committed(3.0)),
+        ];
+        let mut h = CommittedHistory::default();
+        h.rebuild(2, pending.len(), |k| Some(pending[k]));
+        assert_eq!(h.find(0, &key(0, 0, 3)), 0);
+        assert_eq!(h.find(1, &key(5, 0, 1)), 1);
+        assert_eq!(h.find(1, &key(1, 0, 5)), 2);
+    }
+
+    #[test]
+    fn a_saved_history_loads_back_into_the_groups_of_the_current_indices() {
+        // ids 10, 11, 12 sit at indices 2, 0, 1; u64::MAX is a main-system body
+        let index_of: HashMap<u64, u32> = [(10, 2), (11, 0), (12, 1)].into_iter().collect();
+        let saved = vec![
+            (key(10, 0, 12), committed(1.0)),
+            (key(u64::MAX, 2, 10), committed(2.0)),
+            (key(99, 0, u64::MAX), committed(3.0)),
+        ];
+        let h = CommittedHistory::from_saved(&saved, &index_of, 3);
+        assert_eq!(h.len(), 2, "the entry of no particle is dropped");
+        assert_ne!(h.find(1, &key(10, 0, 12)), NO_SLOT);
+        assert_ne!(h.find(2, &key(u64::MAX, 2, 10)), NO_SLOT);
+        assert_eq!(h.sorted_by_key(), saved[..2].to_vec());
+    }
+}
