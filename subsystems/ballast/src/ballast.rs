@@ -91,7 +91,9 @@ pub enum PairType {
     Body(SurfaceRole),
 }
 
-/// One contact of the frozen set of a step.
+/// One contact of the frozen set of a step (96 bytes: two or three records per particle in a
+/// dense pile, so its size is most of the medium's memory). Its identity and its constants are
+/// derived from the bodies when needed: [`Ballast::contact_key`], [`Ballast::contact_constants`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Contact {
     /// The body whose vertex (or disk) penetrates.
@@ -100,14 +102,12 @@ pub struct Contact {
     pub e: BodyRef,
     /// Feature data.
     pub geometry: Geometry,
-    /// Identity for the history.
-    pub key: ContactKey,
+    /// Penetrating vertex of V ([`NO_FEATURE`] for a disk).
+    pub vertex: u16,
     /// Penetrated edge ([`NO_FEATURE`] without one).
     pub edge: u16,
     /// Pair type.
     pub pair: PairType,
-    /// Constants.
-    pub constants: PairConstants,
     /// Committed tangential displacement at the start of the step (m).
     pub history: f64,
     /// Slot of its history entry ([`NO_SLOT`] for a new contact).
@@ -494,7 +494,6 @@ impl Ballast {
                     rho: vs.vertices[i],
                     q: es.vertices[k],
                     n: es.normals[k],
-                    e: es.edge_dirs[k],
                 }
             }
             (ShapeKind::Disk, ShapeKind::Polygon) => {
@@ -504,7 +503,6 @@ impl Ballast {
                         radius: vs.radius,
                         q: es.vertices[k],
                         n: es.normals[k],
-                        e: es.edge_dirs[k],
                     }
                 } else {
                     // the polygon vertex nearest to the contact point
@@ -602,10 +600,9 @@ impl Ballast {
             v: BodyRef::Particle(vi as u32),
             e: BodyRef::Particle(ei as u32),
             geometry: Self::geometry(vs, es, &cp, &e_pose),
-            key,
+            vertex: cp.vertex,
             edge: cp.edge,
             pair: PairType::Particle,
-            constants: self.constants(PairType::Particle, Some(self.mass[vi]), Some(self.mass[ei])),
             history: self.committed(slot, cp.edge, es),
             slot,
         }
@@ -661,13 +658,44 @@ impl Ballast {
             v,
             e,
             geometry: Self::geometry(vs, es, &cp, &e_pose),
-            key,
+            vertex: cp.vertex,
             edge: cp.edge,
             pair,
-            constants: self.constants(pair, Some(self.mass[i]), self.body_mass[bi]),
             history: self.committed(slot, cp.edge, es),
             slot,
         }
+    }
+
+    // the stable id of a body of a contact
+    fn uid(&self, b: BodyRef) -> u64 {
+        match b {
+            BodyRef::Particle(i) => self.info[i as usize].id,
+            BodyRef::Body(k) => body_uid(k),
+        }
+    }
+
+    // the mass of a body of a contact (None: a main-system body of unknown mass)
+    fn mass_of(&self, b: BodyRef) -> Option<f64> {
+        match b {
+            BodyRef::Particle(i) => Some(self.mass[i as usize]),
+            BodyRef::Body(k) => self.body_mass[k as usize],
+        }
+    }
+
+    /// The persistent identity of a contact of this medium (its history's key).
+    pub fn contact_key(&self, c: &Contact) -> ContactKey {
+        ContactKey {
+            vertex_body: self.uid(c.v),
+            vertex: c.vertex,
+            edge_body: self.uid(c.e),
+        }
+    }
+
+    /// The constants of a contact of this medium: its pair type's, for the effective mass of
+    /// its two bodies when they are automatic.
+    #[inline]
+    pub fn contact_constants(&self, c: &Contact) -> PairConstants {
+        self.constants(c.pair, self.mass_of(c.v), self.mass_of(c.e))
     }
 
     // the history group of a contact: its lowest particle index
@@ -1216,7 +1244,7 @@ impl Subsystem for Ballast {
             };
             // the slots of the contact list before may be out of date (a rejected attempt
             // came in between): look the key up
-            let live = self.history.find(Self::group(c), &c.key);
+            let live = self.history.find(Self::group(c), &self.contact_key(c));
             if live == NO_SLOT || r.law.normal <= 0.0 || claimed[live as usize] {
                 continue;
             }
@@ -1294,12 +1322,13 @@ impl Subsystem for Ballast {
             BodyRef::Body(b) => body_state[b as usize],
         };
         let mut results = std::mem::take(&mut self.results);
+        let this = &*self;
         let evaluate = |c: &Contact| {
             let (pv, tv) = state(c.v);
             let (pe, te) = state(c.e);
             contact::forces(
                 law,
-                &c.constants,
+                &this.contact_constants(c),
                 &c.geometry,
                 &pv,
                 &pe,
@@ -1426,7 +1455,7 @@ impl Subsystem for Ballast {
             let (mut k, mut r) = ([0.0; 36], [0.0; 36]);
             contact::jacobian(
                 law,
-                &ct.constants,
+                &self.contact_constants(ct),
                 &ct.geometry,
                 &pv,
                 &pe,
@@ -1514,8 +1543,10 @@ impl Subsystem for Ballast {
         // stamp of the previous step
         self.stamp += 1;
         let stamp = self.stamp;
+        let mut history = std::mem::take(&mut self.history);
+        let this = &*self;
         let (contacts, results) = (&self.contacts, &self.results);
-        self.history.rebuild(self.len(), contacts.len(), |k| {
+        history.rebuild(self.len(), contacts.len(), |k| {
             let (c, r) = (&contacts[k], &results[k]);
             (r.law.normal > 0.0).then(|| {
                 let entry = Committed {
@@ -1523,9 +1554,10 @@ impl Subsystem for Ballast {
                     edge: c.edge,
                     stamp,
                 };
-                (Self::group(c) as u32, c.key, entry)
+                (Self::group(c) as u32, this.contact_key(c), entry)
             })
         });
+        self.history = history;
         if let Some(feed) = &self.params.feeding {
             for i in 0..self.len() {
                 if !self.info[i].fed && x.q[3 * i + 1] <= feed.drop_height {
@@ -1629,4 +1661,16 @@ pub fn medium(
     crate::infill::check_no_overlap(&placed)?;
     b.add_particles(Coords { q: &[], v: &[] }, placed, 0.0);
     Ok(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // the contact records are most of a dense medium's memory (docs/benchmarks.md)
+    #[test]
+    fn contact_records_and_their_forces_keep_their_documented_sizes() {
+        assert!(std::mem::size_of::<Contact>() <= 96);
+        assert!(std::mem::size_of::<ContactForces>() <= 120);
+    }
 }

@@ -6,12 +6,12 @@
 //! at the centre of mass), so that the geometry can be re-evaluated at every Newton iterate:
 //!
 //! ```text
-//!   vertex-edge:  p = x_V + R_V rho,  q = x_E + R_E q_i,  n = R_E n_i,  t = R_E e_i
+//!   vertex-edge:  p = x_V + R_V rho,  q = x_E + R_E q_i,  n = R_E n_i,  t = perp(n)
 //!                 Delta = -(p - q) . n,            point p
 //!   disk-edge:    Delta = r - (x_V - q) . n,       point x_V - r n
 //!   disk-vertex:  d = x_V - (x_E + R_E v),  n = d/|d|,  Delta = r - |d|,  point at the vertex
 //!   disk-disk:    d = x_V - x_E,  n = d/|d|,  Delta = r_V + r_E - |d|,  point mid-overlap
-//!   (t = perp(n) when no edge gives it)
+//!   (t = perp(n) = (-n_y, n_x) always: along the edge of a counter-clockwise outline)
 //! ```
 //! With `r_V = point - x_V`, `r_E = point - x_E`, the relative velocity at the point is
 //! `v_rel = v_V + w_V x r_V - v_E - w_E x r_E`, `Delta' = -n . v_rel`, `v_t = t . v_rel`; the
@@ -26,16 +26,15 @@ use serde::{Deserialize, Serialize};
 /// Feature data of a contact, in the frames of its bodies (m).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Geometry {
-    /// A polygon vertex `rho` (V frame) in the sensitivity area of edge `(q, n, e)` (E frame).
+    /// A polygon vertex `rho` (V frame) in the sensitivity area of edge `(q, n)` (E frame).
     VertexEdge {
         /// The vertex, V frame.
         rho: Vec2,
         /// Start of the edge, E frame.
         q: Vec2,
-        /// Outward normal of the edge, E frame.
+        /// Outward normal of the edge, E frame; the edge runs along `perp(n) = (-n_y, n_x)`
+        /// (counter-clockwise outlines).
         n: Vec2,
-        /// Direction of the edge, E frame.
-        e: Vec2,
     },
     /// A disk of radius `radius` against an edge.
     DiskEdge {
@@ -43,10 +42,8 @@ pub enum Geometry {
         radius: f64,
         /// Start of the edge, E frame.
         q: Vec2,
-        /// Outward normal of the edge, E frame.
+        /// Outward normal of the edge, E frame (the edge runs along `perp(n)`).
         n: Vec2,
-        /// Direction of the edge, E frame.
-        e: Vec2,
     },
     /// A disk against a polygon vertex.
     DiskVertex {
@@ -130,7 +127,7 @@ pub struct Frame<S> {
 #[inline]
 pub fn frame<S: Scalar>(g: &Geometry, pv: &Pose<S>, pe: &Pose<S>) -> Frame<S> {
     match *g {
-        Geometry::VertexEdge { rho, q, n, e } => {
+        Geometry::VertexEdge { rho, q, n } => {
             let rv = V2::rotated(rho, pv.c, pv.s);
             let p = pv.pos + rv;
             let qw = pe.pos + V2::rotated(q, pe.c, pe.s);
@@ -138,19 +135,21 @@ pub fn frame<S: Scalar>(g: &Geometry, pv: &Pose<S>, pe: &Pose<S>) -> Frame<S> {
             Frame {
                 delta: -(p - qw).dot(nw),
                 n: nw,
-                t: V2::rotated(e, pe.c, pe.s),
+                // R perp(n) = perp(R n), to the bit
+                t: nw.perp(),
                 r_v: rv,
                 r_e: p - pe.pos,
             }
         }
-        Geometry::DiskEdge { radius, q, n, e } => {
+        Geometry::DiskEdge { radius, q, n } => {
             let qw = pe.pos + V2::rotated(q, pe.c, pe.s);
             let nw = V2::rotated(n, pe.c, pe.s);
             let rv = nw.scale(S::cst(-radius));
             Frame {
                 delta: -(pv.pos - qw).dot(nw) + radius,
                 n: nw,
-                t: V2::rotated(e, pe.c, pe.s),
+                // R perp(n) = perp(R n), to the bit
+                t: nw.perp(),
                 r_v: rv,
                 r_e: pv.pos + rv - pe.pos,
             }
@@ -187,6 +186,31 @@ pub fn frame<S: Scalar>(g: &Geometry, pv: &Pose<S>, pe: &Pose<S>) -> Frame<S> {
     }
 }
 
+/// What a contact law answered, without the partial derivatives (those are the Jacobian's
+/// and are not kept per contact).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawForces {
+    /// Normal force `N >= 0` (N).
+    pub normal: f64,
+    /// Tangential force `F` (N), along the contact tangent, on the vertex body.
+    pub tangential: f64,
+    /// Tangential displacement to commit if the step is accepted (m).
+    pub history: f64,
+    /// True while sticking.
+    pub sticking: bool,
+}
+
+impl From<&LawOutput> for LawForces {
+    fn from(o: &LawOutput) -> Self {
+        Self {
+            normal: o.normal,
+            tangential: o.tangential,
+            history: o.history,
+            sticking: o.sticking,
+        }
+    }
+}
+
 /// The generalized forces of one contact: on V and on E, each `(F_u, F_w, M)` (N, N m).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForces {
@@ -194,8 +218,8 @@ pub struct ContactForces {
     pub on_v: [f64; 3],
     /// On the edge body.
     pub on_e: [f64; 3],
-    /// The law's output.
-    pub law: LawOutput,
+    /// The law's forces and the history to commit.
+    pub law: LawForces,
     /// Penetration (m).
     pub penetration: f64,
     /// Unit normal (world).
@@ -273,7 +297,7 @@ pub fn forces(
     ContactForces {
         on_v,
         on_e,
-        law: out,
+        law: LawForces::from(&out),
         penetration: f.delta,
         normal: f.n.val(),
         r_v: f.r_v.val(),
@@ -434,7 +458,6 @@ mod tests {
             rho: Vec2::new(0.02, -0.03),
             q: Vec2::new(-0.05, 0.04),
             n: Vec2::new(0.0, 1.0),
-            e: Vec2::new(1.0, 0.0),
         };
         // V's vertex sits 1e-4 below E's top edge
         let pe = [0.0, 0.0, 0.0];
@@ -475,7 +498,6 @@ mod tests {
             rho: Vec2::new(0.02, -0.03),
             q: Vec2::new(-0.05, 0.04),
             n: Vec2::new(0.6, 0.8),
-            e: Vec2::new(0.8, -0.6),
         };
         let pe = [0.1, -0.2, 0.4];
         // place V's vertex just inside E's edge line
@@ -527,7 +549,6 @@ mod tests {
                 radius: 0.01,
                 q: Vec2::new(-0.05, 0.02),
                 n: Vec2::new(0.0, 1.0),
-                e: Vec2::new(1.0, 0.0),
             },
             [0.003, 0.0299, 0.0],
             [0.0, 0.0, 0.1],
@@ -555,7 +576,6 @@ mod tests {
             rho: Vec2::new(0.02, -0.03),
             q: Vec2::new(-0.05, 0.04),
             n: Vec2::new(0.0, 1.0),
-            e: Vec2::new(1.0, 0.0),
         };
         let pv = Pose::new(0.01, 0.0699, 0.0);
         let pe = Pose::new(0.0, 0.0, 0.0);
