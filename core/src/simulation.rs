@@ -301,19 +301,32 @@ impl Simulation {
             debug_assert_eq!(s, r.end, "diagonal blocks must cover the subsystem's dofs");
         }
         let full = self.model.options.jacobian == JacobianPolicy::Full;
-        self.ws.sink.configure(full, n, &blocks);
+        // the explicit methods never assemble a matrix
+        if self.model.options.method.is_explicit() {
+            self.ws.sink = JacobianSink::default();
+        } else {
+            self.ws.sink.configure(full, n, &blocks);
+        }
         for b in [
             &mut self.ws.f,
-            &mut self.ws.r,
             &mut self.ws.a,
-            &mut self.ws.da,
             &mut self.ws.q,
             &mut self.ws.v,
+        ] {
+            b.clear();
+            b.resize(n, 0.0);
+        }
+        // the Newton vectors only for the implicit methods (implicit_attempt sizes them)
+        for b in [
+            &mut self.ws.r,
+            &mut self.ws.da,
             &mut self.ws.aq,
             &mut self.ws.av,
         ] {
             b.clear();
-            b.resize(n, 0.0);
+            if !self.model.options.method.is_explicit() {
+                b.resize(n, 0.0);
+            }
         }
         self.ws.configured = true;
     }
@@ -625,6 +638,9 @@ impl Simulation {
     fn explicit_attempt(&mut self, method: Method, h: f64) -> Result<Attempt, CoreError> {
         let mut f = std::mem::take(&mut self.ws.f);
         let mut a = std::mem::take(&mut self.ws.a);
+        // the accepted acceleration leaves with the attempt; `accept` hands the one it
+        // replaces back to the workspace (none after the first step)
+        a.resize(self.state.q.len(), 0.0);
         let mut qn = std::mem::take(&mut self.ws.q);
         let mut vn = std::mem::take(&mut self.ws.v);
         let mut stats = StepStats::default();
@@ -688,10 +704,11 @@ impl Simulation {
         self.ws.f = f;
         self.ws.q = qn;
         self.ws.v = vn;
-        let a_out = a.clone();
-        self.ws.a = a;
-        result?;
-        Ok(Attempt::Accepted { a: a_out, stats })
+        if let Err(e) = result {
+            self.ws.a = a;
+            return Err(e);
+        }
+        Ok(Attempt::Accepted { a, stats })
     }
 
     fn implicit_attempt(&mut self, h: f64) -> Result<Attempt, CoreError> {
@@ -717,6 +734,9 @@ impl Simulation {
         let mut v = std::mem::take(&mut self.ws.v);
         let mut aq = std::mem::take(&mut self.ws.aq);
         let mut av = std::mem::take(&mut self.ws.av);
+        for b in [&mut r, &mut a, &mut da, &mut aq, &mut av] {
+            b.resize(n, 0.0);
+        }
         // A_q, A_v from the current state and the history
         for i in 0..n {
             aq[i] = alpha[0] * self.state.q[i];
@@ -889,7 +909,11 @@ impl Simulation {
             }
             hist.past.insert(0, point);
         }
-        hist.accel = Some(a);
+        if let Some(old) = hist.accel.replace(a)
+            && self.ws.a.len() != old.len()
+        {
+            self.ws.a = old;
+        }
         std::mem::swap(&mut self.state.q, &mut self.ws.q);
         std::mem::swap(&mut self.state.v, &mut self.ws.v);
         let ctx = StepContext {

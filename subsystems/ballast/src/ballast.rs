@@ -144,6 +144,9 @@ pub struct NewParticle {
     pub omega: f64,
 }
 
+/// The layout of [`Snapshot`]: 2 since the shapes no longer store their edge directions.
+const SNAPSHOT_VERSION: u32 = 2;
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Snapshot {
     shapes: Vec<Shape>,
@@ -354,6 +357,17 @@ impl Ballast {
         };
         let thickness = self.params.thickness;
         let drop = self.params.feeding.as_ref().map(|f| f.drop_height);
+        // a first batch takes exactly its size; later ones grow as usual
+        let k = new.len();
+        q.reserve(3 * k);
+        v.reserve(3 * k);
+        self.shapes.reserve(k);
+        self.mass.reserve(k);
+        self.inertia.reserve(k);
+        self.inv_mass.reserve(k);
+        self.inv_inertia.reserve(k);
+        self.info.reserve(k);
+        self.broad.reserve(k);
         for p in new {
             let m = p.density * p.shape.area * thickness;
             let j = p.density * p.shape.polar_moment * thickness;
@@ -717,7 +731,9 @@ impl Ballast {
             c.s
         } else {
             // the vertex moved to another edge: re-project on the new tangent
-            c.s * es.edge_dirs[c.edge as usize].dot(&es.edge_dirs[edge as usize])
+            c.s * es
+                .edge_dir(c.edge as usize)
+                .dot(&es.edge_dir(edge as usize))
         }
     }
 
@@ -727,7 +743,7 @@ impl Ballast {
     fn under_edge(es: &Shape, k: usize, local: Vec2) -> bool {
         let d = local - es.vertices[k];
         let depth = -d.dot(&es.normals[k]);
-        let along = d.dot(&es.edge_dirs[k]);
+        let along = d.dot(&es.edge_dir(k));
         depth > 0.0
             && depth < es.inscribed_radius
             && along >= -es.delta
@@ -1600,17 +1616,23 @@ impl Subsystem for Ballast {
         };
         SubsystemSnapshot {
             kind: "ballast".into(),
-            version: 1,
+            version: SNAPSHOT_VERSION,
             payload: postcard::to_stdvec(&snap).expect("ballast snapshots serialize"),
         }
     }
 
     fn restore(&mut self, snapshot: &SubsystemSnapshot) -> Result<(), CoreError> {
         let err = |m: String| CoreError::Restore(format!("ballast: {m}"));
-        if snapshot.kind != "ballast" || snapshot.version != 1 {
+        if snapshot.kind != "ballast" || snapshot.version != SNAPSHOT_VERSION {
             return Err(err(format!(
-                "expected a ballast snapshot v1, found \"{}\" v{}",
-                snapshot.kind, snapshot.version
+                "expected a ballast snapshot v{SNAPSHOT_VERSION}, found \"{}\" v{}{}",
+                snapshot.kind,
+                snapshot.version,
+                if snapshot.kind == "ballast" && snapshot.version < SNAPSHOT_VERSION {
+                    " (written by an earlier version of this program: run the stage again)"
+                } else {
+                    ""
+                }
             )));
         }
         let s: Snapshot =

@@ -27,9 +27,8 @@ pub struct Shape {
     pub radius: f64,
     /// Vertices `rho_i`, counter-clockwise, in the shape frame (m) (nv; empty for a disk).
     pub vertices: Vec<Vec2>,
-    /// Unit edge directions `e_i` from vertex `i` to `i+1` (nv).
-    pub edge_dirs: Vec<Vec2>,
-    /// Outward unit edge normals `n_i = (e_i.y, -e_i.x)` (nv).
+    /// Outward unit edge normals `n_i = (e_i.y, -e_i.x)` (nv), where `e_i` is the unit
+    /// direction from vertex `i` to `i+1` ([`Shape::edge_dir`]).
     pub normals: Vec<Vec2>,
     /// Unit outward corner bisectors `b_i` (nv).
     pub bisectors: Vec<Vec2>,
@@ -48,6 +47,15 @@ pub struct Shape {
 }
 
 impl Shape {
+    /// The unit direction `e_i` of edge `i`, from vertex `i` to `i + 1`: `perp(n_i) =
+    /// (-n_i.y, n_i.x)`, exactly the direction the normal was made from (kept implicit: one
+    /// array less per particle).
+    #[inline]
+    pub fn edge_dir(&self, i: usize) -> Vec2 {
+        let n = self.normals[i];
+        Vec2::new(-n.y, n.x)
+    }
+
     /// A polygon shape from counter-clockwise vertices given in the shape frame (kept as given:
     /// the frame origin need not be the centroid). `sa_depth_ratio` sets the sensitivity depth
     /// `delta = sa_depth_ratio * inscribed_radius`.
@@ -107,7 +115,6 @@ impl Shape {
             kind: ShapeKind::Polygon,
             radius: poly.bounding_radius(),
             vertices: v,
-            edge_dirs,
             normals,
             bisectors,
             lengths,
@@ -140,7 +147,6 @@ impl Shape {
             kind: ShapeKind::Disk,
             radius,
             vertices: Vec::new(),
-            edge_dirs: Vec::new(),
             normals: Vec::new(),
             bisectors: Vec::new(),
             lengths: Vec::new(),

@@ -729,12 +729,12 @@ fn regular_pentagon_has_equal_edges_108_degree_angles_and_consistent_contact_dat
             "l_i is the edge length"
         );
         assert!(
-            (sh.edge_dirs[i] * sh.lengths[i] - edge).norm() <= 1e-12 * l0,
+            (sh.edge_dir(i) * sh.lengths[i] - edge).norm() <= 1e-12 * l0,
             "e_i"
         );
-        assert!((sh.edge_dirs[i].norm() - 1.0).abs() < 1e-12);
+        assert!((sh.edge_dir(i).norm() - 1.0).abs() < 1e-12);
         assert!(
-            sh.normals[i].dot(&sh.edge_dirs[i]).abs() < 1e-12,
+            sh.normals[i].dot(&sh.edge_dir(i)).abs() < 1e-12,
             "normals orthogonal"
         );
         assert!((sh.normals[i].norm() - 1.0).abs() < 1e-12);

@@ -110,8 +110,7 @@ fn polygon_vs_disk(
     let c = fp.local_point(centre);
     let rho = poly.vertices.as_slice();
     let nv = rho.len();
-    let (dirs, nrm, len, bis) = (
-        &poly.edge_dirs[..nv],
+    let (nrm, len, bis) = (
         &poly.normals[..nv],
         &poly.lengths[..nv],
         &poly.bisectors[..nv],
@@ -123,7 +122,7 @@ fn polygon_vs_disk(
     let mut nearest = Feature::Edge(0);
     for i in 0..nv {
         let d = c - rho[i];
-        let t = d.dot(&dirs[i]);
+        let t = d.dot(&poly.edge_dir(i));
         let (d2, f) = if t <= 0.0 {
             (d.norm_squared(), Feature::Vertex(i))
         } else if t >= len[i] {
@@ -185,11 +184,11 @@ fn polygon_vs_disk(
     // centre outside: every outer Voronoi region that holds it, closer than r
     let mut emitted = 0usize;
     let last = nv - 1;
-    let mut t_prev = (c - rho[last]).dot(&dirs[last]);
+    let mut t_prev = (c - rho[last]).dot(&poly.edge_dir(last));
     let mut l_prev = len[last];
     for i in 0..nv {
         let d = c - rho[i];
-        let t = d.dot(&dirs[i]);
+        let t = d.dot(&poly.edge_dir(i));
 
         // vertex i: beyond the end of edge i-1 and before the start of edge i, outside
         if t <= 0.0 && t_prev >= l_prev && d.dot(&bis[i]) >= 0.0 {
