@@ -1695,4 +1695,17 @@ mod tests {
         assert!(std::mem::size_of::<Contact>() <= 96);
         assert!(std::mem::size_of::<ContactForces>() <= 120);
     }
+
+    #[test]
+    fn a_snapshot_of_an_earlier_layout_is_refused_with_a_message_that_says_so() {
+        let params = crate::scenes::PileScene::from_name("pile-disks-1000")
+            .expect("a benchmark scene")
+            .params();
+        let mut b = Ballast::new(params).expect("valid parameters");
+        let mut snap = b.save();
+        assert!(b.restore(&snap).is_ok());
+        snap.version = SNAPSHOT_VERSION - 1;
+        let e = b.restore(&snap).expect_err("an older layout").to_string();
+        assert!(e.contains("earlier version"), "{e}");
+    }
 }
