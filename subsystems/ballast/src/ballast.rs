@@ -162,12 +162,34 @@ struct Snapshot {
     rest_since: Option<f64>,
 }
 
+/// What the per-step passes need of a shape: 16 bytes beside its full record.
+#[derive(Clone, Copy, Debug)]
+struct HotShape {
+    /// Bounding radius about the centre of mass (m).
+    radius: f64,
+    /// True for a disk (its rotation never matters to the contact geometry).
+    disk: bool,
+}
+
+impl HotShape {
+    fn of(s: &Shape) -> Self {
+        Self {
+            radius: s.radius,
+            disk: s.kind == ShapeKind::Disk,
+        }
+    }
+}
+
 /// The Ballast subsystem.
 pub struct Ballast {
     params: BallastParams,
     law: Box<dyn ContactLaw>,
     /// particle shapes (one per particle)
     shapes: Vec<Shape>,
+    // each shape's bounding radius (m) and whether it is a disk, read by every pass over the
+    // particles and every pair test without touching the shapes themselves (workspace,
+    // derived from the shapes)
+    hot: Vec<HotShape>,
     mass: Vec<f64>,
     inertia: Vec<f64>,
     info: Vec<ParticleInfo>,
@@ -257,6 +279,7 @@ impl Ballast {
             params,
             law: Box::new(LinearViscoelasticCoulomb),
             shapes: Vec::new(),
+            hot: Vec::new(),
             mass: Vec::new(),
             inertia: Vec::new(),
             info: Vec::new(),
@@ -362,6 +385,7 @@ impl Ballast {
         q.reserve(3 * k);
         v.reserve(3 * k);
         self.shapes.reserve(k);
+        self.hot.reserve(k);
         self.mass.reserve(k);
         self.inertia.reserve(k);
         self.inv_mass.reserve(k);
@@ -377,6 +401,7 @@ impl Ballast {
             let b = self.tight_box(&p.shape, p.pose.pos);
             let margin = self.params.aabb_margin * p.shape.radius;
             self.broad.push(b.inflated(margin));
+            self.hot.push(HotShape::of(&p.shape));
             self.shapes.push(p.shape);
             self.mass.push(m);
             self.inertia.push(j);
@@ -858,11 +883,11 @@ impl Ballast {
         let fresh = self.poses.len() != n || self.poses_q.len() != q.len();
         self.poses.resize(n, Pose::new(0.0, 0.0, 0.0));
         self.poses_q.resize(q.len(), f64::NAN);
-        let shapes = &self.shapes;
+        let hot = &self.hot;
         let old_q = &self.poses_q;
         let update = |(i, p): (usize, &mut Pose<f64>)| {
             let (x, y, phi) = (q[3 * i], q[3 * i + 1], q[3 * i + 2]);
-            if shapes[i].kind == ShapeKind::Disk {
+            if hot[i].disk {
                 // a disk's contact geometry never uses its rotation
                 *p = Pose {
                     pos: crate::dual::V2::new(x, y),
@@ -1077,18 +1102,18 @@ impl Subsystem for Ballast {
         let margin = self.params.aabb_margin;
         const STEPS_AHEAD: f64 = 8.0;
         let boxes = self.broad.boxes();
-        let shapes = &self.shapes;
+        let hot = &self.hot;
         let check = |range: std::ops::Range<usize>| {
             let mut out = Vec::new();
             for i in range {
                 let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
-                let r = Vec2::new(shapes[i].radius, shapes[i].radius);
+                let r = Vec2::new(hot[i].radius, hot[i].radius);
                 let tight = Aabb {
                     min: c - r,
                     max: c + r,
                 };
                 if !boxes[i].contains(&tight) {
-                    let mut fat = tight.inflated(margin * shapes[i].radius);
+                    let mut fat = tight.inflated(margin * hot[i].radius);
                     let travel = Vec2::new(x.v[3 * i], x.v[3 * i + 1]) * (STEPS_AHEAD * ctx.h);
                     fat.min += travel.inf(&Vec2::zeros());
                     fat.max += travel.sup(&Vec2::zeros());
@@ -1148,11 +1173,13 @@ impl Subsystem for Ballast {
             for &(a, b) in chunk {
                 points.clear();
                 let (a, b) = (a as usize, b as usize);
-                let (sa, sb) = (&this.shapes[a], &this.shapes[b]);
+                // bounding circles first, from the hot arrays: most fat-box pairs end here
                 let (fa, fb) = (this.frame(a), this.frame(b));
-                if (fa.pos - fb.pos).norm_squared() > (sa.radius + sb.radius).powi(2) {
+                let reach = this.hot[a].radius + this.hot[b].radius;
+                if (fa.pos - fb.pos).norm_squared() > reach * reach {
                     continue;
                 }
+                let (sa, sb) = (&this.shapes[a], &this.shapes[b]);
                 narrow::collide_framed(sa, &fa, sb, &fb, sa.delta, sb.delta, &mut points);
                 for cp in &points {
                     out.push(this.particle_contact(a, b, cp, q));
@@ -1638,6 +1665,7 @@ impl Subsystem for Ballast {
         let s: Snapshot =
             postcard::from_bytes(&snapshot.payload).map_err(|e| err(e.to_string()))?;
         self.shapes = s.shapes;
+        self.hot = self.shapes.iter().map(HotShape::of).collect();
         self.inv_mass = s.mass.iter().map(|m| 1.0 / m).collect();
         self.inv_inertia = s.inertia.iter().map(|j| 1.0 / j).collect();
         self.mass = s.mass;
