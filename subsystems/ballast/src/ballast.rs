@@ -20,6 +20,7 @@
 //!   others, switch gravity on for particles that fell below the drop height.
 
 use crate::broad_phase::{Aabb, SweepAndPrune};
+use crate::buffers::clear_with_room;
 use crate::config::BallastParams;
 use crate::contact::{self, ContactForces, Geometry, Pose, Twist};
 use crate::error::BallastError;
@@ -595,7 +596,7 @@ impl Ballast {
             start[i + 1] += start[i];
         }
         let mut fill: Vec<u32> = start[..n].to_vec();
-        self.incidence.clear();
+        clear_with_room(&mut self.incidence, start[n] as usize);
         self.incidence.resize(start[n] as usize, (0, false));
         for (k, c) in self.contacts.iter().enumerate() {
             for (b, on_v) in [(c.v, true), (c.e, false)] {
@@ -1166,7 +1167,7 @@ impl Subsystem for Ballast {
         // the list of the step before last is the buffer: no allocation per step once the
         // medium has settled
         let mut contacts = std::mem::take(&mut self.spare_contacts);
-        contacts.clear();
+        clear_with_room(&mut contacts, self.contacts.len());
         let this = &*self;
         let chunk_of_pairs = |chunk: &[(u32, u32)], out: &mut Vec<Contact>| {
             let mut points = Vec::new();
@@ -1272,7 +1273,7 @@ impl Subsystem for Ballast {
         // contacts that carried force in the last step and that the sensitivity areas lost
         // (a vertex deeper than delta) stay tracked while the vertex is inside the other body
         let mut claimed = std::mem::take(&mut self.claimed);
-        claimed.clear();
+        clear_with_room(&mut claimed, self.history.len());
         claimed.resize(self.history.len(), false);
         for c in &contacts {
             if c.slot != NO_SLOT {
@@ -1381,6 +1382,7 @@ impl Subsystem for Ballast {
                 h,
             )
         };
+        clear_with_room(&mut results, self.contacts.len());
         if parallel(self.contacts.len()) {
             self.contacts
                 .par_iter()
@@ -1388,7 +1390,6 @@ impl Subsystem for Ballast {
                 .map(evaluate)
                 .collect_into_vec(&mut results);
         } else {
-            results.clear();
             results.extend(self.contacts.iter().map(evaluate));
         }
         // each particle sums its own contacts in contact order, then gravity and the ground

@@ -190,7 +190,7 @@ impl SweepAndPrune {
         for i in 0..n {
             counts[i + 1] += counts[i];
         }
-        out.clear();
+        crate::buffers::clear_with_room(out, self.pairs.len());
         out.resize(self.pairs.len(), (0, 0));
         // counts[a] runs from the start of a's run to its end while the run is filled
         for &(a, b) in &self.pairs {

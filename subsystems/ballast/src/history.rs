@@ -91,7 +91,7 @@ impl CommittedHistory {
                 stamp: 0,
             },
         );
-        self.entries.clear();
+        crate::buffers::clear_with_room(&mut self.entries, self.start[groups] as usize);
         self.entries.resize(self.start[groups] as usize, filler);
         // start[g] walks through g's run while it is filled, then is shifted back
         for k in 0..count {

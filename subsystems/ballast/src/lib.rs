@@ -4,6 +4,7 @@
 pub mod ballast;
 pub mod broad_phase;
 pub mod bst;
+pub mod buffers;
 pub mod config;
 pub mod contact;
 pub mod dual;
