@@ -1286,10 +1286,13 @@ impl Subsystem for Ballast {
             let Geometry::VertexEdge { rho, .. } = c.geometry else {
                 continue;
             };
+            if r.law.normal <= 0.0 {
+                continue;
+            }
             // the slots of the contact list before may be out of date (a rejected attempt
             // came in between): look the key up
             let live = self.history.find(Self::group(c), &self.contact_key(c));
-            if live == NO_SLOT || r.law.normal <= 0.0 || claimed[live as usize] {
+            if live == NO_SLOT || claimed[live as usize] {
                 continue;
             }
             let (vpose, epose, eshape) = match (c.v, c.e) {

@@ -16,15 +16,15 @@ use std::collections::HashMap;
 /// No history entry (a contact new in this step).
 pub const NO_SLOT: u32 = u32::MAX;
 
-/// A history entry for [`CommittedHistory::rebuild`]: its group, key and value.
+/// A history entry with its group.
 pub type Pending = (u32, ContactKey, Committed);
 
 /// Committed histories grouped by particle (see the module documentation).
 #[derive(Clone, Debug, Default)]
 pub struct CommittedHistory {
-    // entries of group g: entries[start[g]..start[g + 1]]
+    // entries of group g: entries[start[g]..start[g + 1]], each with its group
     start: Vec<u32>,
-    entries: Vec<(ContactKey, Committed)>,
+    entries: Vec<Pending>,
 }
 
 impl CommittedHistory {
@@ -47,71 +47,50 @@ impl CommittedHistory {
         let (lo, hi) = (self.start[group] as usize, self.start[group + 1] as usize);
         self.entries[lo..hi]
             .iter()
-            .position(|(k, _)| k == key)
+            .position(|(_, k, _)| k == key)
             .map_or(NO_SLOT, |p| (lo + p) as u32)
     }
 
     /// The entry in `slot` (from [`Self::find`]).
     #[inline]
     pub fn get(&self, slot: u32) -> &Committed {
-        &self.entries[slot as usize].1
+        &self.entries[slot as usize].2
     }
 
-    /// Replaces every entry by the `count` items of `item` that are some, grouped for
-    /// `groups` groups (a counting sort: the entries of a group keep the order of their
-    /// items). `item` is called twice per index, so it must be a pure function; entries whose
-    /// group is out of range are dropped.
+    /// Replaces every entry by the items `0..count` that `entry` gives, grouped for `groups`
+    /// groups; the entries of a group keep the order of their items. Items whose group is out
+    /// of range are dropped.
+    ///
+    /// The items of a step come nearly in group order (the pairs ascending, then the
+    /// particles against main-system bodies in particle order), so the stable sort by group
+    /// is a merge of a few runs.
     pub fn rebuild(
         &mut self,
         groups: usize,
         count: usize,
-        item: impl Fn(usize) -> Option<Pending>,
+        entry: impl Fn(usize) -> Option<Pending>,
     ) {
+        crate::buffers::clear_with_room(&mut self.entries, count);
+        self.entries.extend(
+            (0..count)
+                .filter_map(&entry)
+                .filter(|e| (e.0 as usize) < groups),
+        );
+        self.entries.sort_by_key(|e| e.0);
         self.start.clear();
         self.start.resize(groups + 1, 0);
-        for k in 0..count {
-            if let Some((g, _, _)) = item(k)
-                && (g as usize) < groups
-            {
-                self.start[g as usize + 1] += 1;
-            }
+        for e in &self.entries {
+            self.start[e.0 as usize + 1] += 1;
         }
         for g in 0..groups {
             self.start[g + 1] += self.start[g];
         }
-        let filler = (
-            ContactKey {
-                vertex_body: 0,
-                vertex: 0,
-                edge_body: 0,
-            },
-            Committed {
-                s: 0.0,
-                edge: 0,
-                stamp: 0,
-            },
-        );
-        crate::buffers::clear_with_room(&mut self.entries, self.start[groups] as usize);
-        self.entries.resize(self.start[groups] as usize, filler);
-        // start[g] walks through g's run while it is filled, then is shifted back
-        for k in 0..count {
-            if let Some((g, key, c)) = item(k)
-                && (g as usize) < groups
-            {
-                let at = &mut self.start[g as usize];
-                self.entries[*at as usize] = (key, c);
-                *at += 1;
-            }
-        }
-        for g in (1..=groups).rev() {
-            self.start[g] = self.start[g - 1];
-        }
-        self.start[0] = 0;
     }
 
     /// Every entry, in key order: the form that is saved, independent of the particle order.
     pub fn sorted_by_key(&self) -> Vec<(ContactKey, Committed)> {
-        let mut v = self.entries.clone();
+        let mut v: Vec<(ContactKey, Committed)> =
+            self.entries.iter().map(|&(_, k, c)| (k, c)).collect();
         v.sort_by_key(|e| e.0);
         v
     }
