@@ -1593,17 +1593,28 @@ impl Subsystem for Ballast {
         let mut history = std::mem::take(&mut self.history);
         let this = &*self;
         let (contacts, results) = (&self.contacts, &self.results);
-        history.rebuild(self.len(), contacts.len(), |k| {
+        let committed = |k: usize| {
             let (c, r) = (&contacts[k], &results[k]);
-            (r.law.normal > 0.0).then(|| {
-                let entry = Committed {
-                    s: r.law.history,
-                    edge: c.edge,
-                    stamp,
-                };
-                (Self::group(c) as u32, this.contact_key(c), entry)
-            })
+            let entry = Committed {
+                s: r.law.history,
+                edge: c.edge,
+                stamp,
+            };
+            (r.law.normal > 0.0).then_some((c, entry))
+        };
+        // in place while no contact opens or closes; else regrouped
+        let same_contacts = history.overwrite(contacts.len(), |k| {
+            committed(k).map(|(c, entry)| (c.slot, entry))
         });
+        if !same_contacts {
+            history.rebuild(self.len(), contacts.len(), |k| {
+                committed(k).map(|(c, entry)| (Self::group(c) as u32, this.contact_key(c), entry))
+            });
+        }
+        debug_assert!(
+            history.sorted_by_key().iter().all(|e| e.1.stamp == stamp),
+            "every history entry was committed by this step"
+        );
         self.history = history;
         if let Some(feed) = &self.params.feeding {
             for i in 0..self.len() {

@@ -87,6 +87,38 @@ impl CommittedHistory {
         }
     }
 
+    /// Overwrites the values in place when the items that carry one are exactly the entries:
+    /// each names its slot (found at detection) and there are as many as there are entries;
+    /// returns false and changes nothing otherwise (then [`Self::rebuild`] is needed). This is
+    /// the common step of a settled medium, where no contact opens or closes.
+    ///
+    /// The slots of distinct contacts are distinct (their keys are), so as many slotted items
+    /// as entries cover every entry once.
+    pub fn overwrite(
+        &mut self,
+        count: usize,
+        item: impl Fn(usize) -> Option<(u32, Committed)>,
+    ) -> bool {
+        let mut carried = 0;
+        for k in 0..count {
+            if let Some((slot, _)) = item(k) {
+                if slot == NO_SLOT {
+                    return false;
+                }
+                carried += 1;
+            }
+        }
+        if carried != self.entries.len() {
+            return false;
+        }
+        for k in 0..count {
+            if let Some((slot, c)) = item(k) {
+                self.entries[slot as usize].2 = c;
+            }
+        }
+        true
+    }
+
     /// Every entry, in key order: the form that is saved, independent of the particle order.
     pub fn sorted_by_key(&self) -> Vec<(ContactKey, Committed)> {
         let mut v: Vec<(ContactKey, Committed)> =
@@ -163,6 +195,32 @@ mod tests {
         }
         // beyond the groups (a particle added since) there is nothing
         assert_eq!(h.find(9, &key(2, 0, 5)), NO_SLOT);
+    }
+
+    #[test]
+    fn overwriting_in_place_needs_every_entry_and_no_new_one() {
+        let pending: Vec<Pending> = vec![
+            (0, key(1, 0, 2), committed(1.0)),
+            (1, key(2, 0, 3), committed(2.0)),
+        ];
+        let mut h = CommittedHistory::default();
+        h.rebuild(2, pending.len(), |k| Some(pending[k]));
+        let slots = [h.find(0, &key(1, 0, 2)), h.find(1, &key(2, 0, 3))];
+        // a new contact (no slot) or a missing one: no overwrite
+        assert!(!h.overwrite(2, |k| Some((
+            if k == 0 { slots[0] } else { NO_SLOT },
+            committed(9.0)
+        ))));
+        assert!(!h.overwrite(1, |_| Some((slots[0], committed(9.0)))));
+        assert_eq!(h.get(slots[0]).s, 1.0, "nothing changed");
+        // the same contacts, in another order, with new values
+        assert!(h.overwrite(3, |k| match k {
+            0 => Some((slots[1], committed(5.0))),
+            1 => None,
+            _ => Some((slots[0], committed(4.0))),
+        }));
+        assert_eq!(h.get(h.find(0, &key(1, 0, 2))).s, 4.0);
+        assert_eq!(h.get(h.find(1, &key(2, 0, 3))).s, 5.0);
     }
 
     #[test]
