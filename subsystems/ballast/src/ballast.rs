@@ -229,6 +229,7 @@ pub struct Ballast {
     // were sorted at (workspace; None after a restore)
     ordered_pairs: Vec<(u32, u32)>,
     ordered_at: Option<u64>,
+    // the counting sort's scratch for the ordered pairs (workspace)
     pair_counts: Vec<u32>,
     // the contact list of the step before, kept as the next step's buffer (workspace)
     spare_contacts: Vec<Contact>,
@@ -1612,7 +1613,7 @@ impl Subsystem for Ballast {
             });
         }
         debug_assert!(
-            history.sorted_by_key().iter().all(|e| e.1.stamp == stamp),
+            history.all_committed_at(stamp),
             "every history entry was committed by this step"
         );
         self.history = history;

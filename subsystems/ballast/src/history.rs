@@ -7,8 +7,9 @@
 //! entries of its group, nearly in memory order, instead of hashing its key into a table
 //! spread over the whole medium (a cache miss per contact at 10,000 particles).
 //!
-//! Every entry is live: the list is rebuilt from the contacts that carry force when a step is
-//! accepted, and a contact that carried none forgets its history.
+//! Every entry is live: when a step is accepted, the list is overwritten in place if the same
+//! contacts carry force as before (the usual step of a settled medium), and rebuilt from the
+//! contacts that carry force otherwise; a contact that carried none forgets its history.
 
 use crate::ballast::{Committed, ContactKey};
 use std::collections::HashMap;
@@ -117,6 +118,11 @@ impl CommittedHistory {
             }
         }
         true
+    }
+
+    /// True when every entry was committed by the step `stamp` (a consistency check).
+    pub fn all_committed_at(&self, stamp: u64) -> bool {
+        self.entries.iter().all(|e| e.2.stamp == stamp)
     }
 
     /// Every entry, in key order: the form that is saved, independent of the particle order.
