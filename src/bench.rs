@@ -54,6 +54,16 @@ pub struct BenchResult {
     pub other_ns_per_particle_step: f64,
     /// State hash at the end (the same on any number of threads).
     pub state_hash: String,
+    /// Runs of this scene and thread count; the figures are those of the fastest.
+    #[serde(default = "one")]
+    pub runs: usize,
+    /// Wall time of the slowest run (s): with `wall_seconds`, the spread between runs.
+    #[serde(default)]
+    pub slowest_wall_seconds: f64,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// Peak resident set size of this process (bytes), from `/proc/self/status` (`VmHWM`).
@@ -142,6 +152,8 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
                 - phases.narrow_phase
                 - phases.forces),
             state_hash: format!("{:016x}", sim.snapshot().hash()),
+            runs: 1,
+            slowest_wall_seconds: wall,
         })
     })
 }
@@ -178,15 +190,35 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
             if let Some(h) = args.step {
                 cmd.arg("--step").arg(h.to_string());
             }
-            let out = cmd.output().context("running a benchmark child")?;
-            if !out.status.success() {
-                bail!(
-                    "{name} on {threads} threads failed: {}",
-                    String::from_utf8_lossy(&out.stderr)
-                );
+            // the fastest of the runs is the figure (the others were slowed by the machine),
+            // and every run must end in the same state
+            let mut best: Option<BenchResult> = None;
+            let mut slowest: f64 = 0.0;
+            for _ in 0..args.repeat.max(1) {
+                let out = cmd.output().context("running a benchmark child")?;
+                if !out.status.success() {
+                    bail!(
+                        "{name} on {threads} threads failed: {}",
+                        String::from_utf8_lossy(&out.stderr)
+                    );
+                }
+                let r: BenchResult = serde_json::from_slice(&out.stdout)
+                    .with_context(|| format!("reading the figures of {name}"))?;
+                slowest = slowest.max(r.wall_seconds);
+                match &best {
+                    Some(b) if b.state_hash != r.state_hash => bail!(
+                        "{name} on {threads} threads ended in different states in two runs \
+                         (hashes {} and {}): the run is not deterministic",
+                        b.state_hash,
+                        r.state_hash
+                    ),
+                    Some(b) if b.wall_seconds <= r.wall_seconds => {}
+                    _ => best = Some(r),
+                }
             }
-            let r: BenchResult = serde_json::from_slice(&out.stdout)
-                .with_context(|| format!("reading the figures of {name}"))?;
+            let mut r = best.expect("at least one run");
+            r.runs = args.repeat.max(1);
+            r.slowest_wall_seconds = slowest;
             eprintln!("{}", row(&r));
             results.push(r);
         }
@@ -199,11 +231,11 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
     Ok((results, table))
 }
 
-const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  broad ns  narrow ns  forces ns  other ns  hash\n";
+const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash\n";
 
 fn row(r: &BenchResult) -> String {
     format!(
-        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>9.1} {:>10.1} {:>10.1} {:>9.1}  {}",
+        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}",
         r.scene,
         r.particles,
         r.threads,
@@ -220,6 +252,8 @@ fn row(r: &BenchResult) -> String {
         r.narrow_ns_per_particle_step,
         r.forces_ns_per_particle_step,
         r.other_ns_per_particle_step,
+        r.runs,
+        r.slowest_wall_seconds,
         r.state_hash
     )
 }

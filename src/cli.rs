@@ -156,6 +156,11 @@ pub struct BenchArgs {
     /// Step (s) for implicit methods (explicit ones use the automatic stable step).
     #[arg(long)]
     pub step: Option<f64>,
+    /// Runs of each scene and thread count: the figures are the fastest run's (the machine's
+    /// load only ever slows a run down), the slowest run's wall time is printed beside them,
+    /// and every run must end in the same state.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
     /// Thread counts to run each scene with (e.g. 1,2).
     #[arg(long, value_delimiter = ',', default_value = "1")]
     pub thread_counts: Vec<usize>,

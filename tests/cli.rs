@@ -267,6 +267,31 @@ fn export_writes_a_blt_and_a_bst_that_reproduce_the_medium() {
 }
 
 #[test]
+fn bench_repeats_report_the_fastest_run_and_the_slowest_wall_time() {
+    let dir = scratch("bench-repeat");
+    let json = dir.join("bench.json");
+    let out = ok(&[
+        "bench",
+        "pile-disks-1000",
+        "--time",
+        "0.002",
+        "--repeat",
+        "3",
+        "--json",
+        &arg(&json),
+    ]);
+    assert!(out.contains("slowest s"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    assert_eq!(v[0]["runs"], 3);
+    let (fastest, slowest) = (
+        v[0]["wall_seconds"].as_f64().unwrap(),
+        v[0]["slowest_wall_seconds"].as_f64().unwrap(),
+    );
+    assert!(fastest > 0.0 && fastest <= slowest, "{fastest} {slowest}");
+}
+
+#[test]
 fn bench_prints_figures_for_a_scene() {
     let dir = scratch("bench");
     let json = dir.join("bench.json");
