@@ -24,7 +24,7 @@ use crate::buffers::clear_with_room;
 use crate::config::BallastParams;
 use crate::contact::{self, ContactForces, Geometry, Pose, Twist};
 use crate::error::BallastError;
-use crate::history::{CommittedHistory, NO_SLOT};
+use crate::history::{CommittedHistory, Entry, NO_SLOT};
 use crate::law::{ContactLaw, LinearViscoelasticCoulomb, PairConstants};
 use crate::narrow::{self, ContactPoint, NO_FEATURE, Side};
 use crate::shape::{Shape, ShapeKind};
@@ -231,8 +231,6 @@ pub struct Ballast {
     ordered_at: Option<u64>,
     // the counting sort's scratch for the ordered pairs (workspace)
     pair_counts: Vec<u32>,
-    // the contact list of the step before, kept as the next step's buffer (workspace)
-    spare_contacts: Vec<Contact>,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
     /// impacts: penetrations should stay well below the particle size).
     pub tracked: u64,
@@ -311,7 +309,6 @@ impl Ballast {
             ordered_pairs: Vec::new(),
             ordered_at: None,
             pair_counts: Vec::new(),
-            spare_contacts: Vec::new(),
             tracked: 0,
             rest_since: None,
             phase_times: PhaseTimes::default(),
@@ -854,7 +851,14 @@ impl Ballast {
             .enumerate()
             .map(|(i, p)| (p.id, i as u32))
             .collect();
-        self.history = CommittedHistory::from_saved(&live, &index_of, self.len());
+        let body_of = |id: u64| match index_of.get(&id) {
+            Some(&i) => Some(BodyRef::Particle(i)),
+            // main-system bodies have the ids u64::MAX - index (their shapes are not known
+            // yet after a restore: the tracking pass checks that they exist)
+            None if u64::MAX - id <= u32::MAX as u64 => Some(BodyRef::Body((u64::MAX - id) as u32)),
+            None => None,
+        };
+        self.history = CommittedHistory::from_saved(&live, body_of, self.len());
     }
 
     fn twist(v: &[f64], i: usize) -> Twist {
@@ -1165,10 +1169,11 @@ impl Subsystem for Ballast {
             self.ordered_at = Some(self.broad.pair_changes());
         }
         let pairs = ordered.as_slice();
-        // the list of the step before last is the buffer: no allocation per step once the
-        // medium has settled
-        let mut contacts = std::mem::take(&mut self.spare_contacts);
-        clear_with_room(&mut contacts, self.contacts.len());
+        // the list of the step before is the buffer: no allocation per step once the medium
+        // has settled
+        let mut contacts = std::mem::take(&mut self.contacts);
+        let before = contacts.len();
+        clear_with_room(&mut contacts, before);
         let this = &*self;
         let chunk_of_pairs = |chunk: &[(u32, u32)], out: &mut Vec<Contact>| {
             let mut points = Vec::new();
@@ -1281,67 +1286,80 @@ impl Subsystem for Ballast {
                 claimed[c.slot as usize] = true;
             }
         }
+        // the lost contacts are those of the last accepted step that carried force (the
+        // history's entries) and were not found again; they are rebuilt from the shapes and
+        // appended in key order, so that the list does not depend on the history's layout
         let env_bodies = env.contact_bodies();
-        let previous = std::mem::take(&mut self.contacts);
-        for (c, r) in previous.iter().zip(&self.results) {
-            let Geometry::VertexEdge { rho, .. } = c.geometry else {
-                continue;
-            };
-            if r.law.normal <= 0.0 {
+        let mut lost: Vec<(ContactKey, Contact)> = Vec::new();
+        for (slot, entry) in self.history.entries().iter().enumerate() {
+            let (k, c) = (&entry.key, &entry.committed);
+            if claimed[slot] || k.vertex == NO_FEATURE || c.edge == NO_FEATURE {
                 continue;
             }
-            // the slots of the contact list before may be out of date (a rejected attempt
-            // came in between): look the key up
-            let live = self.history.find(Self::group(c), &self.contact_key(c));
-            if live == NO_SLOT || claimed[live as usize] {
+            let (v, e) = entry.bodies;
+            let pose_shape = |b: BodyRef| match b {
+                BodyRef::Particle(i) => self
+                    .shapes
+                    .get(i as usize)
+                    .map(|s| (Self::pose_of(q, i as usize), s)),
+                BodyRef::Body(j) => env_bodies.get(j as usize).and_then(|cb| {
+                    self.body_shapes
+                        .get(j as usize)
+                        .map(|s| (Pose2::new(cb.com, cb.frame.angle), s))
+                }),
+            };
+            let (Some((vpose, vshape)), Some((epose, eshape))) = (pose_shape(v), pose_shape(e))
+            else {
+                continue;
+            };
+            let (i, j) = (k.vertex as usize, c.edge as usize);
+            if vshape.kind != ShapeKind::Polygon
+                || eshape.kind != ShapeKind::Polygon
+                || i >= vshape.len()
+                || j >= eshape.len()
+            {
                 continue;
             }
-            let (vpose, epose, eshape) = match (c.v, c.e) {
-                (BodyRef::Particle(a), BodyRef::Particle(b)) => (
-                    Self::pose_of(q, a as usize),
-                    Self::pose_of(q, b as usize),
-                    &self.shapes[b as usize],
-                ),
-                (BodyRef::Particle(a), BodyRef::Body(k)) => (
-                    Self::pose_of(q, a as usize),
-                    Pose2::new(
-                        env_bodies[k as usize].com,
-                        env_bodies[k as usize].frame.angle,
-                    ),
-                    &self.body_shapes[k as usize],
-                ),
-                (BodyRef::Body(k), BodyRef::Particle(b)) => (
-                    Pose2::new(
-                        env_bodies[k as usize].com,
-                        env_bodies[k as usize].frame.angle,
-                    ),
-                    Self::pose_of(q, b as usize),
-                    &self.shapes[b as usize],
-                ),
-                _ => continue,
+            let geometry = Geometry::VertexEdge {
+                rho: vshape.vertices[i],
+                q: eshape.vertices[j],
+                n: eshape.normals[j],
             };
-            let p = vpose.transform_point(rho);
+            let p = vpose.transform_point(vshape.vertices[i]);
             let local = epose.inverse_transform_point(p);
             let pv = Pose::new(vpose.pos.x, vpose.pos.y, vpose.angle);
             let pe = Pose::new(epose.pos.x, epose.pos.y, epose.angle);
-            let depth = contact::frame(&c.geometry, &pv, &pe).delta;
+            let depth = contact::frame(&geometry, &pv, &pe).delta;
             if depth > 0.0
                 && depth < eshape.inscribed_radius
                 && mbs_core::geometry::point_in_polygon(&eshape.vertices, local)
             {
-                let history = self.committed(live, c.edge, eshape);
-                let slot = live;
-                claimed[live as usize] = true;
-                contacts.push(Contact {
-                    history,
-                    slot,
-                    ..*c
-                });
-                self.tracked += 1;
+                let pair = match (v, e) {
+                    (BodyRef::Body(b), _) | (_, BodyRef::Body(b)) => {
+                        PairType::Body(self.body_roles[b as usize])
+                    }
+                    _ => PairType::Particle,
+                };
+                claimed[slot] = true;
+                lost.push((
+                    *k,
+                    Contact {
+                        v,
+                        e,
+                        geometry,
+                        vertex: k.vertex,
+                        edge: c.edge,
+                        pair,
+                        history: c.s,
+                        slot: slot as u32,
+                    },
+                ));
             }
         }
+        lost.sort_by_key(|l| l.0);
+        self.tracked += lost.len() as u64;
+        contacts.extend(lost.into_iter().map(|l| l.1));
         self.contacts = contacts;
-        self.spare_contacts = previous;
         self.claimed = claimed;
         self.index_contacts();
         self.phase_times.narrow_phase += sorted.elapsed().as_secs_f64();
@@ -1609,7 +1627,12 @@ impl Subsystem for Ballast {
         });
         if !same_contacts {
             history.rebuild(self.len(), contacts.len(), |k| {
-                committed(k).map(|(c, entry)| (Self::group(c) as u32, this.contact_key(c), entry))
+                committed(k).map(|(c, entry)| Entry {
+                    group: Self::group(c) as u32,
+                    key: this.contact_key(c),
+                    bodies: (c.v, c.e),
+                    committed: entry,
+                })
             });
         }
         debug_assert!(

@@ -11,21 +11,31 @@
 //! contacts carry force as before (the usual step of a settled medium), and rebuilt from the
 //! contacts that carry force otherwise; a contact that carried none forgets its history.
 
-use crate::ballast::{Committed, ContactKey};
-use std::collections::HashMap;
+use crate::ballast::{BodyRef, Committed, ContactKey};
 
 /// No history entry (a contact new in this step).
 pub const NO_SLOT: u32 = u32::MAX;
 
-/// A history entry with its group.
-pub type Pending = (u32, ContactKey, Committed);
+/// One committed history: its group, the contact's key and bodies, and the value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Entry {
+    /// The contact's lowest particle index.
+    pub group: u32,
+    /// The contact's identity.
+    pub key: ContactKey,
+    /// The vertex body and the edge body, by index (what the tracking of lost contacts
+    /// rebuilds a contact from).
+    pub bodies: (BodyRef, BodyRef),
+    /// The committed value.
+    pub committed: Committed,
+}
 
 /// Committed histories grouped by particle (see the module documentation).
 #[derive(Clone, Debug, Default)]
 pub struct CommittedHistory {
     // entries of group g: entries[start[g]..start[g + 1]], each with its group
     start: Vec<u32>,
-    entries: Vec<Pending>,
+    entries: Vec<Entry>,
 }
 
 impl CommittedHistory {
@@ -48,14 +58,19 @@ impl CommittedHistory {
         let (lo, hi) = (self.start[group] as usize, self.start[group + 1] as usize);
         self.entries[lo..hi]
             .iter()
-            .position(|(_, k, _)| k == key)
+            .position(|e| e.key == *key)
             .map_or(NO_SLOT, |p| (lo + p) as u32)
     }
 
     /// The entry in `slot` (from [`Self::find`]).
     #[inline]
     pub fn get(&self, slot: u32) -> &Committed {
-        &self.entries[slot as usize].2
+        &self.entries[slot as usize].committed
+    }
+
+    /// Every entry with its slot, in slot order.
+    pub fn entries(&self) -> &[Entry] {
+        &self.entries
     }
 
     /// Replaces every entry by the items `0..count` that `entry` gives, grouped for `groups`
@@ -65,23 +80,18 @@ impl CommittedHistory {
     /// The items of a step come nearly in group order (the pairs ascending, then the
     /// particles against main-system bodies in particle order), so the stable sort by group
     /// is a merge of a few runs.
-    pub fn rebuild(
-        &mut self,
-        groups: usize,
-        count: usize,
-        entry: impl Fn(usize) -> Option<Pending>,
-    ) {
+    pub fn rebuild(&mut self, groups: usize, count: usize, entry: impl Fn(usize) -> Option<Entry>) {
         crate::buffers::clear_with_room(&mut self.entries, count);
         self.entries.extend(
             (0..count)
                 .filter_map(&entry)
-                .filter(|e| (e.0 as usize) < groups),
+                .filter(|e| (e.group as usize) < groups),
         );
-        self.entries.sort_by_key(|e| e.0);
+        self.entries.sort_by_key(|e| e.group);
         self.start.clear();
         self.start.resize(groups + 1, 0);
         for e in &self.entries {
-            self.start[e.0 as usize + 1] += 1;
+            self.start[e.group as usize + 1] += 1;
         }
         for g in 0..groups {
             self.start[g + 1] += self.start[g];
@@ -114,7 +124,7 @@ impl CommittedHistory {
         }
         for k in 0..count {
             if let Some((slot, c)) = item(k) {
-                self.entries[slot as usize].2 = c;
+                self.entries[slot as usize].committed = c;
             }
         }
         true
@@ -122,36 +132,41 @@ impl CommittedHistory {
 
     /// True when every entry was committed by the step `stamp` (a consistency check).
     pub fn all_committed_at(&self, stamp: u64) -> bool {
-        self.entries.iter().all(|e| e.2.stamp == stamp)
+        self.entries.iter().all(|e| e.committed.stamp == stamp)
     }
 
     /// Every entry, in key order: the form that is saved, independent of the particle order.
     pub fn sorted_by_key(&self) -> Vec<(ContactKey, Committed)> {
         let mut v: Vec<(ContactKey, Committed)> =
-            self.entries.iter().map(|&(_, k, c)| (k, c)).collect();
+            self.entries.iter().map(|e| (e.key, e.committed)).collect();
         v.sort_by_key(|e| e.0);
         v
     }
 
-    /// The history of a saved list: `index_of` maps a particle's stable id to its index;
-    /// keys whose bodies are no particle of the medium (main-system bodies) take the group
-    /// of the other side; an entry with no particle at all is dropped.
+    /// The history of a saved list: `body_of` maps a stable id to the body it names now (a
+    /// particle by index, or a main-system body); an entry whose bodies are not both known,
+    /// or that touches no particle, is dropped.
     pub fn from_saved(
         saved: &[(ContactKey, Committed)],
-        index_of: &HashMap<u64, u32>,
+        body_of: impl Fn(u64) -> Option<BodyRef>,
         groups: usize,
     ) -> Self {
-        let pending: Vec<Pending> = saved
+        let pending: Vec<Entry> = saved
             .iter()
-            .filter_map(|&(key, c)| {
-                let a = index_of.get(&key.vertex_body).copied();
-                let b = index_of.get(&key.edge_body).copied();
-                let g = match (a, b) {
-                    (Some(a), Some(b)) => a.min(b),
-                    (Some(a), None) | (None, Some(a)) => a,
-                    (None, None) => return None,
+            .filter_map(|&(key, committed)| {
+                let v = body_of(key.vertex_body)?;
+                let e = body_of(key.edge_body)?;
+                let group = match (v, e) {
+                    (BodyRef::Particle(a), BodyRef::Particle(b)) => a.min(b),
+                    (BodyRef::Particle(a), _) | (_, BodyRef::Particle(a)) => a,
+                    _ => return None,
                 };
-                Some((g, key, c))
+                Some(Entry {
+                    group,
+                    key,
+                    bodies: (v, e),
+                    committed,
+                })
             })
             .collect();
         let mut h = Self::default();
@@ -163,6 +178,17 @@ impl CommittedHistory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::HashMap;
+
+    // an entry of group g between particles v and e (ids equal to indices)
+    fn entry(g: u32, k: ContactKey, c: Committed) -> Entry {
+        Entry {
+            group: g,
+            key: k,
+            bodies: (BodyRef::Particle(g), BodyRef::Particle(g + 1)),
+            committed: c,
+        }
+    }
 
     fn key(v: u64, vertex: u16, e: u64) -> ContactKey {
         ContactKey {
@@ -182,21 +208,21 @@ mod tests {
 
     #[test]
     fn every_rebuilt_entry_is_found_in_its_group_and_nowhere_else() {
-        let pending: Vec<Pending> = vec![
-            (2, key(2, 0, 5), committed(1.0)),
-            (0, key(7, 1, 0), committed(2.0)),
-            (2, key(9, 3, 2), committed(3.0)),
-            (4, key(4, 2, u64::MAX), committed(4.0)),
+        let pending: Vec<Entry> = vec![
+            entry(2, key(2, 0, 5), committed(1.0)),
+            entry(0, key(7, 1, 0), committed(2.0)),
+            entry(2, key(9, 3, 2), committed(3.0)),
+            entry(4, key(4, 2, u64::MAX), committed(4.0)),
         ];
         let mut h = CommittedHistory::default();
         h.rebuild(5, pending.len(), |k| Some(pending[k]));
         assert_eq!(h.len(), 4);
-        for (g, k, c) in &pending {
-            let slot = h.find(*g as usize, k);
+        for p in &pending {
+            let slot = h.find(p.group as usize, &p.key);
             assert_ne!(slot, NO_SLOT);
-            assert_eq!(h.get(slot), c);
-            for other in (0..5usize).filter(|&o| o != *g as usize) {
-                assert_eq!(h.find(other, k), NO_SLOT);
+            assert_eq!(h.get(slot), &p.committed);
+            for other in (0..5usize).filter(|&o| o != p.group as usize) {
+                assert_eq!(h.find(other, &p.key), NO_SLOT);
             }
         }
         // beyond the groups (a particle added since) there is nothing
@@ -205,9 +231,9 @@ mod tests {
 
     #[test]
     fn overwriting_in_place_needs_every_entry_and_no_new_one() {
-        let pending: Vec<Pending> = vec![
-            (0, key(1, 0, 2), committed(1.0)),
-            (1, key(2, 0, 3), committed(2.0)),
+        let pending: Vec<Entry> = vec![
+            entry(0, key(1, 0, 2), committed(1.0)),
+            entry(1, key(2, 0, 3), committed(2.0)),
         ];
         let mut h = CommittedHistory::default();
         h.rebuild(2, pending.len(), |k| Some(pending[k]));
@@ -231,10 +257,10 @@ mod tests {
 
     #[test]
     fn a_group_keeps_the_order_of_its_pending_entries() {
-        let pending: Vec<Pending> = vec![
-            (1, key(5, 0, 1), committed(1.0)),
-            (0, key(0, 0, 3), committed(2.0)),
-            (1, key(1, 0, 5), committed(3.0)),
+        let pending: Vec<Entry> = vec![
+            entry(1, key(5, 0, 1), committed(1.0)),
+            entry(0, key(0, 0, 3), committed(2.0)),
+            entry(1, key(1, 0, 5), committed(3.0)),
         ];
         let mut h = CommittedHistory::default();
         h.rebuild(2, pending.len(), |k| Some(pending[k]));
@@ -247,12 +273,17 @@ mod tests {
     fn a_saved_history_loads_back_into_the_groups_of_the_current_indices() {
         // ids 10, 11, 12 sit at indices 2, 0, 1; u64::MAX is a main-system body
         let index_of: HashMap<u64, u32> = [(10, 2), (11, 0), (12, 1)].into_iter().collect();
+        let body_of = |id: u64| match index_of.get(&id) {
+            Some(&i) => Some(BodyRef::Particle(i)),
+            None if id == u64::MAX => Some(BodyRef::Body(0)),
+            None => None,
+        };
         let saved = vec![
             (key(10, 0, 12), committed(1.0)),
             (key(u64::MAX, 2, 10), committed(2.0)),
             (key(99, 0, u64::MAX), committed(3.0)),
         ];
-        let h = CommittedHistory::from_saved(&saved, &index_of, 3);
+        let h = CommittedHistory::from_saved(&saved, body_of, 3);
         assert_eq!(h.len(), 2, "the entry of no particle is dropped");
         assert_ne!(h.find(1, &key(10, 0, 12)), NO_SLOT);
         assert_ne!(h.find(2, &key(u64::MAX, 2, 10)), NO_SLOT);

@@ -63,6 +63,54 @@ fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
 }
 
 #[test]
+fn a_run_restored_while_a_contact_is_tracked_beyond_delta_continues_to_the_same_bits() {
+    // the corner impact above; the split falls while the corner is deeper than delta, so the
+    // restored run must rebuild the tracked contact from the saved history alone
+    let build = || {
+        let big = particle(square(0.04), 2600.0, Vec2::zeros(), 0.0, Vec2::zeros(), 0.0);
+        let corner = 0.01 * std::f64::consts::SQRT_2;
+        let small = particle(
+            square(0.02),
+            2600.0,
+            Vec2::new(0.0, 0.02 + corner + 1e-4),
+            std::f64::consts::FRAC_PI_4,
+            Vec2::new(0.0, -2.0),
+            0.0,
+        );
+        scene(
+            false,
+            Vec2::zeros(),
+            params(PairConfig::automatic(20.0, 0.1, 0.0)),
+            vec![big, small],
+            options(Method::VelocityVerlet, 2e-5),
+        )
+    };
+    let mut whole = build();
+    let mut first = build();
+    for _ in 0..1500 {
+        whole.step().unwrap();
+    }
+    for _ in 0..500 {
+        first.step().unwrap();
+    }
+    let corner = 0.01 * std::f64::consts::SQRT_2;
+    let q = &first.state().q;
+    let depth = (0.02 + corner) - (q[4] - q[1]);
+    assert!(
+        ballast(&first).tracked > 0 && depth > ballast(&first).shapes()[0].delta,
+        "the split must fall while the corner is tracked beyond delta (depth {depth:.3e} m)"
+    );
+    let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
+    let fresh = mbs_ballast::Ballast::new(ballast(&first).params().clone()).unwrap();
+    let mut second =
+        Simulation::restore(first.model().clone(), vec![Box::new(fresh)], state).unwrap();
+    for _ in 0..1000 {
+        second.step().unwrap();
+    }
+    assert_eq!(whole.snapshot().hash(), second.snapshot().hash());
+}
+
+#[test]
 fn equal_squares_face_to_face_with_nearly_coincident_corners_do_not_sink_into_each_other() {
     // the top square lands flush on the bottom one, corners a millionth of a side apart: each
     // corner is nearer the other square's side edge than the face it came through
