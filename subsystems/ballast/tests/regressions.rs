@@ -14,12 +14,9 @@ fn overlap_ratio(sim: &Simulation, i: usize, j: usize) -> f64 {
     oracle::convex_overlap_area(&wi, &wj) / b.shapes()[i].area
 }
 
-#[test]
-fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
-    // a small square falls corner first on the face of a large one (central impact, no
-    // gravity); with soft contacts the corner goes ~1.6 cm deep, four times the large square's
-    // sensitivity depth (4 mm) but less than its inscribed radius (2 cm): it must bounce off,
-    // not pass through
+// a small square falling corner first at 2 m/s on the face of a large one (soft contacts, no
+// gravity): the corner goes about four times the large square's sensitivity depth deep
+fn corner_impact() -> Simulation {
     let big = particle(square(0.04), 2600.0, Vec2::zeros(), 0.0, Vec2::zeros(), 0.0);
     let corner = 0.01 * std::f64::consts::SQRT_2;
     let small = particle(
@@ -30,13 +27,23 @@ fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
         Vec2::new(0.0, -2.0),
         0.0,
     );
-    let mut sim = scene(
+    scene(
         false,
         Vec2::zeros(),
         params(PairConfig::automatic(20.0, 0.1, 0.0)),
         vec![big, small],
         options(Method::VelocityVerlet, 2e-5),
-    );
+    )
+}
+
+#[test]
+fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
+    // a small square falls corner first on the face of a large one (central impact, no
+    // gravity); with soft contacts the corner goes ~1.6 cm deep, four times the large square's
+    // sensitivity depth (4 mm) but less than its inscribed radius (2 cm): it must bounce off,
+    // not pass through
+    let corner = 0.01 * std::f64::consts::SQRT_2;
+    let mut sim = corner_impact();
     let delta = ballast(&sim).shapes()[0].delta;
     let mut deepest: f64 = 0.0;
     sim.run_until(0.06, &mut |s: &Simulation, _: &StepStats| {
@@ -66,27 +73,8 @@ fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
 fn a_run_restored_while_a_contact_is_tracked_beyond_delta_continues_to_the_same_bits() {
     // the corner impact above; the split falls while the corner is deeper than delta, so the
     // restored run must rebuild the tracked contact from the saved history alone
-    let build = || {
-        let big = particle(square(0.04), 2600.0, Vec2::zeros(), 0.0, Vec2::zeros(), 0.0);
-        let corner = 0.01 * std::f64::consts::SQRT_2;
-        let small = particle(
-            square(0.02),
-            2600.0,
-            Vec2::new(0.0, 0.02 + corner + 1e-4),
-            std::f64::consts::FRAC_PI_4,
-            Vec2::new(0.0, -2.0),
-            0.0,
-        );
-        scene(
-            false,
-            Vec2::zeros(),
-            params(PairConfig::automatic(20.0, 0.1, 0.0)),
-            vec![big, small],
-            options(Method::VelocityVerlet, 2e-5),
-        )
-    };
-    let mut whole = build();
-    let mut first = build();
+    let mut whole = corner_impact();
+    let mut first = corner_impact();
     for _ in 0..1500 {
         whole.step().unwrap();
     }
