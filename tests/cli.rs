@@ -266,23 +266,23 @@ fn export_writes_a_blt_and_a_bst_that_reproduce_the_medium() {
     assert!(mbs_ballast::bst::GeometryStats::from_path(&bst).is_ok());
 }
 
+// `ballast bench pile-disks-1000` over two milliseconds with `extra` arguments: the printed
+// table and the JSON figures
+fn bench_small_disk_pile(dir: &str, extra: &[&str]) -> (String, serde_json::Value) {
+    let json = scratch(dir).join("bench.json");
+    let mut args = vec!["bench", "pile-disks-1000", "--time", "0.002"];
+    args.extend_from_slice(extra);
+    let json_arg = arg(&json);
+    args.extend_from_slice(&["--json", &json_arg]);
+    let out = ok(&args);
+    let v = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    (out, v)
+}
+
 #[test]
 fn bench_repeats_report_the_fastest_run_and_the_slowest_wall_time() {
-    let dir = scratch("bench-repeat");
-    let json = dir.join("bench.json");
-    let out = ok(&[
-        "bench",
-        "pile-disks-1000",
-        "--time",
-        "0.002",
-        "--repeat",
-        "3",
-        "--json",
-        &arg(&json),
-    ]);
+    let (out, v) = bench_small_disk_pile("bench-repeat", &["--repeat", "3"]);
     assert!(out.contains("slowest s"), "{out}");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
     assert_eq!(v[0]["runs"], 3);
     let (fastest, slowest) = (
         v[0]["wall_seconds"].as_f64().unwrap(),
@@ -293,22 +293,11 @@ fn bench_repeats_report_the_fastest_run_and_the_slowest_wall_time() {
 
 #[test]
 fn bench_prints_figures_for_a_scene() {
-    let dir = scratch("bench");
-    let json = dir.join("bench.json");
-    let out = ok(&[
-        "bench",
-        "pile-disks-1000",
-        "--time",
-        "0.002",
-        "--json",
-        &arg(&json),
-    ]);
+    let (out, v) = bench_small_disk_pile("bench", &[]);
     assert!(
         out.contains("particle-steps/s") && out.contains("pile-disks-1000"),
         "{out}"
     );
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
     assert_eq!(v[0]["particles"], 1000);
     assert!(v[0]["peak_memory_bytes"].as_u64().unwrap() > 0);
 }
