@@ -60,6 +60,25 @@ impl Skyline {
             self.heights.insert(lo + 1, after);
         }
     }
+
+    // raises the height over [a, b) to at least h, keeping what is higher
+    fn raise(&mut self, a: f64, b: f64, h: f64) {
+        let first = self.starts.partition_point(|&s| s <= a).saturating_sub(1);
+        let mut pieces = Vec::new();
+        for k in first..self.starts.len() {
+            if self.starts[k] >= b {
+                break;
+            }
+            let start = self.starts[k].max(a);
+            let end = self.starts.get(k + 1).copied().unwrap_or(self.right).min(b);
+            if end > start {
+                pieces.push((start, end, self.heights[k].max(h)));
+            }
+        }
+        for (start, end, h) in pieces {
+            self.set(start, end, h);
+        }
+    }
 }
 
 /// Places generated particles (already oriented) according to the infill parameters.
@@ -137,9 +156,14 @@ pub fn place(
         if base + height > top {
             return Err(too_small(out.len()));
         }
-        // the gap to the next particle of the row is part of this one's footprint
+        // the gap to the next particle of the row is part of this one's footprint; the box
+        // clears everything under it, but the gap may reach over a taller neighbour of the
+        // row below, whose top must stay in the skyline
         let end = (cursor + w + inf.gap).min(right);
-        sky.set(cursor, end, base + height);
+        sky.set(cursor, cursor + w, base + height);
+        if end > cursor + w {
+            sky.raise(cursor + w, end, base + height);
+        }
         let centre = Vec2::new(cursor - lo.x, base - lo.y + inf.vertical_translation);
         let falling = feed.is_some_and(|f| centre.y > f.drop_height);
         let speed = if falling {

@@ -51,6 +51,42 @@ fn sinusoidal_infill_follows_its_lower_boundary_without_overlaps() {
     assert!((rise - 0.05).abs() < 0.015, "rise {rise}");
 }
 
+// A row's gap used to be written into the skyline at the height of the particle before it,
+// lowering a taller neighbour of the row below; a particle of the next row then sat inside
+// that neighbour (found with 2,000 test1 pentagons in a box 8 m wide).
+#[test]
+fn a_gap_over_a_taller_neighbour_does_not_lower_the_skyline() {
+    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    p.infill.width = 1.0;
+    p.infill.bottom = 0.0;
+    p.infill.gap = 0.1;
+    let piece = |w: f64, h: f64| mbs_ballast::generate::GeneratedParticle {
+        shape: rectangle(w, h),
+        fraction: 0,
+        cell: (0, 0),
+        density: 2600.0,
+        corners_cut: 0,
+        redraws: 0,
+    };
+    // row 1: a square and a tall bar at u in [0.1, 0.45]; row 2: a flat plate whose gap
+    // reaches over the bar's left edge, then one on the bar; row 3: a plate ending over the bar
+    let pieces = vec![
+        piece(0.5, 0.5),
+        piece(0.35, 1.0),
+        piece(0.55, 0.1),
+        piece(0.3, 0.1),
+        piece(0.62, 0.1),
+    ];
+    let placed = infill::place(&p, pieces).unwrap();
+    infill::check_no_overlap(&placed).unwrap();
+    let bar_top = placed[1].pose.pos.y + 0.5;
+    let last_bottom = placed[4].pose.pos.y - 0.05;
+    assert!(
+        last_bottom >= bar_top + p.infill.gap - 1e-12,
+        "the last plate starts at {last_bottom}, under the bar's top {bar_top}"
+    );
+}
+
 #[test]
 fn overlapping_placement_is_rejected_naming_the_pair() {
     let shape = regular(5, 0.01);
