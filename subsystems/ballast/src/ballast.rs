@@ -19,7 +19,7 @@
 //! * `end_step`: commit the tangential histories of the contacts that carry force, drop the
 //!   others, switch gravity on for particles that fell below the drop height.
 
-use crate::broad_phase::{Aabb, SweepAndPrune};
+use crate::broad_phase::{Aabb, StripedSweepAndPrune};
 use crate::buffers::clear_with_room;
 use crate::config::BallastParams;
 use crate::contact::{self, ContactForces, Geometry, Pose, Twist};
@@ -145,8 +145,9 @@ pub struct NewParticle {
     pub omega: f64,
 }
 
-/// The layout of [`Snapshot`]: 2 since the shapes no longer store their edge directions.
-const SNAPSHOT_VERSION: u32 = 2;
+/// The layout of [`Snapshot`]: 2 since the shapes no longer store their edge directions, 3
+/// since the broad phase is saved as its boxes alone.
+const SNAPSHOT_VERSION: u32 = 3;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Snapshot {
@@ -157,7 +158,8 @@ struct Snapshot {
     next_id: u64,
     rng: Rng,
     version: u64,
-    broad: SweepAndPrune,
+    // the broad phase's fat boxes, one per particle (its lists and pairs follow from them)
+    broad_boxes: Vec<Aabb>,
     history: Vec<(ContactKey, Committed)>,
     stamp: u64,
     rest_since: Option<f64>,
@@ -198,7 +200,7 @@ pub struct Ballast {
     rng: Rng,
     version: u64,
     pending: Option<(Vec<f64>, Vec<f64>)>,
-    broad: SweepAndPrune,
+    broad: StripedSweepAndPrune,
     // the committed tangential histories of the last accepted step
     history: CommittedHistory,
     stamp: u64,
@@ -287,7 +289,7 @@ impl Ballast {
             rng,
             version: 1,
             pending: Some((Vec::new(), Vec::new())),
-            broad: SweepAndPrune::new(),
+            broad: StripedSweepAndPrune::new(),
             history: CommittedHistory::default(),
             stamp: 0,
             contacts: Vec::new(),
@@ -366,7 +368,7 @@ impl Ballast {
     }
 
     /// The broad phase.
-    pub fn broad_phase(&self) -> &SweepAndPrune {
+    pub fn broad_phase(&self) -> &StripedSweepAndPrune {
         &self.broad
     }
 
@@ -1142,14 +1144,7 @@ impl Subsystem for Ballast {
         } else {
             moved.extend(check(0..n));
         }
-        // many moves: one sorting pass; a few: one proxy at a time
-        if moved.len() > n / 8 {
-            self.broad.update_many(&moved);
-        } else {
-            for &(i, fat) in &moved {
-                self.broad.update(i, fat);
-            }
-        }
+        self.broad.update_many(&moved);
         self.moved = moved;
         let sorted = Instant::now();
         self.phase_times.broad_phase += (sorted - started).as_secs_f64();
@@ -1675,7 +1670,7 @@ impl Subsystem for Ballast {
             next_id: self.next_id,
             rng: self.rng.clone(),
             version: self.version,
-            broad: self.broad.clone(),
+            broad_boxes: self.broad.boxes().to_vec(),
             history,
             stamp: self.stamp,
             rest_since: self.rest_since,
@@ -1714,9 +1709,8 @@ impl Subsystem for Ballast {
         self.next_id = s.next_id;
         self.rng = s.rng;
         self.version = s.version;
-        self.broad = s.broad;
+        self.broad.rebuild(&s.broad_boxes);
         self.ordered_at = None;
-        self.broad.reindex();
         self.stamp = s.stamp;
         self.set_history(s.history);
         self.rest_since = s.rest_since;

@@ -1,6 +1,6 @@
 //! Sweep-and-prune against a brute-force O(N^2) overlap test.
 
-use mbs_ballast::broad_phase::{Aabb, SweepAndPrune};
+use mbs_ballast::broad_phase::{Aabb, StripedSweepAndPrune, SweepAndPrune};
 use mbs_core::{Rng, Vec2};
 use proptest::prelude::*;
 use std::collections::BTreeSet;
@@ -119,6 +119,70 @@ proptest! {
     }
 }
 
+fn brute_force_sorted(boxes: &[Aabb]) -> Vec<(u32, u32)> {
+    brute_force(boxes).into_iter().collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    // strips two mean boxes wide from 8 proxies on: boxes cross strip boundaries at nearly
+    // every move, come back to strips they left, and dead entries are compacted
+    #[test]
+    fn striped_pairs_equal_brute_force_after_rebuild_moves_insertions_and_removals(seed in any::<u64>(), n in 2usize..150) {
+        let mut rng = Rng::new(seed);
+        let (extent, size) = (10.0, 0.6);
+        let mut boxes: Vec<Aabb> = (0..n).map(|_| random_box(&mut rng, extent, size)).collect();
+        let mut sap = StripedSweepAndPrune::with_layout(2.0, 8);
+        sap.rebuild(&boxes);
+        prop_assert!(n < 8 || sap.strip_count() > 1, "{} strips", sap.strip_count());
+        prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes));
+        for round in 0..20 {
+            for i in 0..boxes.len() {
+                let r = rng.uniform();
+                if r < 0.3 {
+                    let d = Vec2::new(rng.range(-0.4, 0.4), rng.range(-0.2, 0.2));
+                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
+                    boxes[i] = b;
+                    sap.update(i, b);
+                } else if r < 0.35 {
+                    let b = random_box(&mut rng, extent, size);
+                    boxes[i] = b;
+                    sap.update(i, b);
+                }
+            }
+            if round % 3 == 0 {
+                let b = random_box(&mut rng, extent, size);
+                boxes.push(b);
+                prop_assert_eq!(sap.push(b), boxes.len() - 1);
+            }
+            if round % 7 == 3 && boxes.len() > 2 {
+                let p = rng.below(boxes.len() as u64) as usize;
+                boxes.swap_remove(p);
+                sap.swap_remove(p);
+            }
+            prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes), "round {}", round);
+            let mut batch = Vec::new();
+            let drift = Vec2::new(rng.range(-0.5, 0.5), rng.range(-0.3, 0.3));
+            for i in 0..boxes.len() {
+                let r = rng.uniform();
+                let d = if r < 0.05 {
+                    Vec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0))
+                } else {
+                    drift + Vec2::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05))
+                };
+                if r < 0.8 {
+                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
+                    boxes[i] = b;
+                    batch.push((i, b));
+                }
+            }
+            sap.update_many(&batch);
+            prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes), "batch of round {}", round);
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
 
@@ -220,4 +284,109 @@ fn pair_change_count_moves_only_when_the_pair_set_changes() {
     sap.update(2, unit(5.0));
     assert!(sap.pair_changes() > after_add);
     assert_eq!(pair_set(&sap), BTreeSet::from([(0, 1)]));
+}
+
+#[test]
+fn striped_pairs_do_not_depend_on_the_strip_width() {
+    let mut rng = Rng::new(21);
+    let boxes: Vec<Aabb> = (0..600).map(|_| random_box(&mut rng, 30.0, 0.5)).collect();
+    let expected = brute_force_sorted(&boxes);
+    for strip_boxes in [0.5, 1.0, 3.0, 24.0, 1e6] {
+        let mut sap = StripedSweepAndPrune::with_layout(strip_boxes, 2);
+        sap.rebuild(&boxes);
+        assert_eq!(sap.pairs(), expected, "strips {strip_boxes} boxes wide");
+    }
+}
+
+#[test]
+fn a_box_far_outside_every_strip_lands_in_an_outer_strip_and_keeps_its_pairs() {
+    let mut rng = Rng::new(3);
+    let mut boxes: Vec<Aabb> = (0..300).map(|_| random_box(&mut rng, 10.0, 0.5)).collect();
+    let mut sap = StripedSweepAndPrune::with_layout(2.0, 8);
+    sap.rebuild(&boxes);
+    let strips = sap.strip_count();
+    // two boxes thrown far to the left overlap each other there; a third spans everything
+    let far = |x: f64| Aabb {
+        min: Vec2::new(x, 1.0),
+        max: Vec2::new(x + 1.0, 2.0),
+    };
+    let wide = Aabb {
+        min: Vec2::new(-1e9, 4.0),
+        max: Vec2::new(1e9, 4.5),
+    };
+    for (i, b) in [(0, far(-1e6)), (1, far(-1e6 + 0.5)), (2, wide)] {
+        boxes[i] = b;
+        sap.update(i, b);
+    }
+    assert_eq!(sap.strip_count(), strips, "moves never change the layout");
+    assert_eq!(sap.pairs(), brute_force_sorted(&boxes));
+}
+
+// a lattice of unit boxes `width` columns wide and 40 rows high, whose boxes are refreshed
+// like those of a falling medium: each batch moves a third of them down by up to two rows;
+// returns the swaps per moved box
+fn swaps_per_move_in_a_falling_lattice(width: usize, striped: bool) -> f64 {
+    let mut rng = Rng::new(17);
+    let mut boxes: Vec<Aabb> = (0..width * 40)
+        .map(|k| {
+            let c = Vec2::new((k % width) as f64, (k / width) as f64);
+            Aabb {
+                min: c - Vec2::new(0.4, 0.4),
+                max: c + Vec2::new(0.4, 0.4),
+            }
+        })
+        .collect();
+    let mut plain = SweepAndPrune::new();
+    let mut strips = StripedSweepAndPrune::new();
+    if striped {
+        strips.rebuild(&boxes);
+    } else {
+        plain.rebuild(&boxes);
+    }
+    let (mut moves, mut batch) = (0usize, Vec::new());
+    for _ in 0..20 {
+        batch.clear();
+        for (i, b) in boxes.iter_mut().enumerate() {
+            if rng.uniform() < 1.0 / 3.0 {
+                let d = Vec2::new(0.0, -rng.range(0.0, 2.0));
+                *b = Aabb {
+                    min: b.min + d,
+                    max: b.max + d,
+                };
+                batch.push((i, *b));
+            }
+        }
+        moves += batch.len();
+        if striped {
+            strips.update_many(&batch);
+        } else {
+            plain.update_many(&batch);
+        }
+    }
+    let swaps = if striped { strips.swaps } else { plain.swaps };
+    swaps as f64 / moves as f64
+}
+
+#[test]
+fn striped_swaps_per_moving_box_do_not_grow_with_the_width_of_the_medium() {
+    // (strips are about 19 columns wide: 100 columns make 6 of them, 1,000 make 53)
+    let (narrow, wide) = (
+        swaps_per_move_in_a_falling_lattice(100, true),
+        swaps_per_move_in_a_falling_lattice(1000, true),
+    );
+    assert!(
+        wide < 1.3 * narrow,
+        "striped: {narrow:.1} swaps per move 100 wide, {wide:.1} 1,000 wide"
+    );
+    eprintln!("striped: {narrow:.1} swaps per move 100 wide, {wide:.1} 1,000 wide");
+    // one sweep-and-prune over the whole width does ten times the work
+    let (narrow, wide) = (
+        swaps_per_move_in_a_falling_lattice(30, false),
+        swaps_per_move_in_a_falling_lattice(300, false),
+    );
+    eprintln!("plain: {narrow:.1} swaps per move 30 wide, {wide:.1} 300 wide");
+    assert!(
+        wide > 5.0 * narrow,
+        "plain: {narrow:.1} swaps per move 30 wide, {wide:.1} 300 wide"
+    );
 }

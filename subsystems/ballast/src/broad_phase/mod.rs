@@ -22,6 +22,10 @@
 //! and sweeps. Everything is sequential and deterministic; the order of [`SweepAndPrune::pairs`]
 //! is a function of the history of calls, and is saved with the rest of the state.
 
+mod strips;
+
+pub use strips::{SPLIT_FROM, STRIP_BOXES, StripedSweepAndPrune};
+
 use mbs_core::Vec2;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -108,6 +112,9 @@ impl Hasher for PairHasher {
         for &b in bytes {
             self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
         }
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x as u64);
     }
     fn write_u64(&mut self, x: u64) {
         self.0 = (x ^ (x >> 29)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
