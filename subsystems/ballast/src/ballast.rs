@@ -392,7 +392,7 @@ impl Ballast {
         self.inv_mass.reserve(k);
         self.inv_inertia.reserve(k);
         self.info.reserve(k);
-        self.broad.reserve(k);
+        let mut boxes = Vec::with_capacity(k);
         for p in new {
             let m = p.density * p.shape.area * thickness;
             let j = p.density * p.shape.polar_moment * thickness;
@@ -401,7 +401,7 @@ impl Ballast {
             let fed = drop.is_none_or(|d| p.pose.pos.y <= d);
             let b = self.tight_box(&p.shape, p.pose.pos);
             let margin = self.params.aabb_margin * p.shape.radius;
-            self.broad.push(b.inflated(margin));
+            boxes.push(b.inflated(margin));
             self.hot.push(HotShape::of(&p.shape));
             self.shapes.push(p.shape);
             self.mass.push(m);
@@ -416,6 +416,7 @@ impl Ballast {
             });
             self.next_id += 1;
         }
+        self.broad.push_many(&boxes);
         self.pending = Some((q, v));
         self.version += 1;
         self.max_frequency = None;

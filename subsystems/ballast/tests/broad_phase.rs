@@ -129,7 +129,7 @@ proptest! {
     // strips two mean boxes wide from 8 proxies on: boxes cross strip boundaries at nearly
     // every move, come back to strips they left, and dead entries are compacted
     #[test]
-    fn striped_pairs_equal_brute_force_after_rebuild_moves_insertions_and_removals(seed in any::<u64>(), n in 2usize..150) {
+    fn striped_pairs_equal_brute_force_after_rebuild_moves_insertions_batches_and_removals(seed in any::<u64>(), n in 2usize..150) {
         let mut rng = Rng::new(seed);
         let (extent, size) = (10.0, 0.6);
         let mut boxes: Vec<Aabb> = (0..n).map(|_| random_box(&mut rng, extent, size)).collect();
@@ -155,6 +155,14 @@ proptest! {
                 let b = random_box(&mut rng, extent, size);
                 boxes.push(b);
                 prop_assert_eq!(sap.push(b), boxes.len() - 1);
+            }
+            // batches small and large: pushed box by box, or sorted in with a new layout
+            if round % 4 == 1 {
+                let k = 1 + rng.below(if round % 8 == 1 { 3 } else { 60 }) as usize;
+                let batch: Vec<Aabb> = (0..k).map(|_| random_box(&mut rng, extent, size)).collect();
+                boxes.extend_from_slice(&batch);
+                sap.push_many(&batch);
+                prop_assert_eq!(sap.len(), boxes.len());
             }
             if round % 7 == 3 && boxes.len() > 2 {
                 let p = rng.below(boxes.len() as u64) as usize;
@@ -389,4 +397,24 @@ fn striped_swaps_per_moving_box_do_not_grow_with_the_width_of_the_medium() {
         wide > 5.0 * narrow,
         "plain: {narrow:.1} swaps per move 30 wide, {wide:.1} 300 wide"
     );
+}
+
+#[test]
+fn a_large_batch_is_sorted_in_at_once_and_a_small_one_box_by_box() {
+    let mut rng = Rng::new(8);
+    let boxes: Vec<Aabb> = (0..5000)
+        .map(|_| random_box(&mut rng, 100.0, 0.5))
+        .collect();
+    let mut sap = StripedSweepAndPrune::new();
+    sap.push_many(&boxes);
+    assert_eq!(
+        sap.swaps, 0,
+        "a first batch is sorted, not swapped into place"
+    );
+    assert!(sap.strip_count() > 1);
+    let few: Vec<Aabb> = (0..10).map(|_| random_box(&mut rng, 100.0, 0.5)).collect();
+    sap.push_many(&few);
+    assert!(sap.swaps > 0, "ten boxes are pushed one by one");
+    let all: Vec<Aabb> = boxes.iter().chain(&few).copied().collect();
+    assert_eq!(sap.pairs(), brute_force_sorted(&all));
 }

@@ -403,12 +403,6 @@ impl StripedSweepAndPrune {
         (at(b.min.x), at(b.max.x))
     }
 
-    /// Makes room for `additional` more proxies.
-    pub fn reserve(&mut self, additional: usize) {
-        self.boxes.reserve(additional);
-        self.span.reserve(additional);
-    }
-
     /// Adds a proxy with box `b` and returns its index. When the medium has doubled since
     /// the strips were chosen, they are chosen again.
     pub fn push(&mut self, b: Aabb) -> usize {
@@ -425,6 +419,20 @@ impl StripedSweepAndPrune {
         }
         self.apply_strip_work();
         p
+    }
+
+    /// Adds proxies with boxes `new` (they take the next indices). A batch of more than an
+    /// eighth of the medium is sorted in with the rest ([`Self::rebuild`]'s cost, not a pass
+    /// of each box through the lists from their far end); a small one is pushed box by box.
+    pub fn push_many(&mut self, new: &[Aabb]) {
+        if new.len() > self.split_from.min(self.boxes.len() / 8) {
+            self.boxes.extend_from_slice(new);
+            self.lay_out();
+        } else {
+            for &b in new {
+                self.push(b);
+            }
+        }
     }
 
     /// Moves proxy `p` to box `b`.
