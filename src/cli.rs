@@ -142,7 +142,8 @@ pub struct ExportArgs {
 /// `ballast bench`.
 #[derive(Debug, Args, Clone)]
 pub struct BenchArgs {
-    /// Scenes: pile-pentagons-N or pile-disks-N (default: the 1,000 and 10,000 piles).
+    /// Scenes: pile-pentagons-N or pile-disks-N, with -rowW for W grains per lattice row
+    /// (default: the 1,000 and 10,000 piles).
     pub scenes: Vec<String>,
     /// Model time per scene (s).
     #[arg(long, default_value_t = 1.0)]

@@ -5,6 +5,8 @@
 //! 996 Hz (`k_c` = 6260 rad/s), damping ratio 0.4, starting from a loose square lattice of
 //! 2 cm spacing, 30 grains per row in a box 0.60 m wide (N = 1,000 and 10,000; lattice tops at
 //! 0.67 m and 6.67 m) or 300 per row in a box 6 m wide (N = 100,000), at rest, under gravity.
+//! `pile-disks-N-rowW` lays `W` grains per row instead, in a box `0.02 W` m wide (to separate
+//! the effect of the medium's width from that of its size).
 
 use crate::ballast::{Ballast, NewParticle};
 use crate::config::*;
@@ -34,20 +36,28 @@ pub struct PileScene {
 }
 
 impl PileScene {
-    /// The scene of a benchmark name: `pile-pentagons-1000`, `pile-disks-10000`, ...
+    /// The scene of a benchmark name: `pile-pentagons-1000`, `pile-disks-10000`,
+    /// `pile-disks-30000-row300`, ...
     pub fn from_name(name: &str) -> Option<PileScene> {
         let rest = name.strip_prefix("pile-")?;
-        let (grain, n) = if let Some(n) = rest.strip_prefix("pentagons-") {
-            (Grain::Pentagon, n)
+        let (grain, rest) = if let Some(rest) = rest.strip_prefix("pentagons-") {
+            (Grain::Pentagon, rest)
         } else {
             (Grain::Disk, rest.strip_prefix("disks-")?)
         };
-        let n: usize = n.parse().ok()?;
-        Some(PileScene {
-            grain,
-            n,
-            per_row: if n >= 100_000 { 300 } else { 30 },
-        })
+        let (n, per_row) = match rest.split_once("-row") {
+            Some((n, w)) => (n.parse().ok()?, w.parse().ok()?),
+            None => {
+                let n: usize = rest.parse().ok()?;
+                (n, Self::default_row(n))
+            }
+        };
+        (n > 0 && per_row > 0).then_some(PileScene { grain, n, per_row })
+    }
+
+    // the issue's rows: 30 grains up to 10,000, 300 from 100,000 on
+    fn default_row(n: usize) -> usize {
+        if n >= 100_000 { 300 } else { 30 }
     }
 
     /// The scene's name.
@@ -56,7 +66,11 @@ impl PileScene {
             Grain::Pentagon => "pentagons",
             Grain::Disk => "disks",
         };
-        format!("pile-{g}-{}", self.n)
+        if self.per_row == Self::default_row(self.n) {
+            format!("pile-{g}-{}", self.n)
+        } else {
+            format!("pile-{g}-{}-row{}", self.n, self.per_row)
+        }
     }
 
     /// Ballast parameters of the scene (the lattice is placed by [`PileScene::simulation`]).
@@ -161,5 +175,37 @@ impl PileScene {
         let mut b = Ballast::new(params).expect("the scene's parameters are valid");
         b.add_particles(mbs_core::Coords { q: &[], v: &[] }, self.grains(), 0.0);
         Simulation::new(model, vec![Box::new(b)]).expect("the scene's options are valid")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scene_names_give_the_issue_rows_unless_a_row_width_is_named() {
+        let s = PileScene::from_name("pile-pentagons-10000").unwrap();
+        assert_eq!((s.grain, s.n, s.per_row), (Grain::Pentagon, 10_000, 30));
+        assert_eq!(
+            PileScene::from_name("pile-disks-100000").unwrap().per_row,
+            300
+        );
+        let s = PileScene::from_name("pile-disks-30000-row300").unwrap();
+        assert_eq!((s.grain, s.n, s.per_row), (Grain::Disk, 30_000, 300));
+        for name in [
+            "pile-disks-10000",
+            "pile-disks-30000-row300",
+            "pile-pentagons-7-row7",
+        ] {
+            assert_eq!(PileScene::from_name(name).unwrap().name(), name);
+        }
+        for bad in [
+            "pile-disks-",
+            "pile-disks-0",
+            "pile-disks-100-row0",
+            "pile-cubes-10",
+        ] {
+            assert_eq!(PileScene::from_name(bad), None, "{bad}");
+        }
     }
 }
