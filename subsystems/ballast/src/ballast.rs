@@ -19,7 +19,7 @@
 //! * `end_step`: commit the tangential histories of the contacts that carry force, drop the
 //!   others, switch gravity on for particles that fell below the drop height.
 
-use crate::broad_phase::{Aabb, StripedSweepAndPrune};
+use crate::broad_phase::{Aabb, PairScratch, StripedSweepAndPrune};
 use crate::buffers::clear_with_room;
 use crate::config::BallastParams;
 use crate::contact::{self, ContactForces, Geometry, Pose, Twist};
@@ -231,8 +231,8 @@ pub struct Ballast {
     // were sorted at (workspace; None after a restore)
     ordered_pairs: Vec<(u32, u32)>,
     ordered_at: Option<u64>,
-    // the counting sort's scratch for the ordered pairs (workspace)
-    pair_counts: Vec<u32>,
+    // the scratch of the ordered pairs (workspace)
+    pair_scratch: PairScratch,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
     /// impacts: penetrations should stay well below the particle size).
     pub tracked: u64,
@@ -310,7 +310,7 @@ impl Ballast {
             narrow_calls: 0,
             ordered_pairs: Vec::new(),
             ordered_at: None,
-            pair_counts: Vec::new(),
+            pair_scratch: PairScratch::default(),
             tracked: 0,
             rest_since: None,
             phase_times: PhaseTimes::default(),
@@ -1161,7 +1161,7 @@ impl Subsystem for Ballast {
         let mut ordered = std::mem::take(&mut self.ordered_pairs);
         if self.ordered_at != Some(self.broad.pair_changes()) {
             self.broad
-                .ordered_pairs_into(&mut ordered, &mut self.pair_counts);
+                .ordered_pairs_into(&mut ordered, &mut self.pair_scratch);
             self.ordered_at = Some(self.broad.pair_changes());
         }
         let pairs = ordered.as_slice();

@@ -377,7 +377,7 @@ fn swaps_per_move_in_a_falling_lattice(width: usize, striped: bool) -> f64 {
 
 #[test]
 fn striped_swaps_per_moving_box_do_not_grow_with_the_width_of_the_medium() {
-    // (strips are about 19 columns wide: 100 columns make 6 of them, 1,000 make 53)
+    // (strips are about 38 columns wide: 100 columns make 3 of them, 1,000 make 27)
     let (narrow, wide) = (
         swaps_per_move_in_a_falling_lattice(100, true),
         swaps_per_move_in_a_falling_lattice(1000, true),

@@ -24,7 +24,7 @@
 
 mod strips;
 
-pub use strips::{SPLIT_FROM, STRIP_BOXES, StripedSweepAndPrune};
+pub use strips::{PairScratch, SPLIT_FROM, STRIP_BOXES, StripedSweepAndPrune};
 
 use mbs_core::Vec2;
 use serde::{Deserialize, Serialize};

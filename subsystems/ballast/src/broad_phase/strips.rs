@@ -34,9 +34,11 @@ use rayon::prelude::*;
 use std::collections::HashMap;
 use std::hash::BuildHasherDefault;
 
-/// The width of a strip, in mean box widths: wide enough that few boxes lie on a boundary,
-/// narrow enough that a vertical list holds a few dozen boxes per height.
-pub const STRIP_BOXES: f64 = 24.0;
+/// The width of a strip, in mean box widths: wide enough that few boxes lie on a boundary and
+/// that the 30-grain column is one strip (whose pairs need no merging: 24 boxes cost
+/// it 5-10 %), narrow enough that a vertical list holds a few dozen boxes per height (24 and
+/// 48 give the same cost at 300 grains across).
+pub const STRIP_BOXES: f64 = 48.0;
 
 /// No layout has more strips than this (a medium of outliers keeps a bounded structure).
 const MAX_STRIPS: usize = 4096;
@@ -54,9 +56,12 @@ struct Strip {
     global: Vec<u32>,
     // local -> a member now (dead entries keep their last box in the lists)
     alive: Vec<bool>,
-    // global -> local, for live and dead entries
+    // global -> local, for live and dead entries (empty while `identity`)
     local_of: IndexMap,
     dead: usize,
+    // every entry is live and local l is global l (a medium of one strip): no map is kept,
+    // and the strip's pairs are the global pairs
+    identity: bool,
     // this update's work, by global proxy (scratch)
     leaving: Vec<u32>,
     entering: Vec<(u32, Aabb)>,
@@ -70,16 +75,39 @@ impl Strip {
         let local_boxes: Vec<Aabb> = members.iter().map(|&g| boxes[g as usize]).collect();
         let mut sap = SweepAndPrune::new();
         sap.rebuild(&local_boxes);
-        Strip {
+        let mut strip = Strip {
             sap,
             global: members.to_vec(),
             alive: vec![true; members.len()],
-            local_of: members
+            identity: true,
+            ..Strip::default()
+        };
+        if !members.iter().enumerate().all(|(l, &g)| g as usize == l) {
+            strip.leave_identity();
+        }
+        strip
+    }
+
+    // the local entry of global proxy `g`, live or dead
+    fn local(&self, g: u32) -> Option<u32> {
+        if self.identity {
+            ((g as usize) < self.global.len()).then_some(g)
+        } else {
+            self.local_of.get(&g).copied()
+        }
+    }
+
+    // starts keeping the map from global to local proxies
+    fn leave_identity(&mut self) {
+        if self.identity {
+            self.identity = false;
+            self.local_of = self
+                .global
                 .iter()
                 .enumerate()
+                .filter(|&(_, &g)| g != u32::MAX)
                 .map(|(l, &g)| (g, l as u32))
-                .collect(),
-            ..Strip::default()
+                .collect();
         }
     }
 
@@ -92,6 +120,9 @@ impl Strip {
     fn apply(&mut self) -> (u64, bool) {
         let before = (self.sap.pair_changes(), self.sap.swaps);
         let mut membership_changed = false;
+        if !self.leaving.is_empty() {
+            self.leave_identity();
+        }
         for &g in &self.leaving {
             let l = self.local_of[&g] as usize;
             debug_assert!(self.alive[l], "proxy {g} left a strip twice");
@@ -102,16 +133,17 @@ impl Strip {
         self.leaving.clear();
         let mut moves = std::mem::take(&mut self.local_moves);
         moves.clear();
-        moves.extend(
-            self.moving
-                .drain(..)
-                .map(|(g, b)| (self.local_of[&g] as usize, b)),
-        );
+        for k in 0..self.moving.len() {
+            let (g, b) = self.moving[k];
+            let l = self.local(g).expect("a moving member has an entry");
+            moves.push((l as usize, b));
+        }
+        self.moving.clear();
         // a box coming back to a strip it once left moves from where it was left
         let mut fresh = 0;
         for k in 0..self.entering.len() {
             let (g, b) = self.entering[k];
-            if let Some(&l) = self.local_of.get(&g) {
+            if let Some(l) = self.local(g) {
                 self.alive[l as usize] = true;
                 self.dead -= 1;
                 moves.push((l as usize, b));
@@ -131,12 +163,19 @@ impl Strip {
             }
         }
         self.local_moves = moves;
-        for (g, b) in self.entering.drain(..) {
+        for k in 0..self.entering.len() {
+            let (g, b) = self.entering[k];
             let l = self.sap.push(b) as u32;
             self.global.push(g);
             self.alive.push(true);
-            self.local_of.insert(g, l);
+            if l != g {
+                self.leave_identity();
+            }
+            if !self.identity {
+                self.local_of.insert(g, l);
+            }
         }
+        self.entering.clear();
         if self.dead > 16 + (self.global.len() - self.dead) / 4 {
             self.compact();
         }
@@ -161,12 +200,17 @@ impl Strip {
         self.sap.swaps = swaps;
         self.global = live.iter().map(|&(g, _)| g).collect();
         self.alive = vec![true; live.len()];
-        self.local_of = live
+        self.dead = 0;
+        self.identity = true;
+        self.local_of.clear();
+        if !self
+            .global
             .iter()
             .enumerate()
-            .map(|(l, &(g, _))| (g, l as u32))
-            .collect();
-        self.dead = 0;
+            .all(|(l, &g)| g as usize == l)
+        {
+            self.leave_identity();
+        }
     }
 
     // the strip's live pairs, in global proxies with the lower one first
@@ -179,6 +223,13 @@ impl Strip {
             })
         })
     }
+}
+
+/// Scratch of [`StripedSweepAndPrune::ordered_pairs_into`] (workspace kept between steps).
+#[derive(Clone, Debug, Default)]
+pub struct PairScratch {
+    counts: Vec<u32>,
+    gathered: Vec<(u32, u32)>,
 }
 
 /// Sweep-and-prune in vertical strips: the pair set of [`SweepAndPrune`], at a cost per
@@ -263,39 +314,47 @@ impl StripedSweepAndPrune {
 
     /// The overlapping pairs `(a, b)` with `a < b`, in ascending order.
     pub fn pairs(&self) -> Vec<(u32, u32)> {
-        let (mut out, mut counts) = (Vec::new(), Vec::new());
-        self.ordered_pairs_into(&mut out, &mut counts);
+        let mut out = Vec::new();
+        self.ordered_pairs_into(&mut out, &mut PairScratch::default());
         out
     }
 
     /// Writes the pairs into `out` in ascending order, each once.
     ///
-    /// A counting sort on the first index over every strip's live pairs (`counts` is its
-    /// scratch: one entry per proxy), an insertion sort of each proxy's few partners, and a
-    /// pass that drops the pairs found in two strips: linear in the pairs and the proxies.
-    pub fn ordered_pairs_into(&self, out: &mut Vec<(u32, u32)>, counts: &mut Vec<u32>) {
+    /// The strips' live pairs are gathered in global proxies, then sorted by counting on the
+    /// first index with an insertion sort of each proxy's few partners, and the pairs found in
+    /// two strips are dropped: linear in the pairs and the proxies. A medium of one strip
+    /// sorts that strip's pairs directly.
+    pub fn ordered_pairs_into(&self, out: &mut Vec<(u32, u32)>, scratch: &mut PairScratch) {
+        if let [strip] = self.strips.as_slice()
+            && strip.identity
+        {
+            strip.sap.ordered_pairs_into(out, &mut scratch.counts);
+            return;
+        }
         let n = self.boxes.len();
+        let gathered = &mut scratch.gathered;
+        gathered.clear();
+        for strip in &self.strips {
+            gathered.extend(strip.live_pairs());
+        }
+        let counts = &mut scratch.counts;
         counts.clear();
         counts.resize(n + 1, 0);
-        let mut total = 0;
-        for strip in &self.strips {
-            for (a, _) in strip.live_pairs() {
-                counts[a as usize + 1] += 1;
-                total += 1;
-            }
+        for &(a, _) in gathered.iter() {
+            counts[a as usize + 1] += 1;
         }
         for i in 0..n {
             counts[i + 1] += counts[i];
         }
+        let total = gathered.len();
         crate::buffers::clear_with_room(out, total);
         out.resize(total, (0, 0));
         // counts[a] runs from the start of a's run to its end while the run is filled
-        for strip in &self.strips {
-            for (a, b) in strip.live_pairs() {
-                let at = &mut counts[a as usize];
-                out[*at as usize] = (a, b);
-                *at += 1;
-            }
+        for &(a, b) in gathered.iter() {
+            let at = &mut counts[a as usize];
+            out[*at as usize] = (a, b);
+            *at += 1;
         }
         // counts[a] is now the end of a's run: sort each run, and keep each pair once
         let (mut start, mut kept) = (0, 0);
@@ -497,6 +556,9 @@ impl StripedSweepAndPrune {
         let (gp, glast) = (p as u32, last as u32);
         for s in &mut self.strips {
             // p's entries die for good; the last proxy's entries, live or dead, are renamed
+            if s.local(gp).is_some() || s.local(glast).is_some() {
+                s.leave_identity();
+            }
             if let Some(l) = s.local_of.remove(&gp) {
                 let l = l as usize;
                 if s.alive[l] {
