@@ -168,6 +168,11 @@ pub struct BenchArgs {
     /// Also write the results as JSON here.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Instead of scenes, measure the machine's memory bandwidth (a streaming loop over
+    /// working sets of 1.5, 24 and 240 MB) on each of the thread counts: how far a loop that
+    /// reads more than it computes can speed up on this machine.
+    #[arg(long, conflicts_with = "scenes")]
+    pub bandwidth: bool,
     /// Internal: run one scene in this process and print its JSON (used for clean memory
     /// figures, one child process per scene).
     #[arg(long, hide = true)]

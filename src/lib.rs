@@ -65,10 +65,16 @@ fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
                     .map(|s| s + "\n")
                     .map_err(|e| Failure::Input(e.into()));
             }
-            let (results, table) = bench::bench(a).map_err(Failure::Input)?;
+            let (json, table) = if a.bandwidth {
+                let (results, table) =
+                    bench::bandwidth(&a.thread_counts).map_err(Failure::Input)?;
+                (serde_json::to_string_pretty(&results), table)
+            } else {
+                let (results, table) = bench::bench(a).map_err(Failure::Input)?;
+                (serde_json::to_string_pretty(&results), table)
+            };
             if let Some(p) = &a.json {
-                let s =
-                    serde_json::to_string_pretty(&results).map_err(|e| Failure::Input(e.into()))?;
+                let s = json.map_err(|e| Failure::Input(e.into()))?;
                 output::write_atomic(p, s.as_bytes())
                     .map_err(|e| Failure::Input(anyhow::anyhow!("writing {}: {e}", p.display())))?;
             }

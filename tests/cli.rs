@@ -301,3 +301,28 @@ fn bench_prints_figures_for_a_scene() {
     assert_eq!(v[0]["particles"], 1000);
     assert!(v[0]["peak_memory_bytes"].as_u64().unwrap() > 0);
 }
+
+#[test]
+fn bench_bandwidth_prints_the_streaming_rate_per_working_set_and_thread_count() {
+    let json = scratch("bench-bandwidth").join("bandwidth.json");
+    let out = ok(&[
+        "bench",
+        "--bandwidth",
+        "--thread-counts",
+        "1,2",
+        "--json",
+        &arg(&json),
+    ]);
+    assert!(out.contains("GB/s") && out.contains("speedup"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 6, "three working sets on two thread counts");
+    for r in rows {
+        assert!(r["gigabytes_per_second"].as_f64().unwrap() > 0.0, "{r}");
+    }
+    assert_eq!(
+        rows[0]["speedup"], 1.0,
+        "the first thread count is the reference"
+    );
+}
