@@ -1067,8 +1067,12 @@ fn history_value(state: &State, target: f64, h: f64) -> Option<HistoryValue<'_>>
     None
 }
 
-/// Vectors at least this long are updated on all threads (elementwise: the same bits).
-const PARALLEL_MIN: usize = 65_536;
+/// Vectors at least this long are updated on all threads (elementwise: the same bits). Below
+/// it, splitting a loop of a few nanoseconds per entry moves half of vectors that one core has
+/// just written to the other core's cache, which costs more than it saves: with 65,536, a
+/// 30,000-particle pile (90,000 coordinates) spent twice as long outside its contacts on two
+/// threads as on one.
+const PARALLEL_MIN: usize = 196_608;
 
 // (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors
 fn par_update(vn: &mut [f64], qn: &mut [f64], f: impl Fn(usize, &mut f64, &mut f64) + Sync) {

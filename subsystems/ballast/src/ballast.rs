@@ -886,16 +886,27 @@ impl Ballast {
     // of an explicit step share them), and none for a particle whose angle has not changed
     fn update_poses(&mut self, q: &[f64]) {
         let n = self.len();
-        if self.poses_q.as_slice() == q && self.poses.len() == n {
+        // a second call with the same coordinates (the forces after the detection) is one
+        // comparison of two slices, bit for bit (0.0 and -0.0 give other sines)
+        let same_bits = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        if self.poses.len() == n && same_bits(&self.poses_q, q) {
             return;
         }
-        let fresh = self.poses.len() != n || self.poses_q.len() != q.len();
-        self.poses.resize(n, Pose::new(0.0, 0.0, 0.0));
-        self.poses_q.resize(q.len(), f64::NAN);
+        if self.poses.len() != n || self.poses_q.len() != q.len() {
+            self.poses.clear();
+            self.poses.resize(n, Pose::new(0.0, 0.0, 0.0));
+            // NaN matches no coordinate: every pose is computed
+            self.poses_q.clear();
+            self.poses_q.resize(q.len(), f64::NAN);
+        }
         let hot = &self.hot;
-        let old_q = &self.poses_q;
-        let update = |(i, p): (usize, &mut Pose<f64>)| {
-            let (x, y, phi) = (q[3 * i], q[3 * i + 1], q[3 * i + 2]);
+        // one pass (on all threads for large media) computes each pose and keeps the
+        // coordinates it was computed from; the sine and cosine only when the angle changed
+        let update = |(i, (p, old)): (usize, (&mut Pose<f64>, &mut [f64]))| {
+            let now = &q[3 * i..3 * i + 3];
+            let (x, y, phi) = (now[0], now[1], now[2]);
             if hot[i].disk {
                 // a disk's contact geometry never uses its rotation
                 *p = Pose {
@@ -903,22 +914,27 @@ impl Ballast {
                     c: 1.0,
                     s: 0.0,
                 };
-            } else if !fresh && old_q[3 * i + 2].to_bits() == phi.to_bits() {
+            } else if old[2].to_bits() == phi.to_bits() {
                 p.pos = crate::dual::V2::new(x, y);
             } else {
                 *p = Pose::new(x, y, phi);
             }
+            old.copy_from_slice(now);
         };
         if parallel(n) {
             self.poses
                 .par_iter_mut()
+                .zip(self.poses_q.par_chunks_mut(3))
                 .enumerate()
                 .with_min_len(2048)
                 .for_each(update);
         } else {
-            self.poses.iter_mut().enumerate().for_each(update);
+            self.poses
+                .iter_mut()
+                .zip(self.poses_q.chunks_mut(3))
+                .enumerate()
+                .for_each(update);
         }
-        self.poses_q.copy_from_slice(q);
     }
 
     /// Sum of contact force magnitudes on each particle at the last evaluation (N): the
@@ -1712,6 +1728,8 @@ impl Subsystem for Ballast {
         self.version = s.version;
         self.broad.rebuild(&s.broad_boxes);
         self.ordered_at = None;
+        // the cached poses may belong to other shapes
+        self.poses_q.clear();
         self.stamp = s.stamp;
         self.set_history(s.history);
         self.rest_since = s.rest_since;
