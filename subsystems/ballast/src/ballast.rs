@@ -146,8 +146,9 @@ pub struct NewParticle {
 }
 
 /// The layout of [`Snapshot`]: 2 since the shapes no longer store their edge directions, 3
-/// since the broad phase is saved as its boxes alone.
-const SNAPSHOT_VERSION: u32 = 3;
+/// since the broad phase is saved as its boxes alone, 4 since the shapes say whether they are
+/// convex.
+const SNAPSHOT_VERSION: u32 = 4;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Snapshot {

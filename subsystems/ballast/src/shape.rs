@@ -34,6 +34,10 @@ pub struct Shape {
     pub bisectors: Vec<Vec2>,
     /// Edge lengths `l_i` (m) (nv).
     pub lengths: Vec<f64>,
+    /// True for a convex polygon (to within round-off of its size): a point is then inside
+    /// exactly when it lies strictly below every edge line, so the narrow phase stops testing a
+    /// vertex at the first edge line it is above. False for a disk.
+    pub convex: bool,
     /// Radius of the inscribed circle used to scale tolerances and the sensitivity depth (m).
     pub inscribed_radius: f64,
     /// Sensitivity depth `delta` of the edges (m).
@@ -118,6 +122,7 @@ impl Shape {
             normals,
             bisectors,
             lengths,
+            convex,
             inscribed_radius: r_in,
             delta: sa_depth_ratio * r_in,
             area: ap.area,
@@ -150,6 +155,7 @@ impl Shape {
             normals: Vec::new(),
             bisectors: Vec::new(),
             lengths: Vec::new(),
+            convex: false,
             inscribed_radius: radius,
             delta: sa_depth_ratio * radius,
             area,

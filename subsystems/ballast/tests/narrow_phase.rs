@@ -745,3 +745,66 @@ fn polygon_polygon_call_cost_for_pentagons() {
     );
     assert!(contacts > 0);
 }
+
+#[test]
+fn shapes_know_whether_they_are_convex() {
+    assert!(regular(5, 0.01, 0.0).convex && rect(0.1, 0.005, 0.2).convex);
+    // a straight-through vertex keeps a square convex
+    let with_collinear = Shape::polygon(
+        vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.5, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        0.2,
+    )
+    .unwrap();
+    assert!(with_collinear.convex);
+    let ell = Shape::polygon(
+        vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 2.0),
+            Vec2::new(0.0, 2.0),
+        ],
+        0.2,
+    )
+    .unwrap();
+    assert!(!ell.convex);
+    assert!(!Shape::disk(0.01, 0.2).convex);
+}
+
+// the convex shortcut (stop at the first edge line a vertex is above) finds the same contacts
+// as the full test with the even-odd fallback, on random convex pairs
+#[test]
+fn the_convex_shortcut_finds_what_the_full_test_finds() {
+    let mut rng = mbs_core::Rng::new(41);
+    let (mut fast, mut full) = (Vec::new(), Vec::new());
+    let mut found = 0;
+    for _ in 0..3000 {
+        let a = regular(3 + rng.below(6) as usize, rng.range(0.5, 1.0), 0.0);
+        let b = regular(3 + rng.below(6) as usize, rng.range(0.5, 1.0), 0.0);
+        let pa = Pose2::new(Vec2::zeros(), rng.range(-3.0, 3.0));
+        let pb = Pose2::new(
+            Vec2::new(rng.range(-1.6, 1.6), rng.range(-1.6, 1.6)),
+            rng.range(-3.0, 3.0),
+        );
+        let (mut a_full, mut b_full) = (a.clone(), b.clone());
+        a_full.convex = false;
+        b_full.convex = false;
+        fast.clear();
+        full.clear();
+        collide(&a, &pa, &b, &pb, a.delta, b.delta, &mut fast);
+        collide(&a_full, &pa, &b_full, &pb, a.delta, b.delta, &mut full);
+        assert_eq!(fast, full, "poses {pa:?} {pb:?}");
+        found += fast.len();
+    }
+    assert!(
+        found > 300,
+        "only {found} contacts: the poses rarely overlap"
+    );
+}

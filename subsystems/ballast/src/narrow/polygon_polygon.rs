@@ -17,6 +17,7 @@
 //!       best = none, kernel = true
 //!       for each edge i of E:
 //!         Delta = (rho_i - p) . n_i                      // depth below the edge line
+//!         if E is convex and Delta <= 0: next vertex     // outside E
 //!         kernel &= Delta > 0
 //!         if not 0 < Delta < min(delta_E, best.Delta): next edge
 //!         if b_i x (p - rho_i) < 0: next edge            // start bisector
@@ -48,7 +49,8 @@
 //! every edge line sees it strictly inside (it lies in the polygon's kernel, which is inside any
 //! simple polygon; the usual case, at no extra cost) or, only for a vertex in an SA but outside the
 //! kernel, the even-odd crossing test says so (Shimrat 1962 / Franklin's `pnpoly`,
-//! [`point_in_polygon`]). This removes the false contacts the SA would give where a polygon is
+//! [`point_in_polygon`]). A convex owner is its own kernel: there the first edge line that does
+//! not see the vertex strictly inside ends its tests, and the crossing test is never needed. This removes the false contacts the SA would give where a polygon is
 //! thinner than `delta` (a thin wall given the particle's `delta`, narrow notches); for a vertex on
 //! the owner's boundary the crossing test is unspecified.
 
@@ -108,8 +110,9 @@ fn vertices_in_edges(
     let bis = &e.bisectors[..rho.len()];
     let ne = rho.len();
     let r2 = e.radius * e.radius;
+    let convex = e.convex;
 
-    for (j, &q) in v.vertices.iter().enumerate() {
+    'vertices: for (j, &q) in v.vertices.iter().enumerate() {
         let p = Vec2::new(c * q.x - s * q.y + t.x, s * q.x + c * q.y + t.y);
 
         // a vertex outside e's bounding circle cannot be inside e
@@ -124,6 +127,10 @@ fn vertices_in_edges(
         for i in 0..ne {
             let d = p - rho[i];
             let depth = -(d.x * nrm[i].x + d.y * nrm[i].y);
+            // above an edge line of a convex outline: outside it, whatever the other edges say
+            if convex && !(depth > 0.0) {
+                continue 'vertices;
+            }
             in_kernel &= depth > 0.0;
 
             // depth test first: strictly below the edge, strictly above the inner line,
