@@ -43,6 +43,11 @@ pub struct BenchResult {
     pub peak_memory_bytes: u64,
     /// Peak memory per particle (bytes).
     pub bytes_per_particle: f64,
+    /// Peak memory above the process's resident size before the scene was built (the
+    /// executable's pages, the libraries, the thread pool), per particle (bytes): what the
+    /// medium itself costs.
+    #[serde(default)]
+    pub medium_bytes_per_particle: f64,
     /// Wall time per particle-step in the broad phase: fat boxes and sweep-and-prune (ns).
     pub broad_ns_per_particle_step: f64,
     /// Wall time per particle-step in the narrow phase and contact records (ns).
@@ -68,11 +73,21 @@ fn one() -> usize {
 
 /// Peak resident set size of this process (bytes), from `/proc/self/status` (`VmHWM`).
 pub fn peak_memory() -> u64 {
+    process_status_bytes("VmHWM:")
+}
+
+/// Resident set size of this process now (bytes), from `/proc/self/status` (`VmRSS`).
+pub fn resident_memory() -> u64 {
+    process_status_bytes("VmRSS:")
+}
+
+// a size in kB of /proc/self/status, in bytes (0 where there is no such file)
+fn process_status_bytes(field: &str) -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
             s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
+                .find(|l| l.starts_with(field))
                 .and_then(|l| l.split_whitespace().nth(1))
                 .and_then(|kb| kb.parse::<u64>().ok())
         })
@@ -107,6 +122,7 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
         .build()
         .context("starting the thread pool")?;
     pool.install(|| {
+        let baseline = resident_memory();
         let mut sim = scene.simulation(options);
         let step = sim.nominal_step();
         let mut contacts = 0u64;
@@ -144,6 +160,7 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
             newton_iterations_per_step: run.iterations_per_step(),
             peak_memory_bytes: peak,
             bytes_per_particle: peak as f64 / scene.n as f64,
+            medium_bytes_per_particle: peak.saturating_sub(baseline) as f64 / scene.n as f64,
             broad_ns_per_particle_step: ns(phases.broad_phase),
             narrow_ns_per_particle_step: ns(phases.narrow_phase),
             forces_ns_per_particle_step: ns(phases.forces),
@@ -231,11 +248,11 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
     Ok((results, table))
 }
 
-const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash\n";
+const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash\n";
 
 fn row(r: &BenchResult) -> String {
     format!(
-        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}",
+        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}",
         r.scene,
         r.particles,
         r.threads,
@@ -248,6 +265,7 @@ fn row(r: &BenchResult) -> String {
         r.contacts_per_step,
         r.newton_iterations_per_step,
         r.bytes_per_particle,
+        r.medium_bytes_per_particle,
         r.broad_ns_per_particle_step,
         r.narrow_ns_per_particle_step,
         r.forces_ns_per_particle_step,

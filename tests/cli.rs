@@ -300,6 +300,12 @@ fn bench_prints_figures_for_a_scene() {
     );
     assert_eq!(v[0]["particles"], 1000);
     assert!(v[0]["peak_memory_bytes"].as_u64().unwrap() > 0);
+    // the medium's own share is part of the whole and not nothing
+    let (whole, medium) = (
+        v[0]["bytes_per_particle"].as_f64().unwrap(),
+        v[0]["medium_bytes_per_particle"].as_f64().unwrap(),
+    );
+    assert!(medium > 0.0 && medium < whole, "{medium} of {whole}");
 }
 
 #[test]
