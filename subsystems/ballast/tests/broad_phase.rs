@@ -59,6 +59,56 @@ fn rng_tie(x: f64) -> bool {
     (x * 1e6) as i64 % 3 == 0
 }
 
+// moves a third of the boxes a little (by up to `reach` on each axis) and a few anywhere;
+// returns the moves in the order they were made
+fn scattered_moves(
+    rng: &mut Rng,
+    boxes: &mut [Aabb],
+    (extent, size): (f64, f64),
+    reach: Vec2,
+) -> Vec<(usize, Aabb)> {
+    let mut moves = Vec::new();
+    for (i, bi) in boxes.iter_mut().enumerate() {
+        let r = rng.uniform();
+        let b = if r < 0.3 {
+            let d = Vec2::new(rng.range(-reach.x, reach.x), rng.range(-reach.y, reach.y));
+            Aabb {
+                min: bi.min + d,
+                max: bi.max + d,
+            }
+        } else if r < 0.35 {
+            random_box(rng, extent, size)
+        } else {
+            continue;
+        };
+        *bi = b;
+        moves.push((i, b));
+    }
+    moves
+}
+
+// a batch: most boxes drift together by up to `drift` with some jitter, a few jump
+fn drifting_batch(rng: &mut Rng, boxes: &mut [Aabb], drift: Vec2) -> Vec<(usize, Aabb)> {
+    let mut batch = Vec::new();
+    let common = Vec2::new(rng.range(-drift.x, drift.x), rng.range(-drift.y, drift.y));
+    for (i, bi) in boxes.iter_mut().enumerate() {
+        let r = rng.uniform();
+        let d = if r < 0.05 {
+            Vec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0))
+        } else {
+            common + Vec2::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05))
+        };
+        if r < 0.8 {
+            *bi = Aabb {
+                min: bi.min + d,
+                max: bi.max + d,
+            };
+            batch.push((i, *bi));
+        }
+    }
+    batch
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -73,18 +123,8 @@ proptest! {
         prop_assert_eq!(pair_set(&sap), brute_force(&boxes));
         for round in 0..20 {
             // small moves of some boxes, large jumps of a few
-            for i in 0..boxes.len() {
-                let r = rng.uniform();
-                if r < 0.3 {
-                    let d = Vec2::new(rng.range(-0.2, 0.2), rng.range(-0.2, 0.2));
-                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
-                    boxes[i] = b;
-                    sap.update(i, b);
-                } else if r < 0.35 {
-                    let b = random_box(&mut rng, extent, size);
-                    boxes[i] = b;
-                    sap.update(i, b);
-                }
+            for (i, b) in scattered_moves(&mut rng, &mut boxes, (extent, size), Vec2::new(0.2, 0.2)) {
+                sap.update(i, b);
             }
             if round % 5 == 0 {
                 let b = random_box(&mut rng, extent, size);
@@ -98,21 +138,7 @@ proptest! {
             }
             prop_assert_eq!(pair_set(&sap), brute_force(&boxes), "round {}", round);
             // a batch of moves: all boxes drift together, some jitter, a few jump
-            let mut batch = Vec::new();
-            let drift = Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
-            for i in 0..boxes.len() {
-                let r = rng.uniform();
-                let d = if r < 0.05 {
-                    Vec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0))
-                } else {
-                    drift + Vec2::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05))
-                };
-                if r < 0.8 {
-                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
-                    boxes[i] = b;
-                    batch.push((i, b));
-                }
-            }
+            let batch = drifting_batch(&mut rng, &mut boxes, Vec2::new(0.3, 0.3));
             sap.update_many(&batch);
             prop_assert_eq!(pair_set(&sap), brute_force(&boxes), "batch of round {}", round);
         }
@@ -138,18 +164,8 @@ proptest! {
         prop_assert!(n < 8 || sap.strip_count() > 1, "{} strips", sap.strip_count());
         prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes));
         for round in 0..20 {
-            for i in 0..boxes.len() {
-                let r = rng.uniform();
-                if r < 0.3 {
-                    let d = Vec2::new(rng.range(-0.4, 0.4), rng.range(-0.2, 0.2));
-                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
-                    boxes[i] = b;
-                    sap.update(i, b);
-                } else if r < 0.35 {
-                    let b = random_box(&mut rng, extent, size);
-                    boxes[i] = b;
-                    sap.update(i, b);
-                }
+            for (i, b) in scattered_moves(&mut rng, &mut boxes, (extent, size), Vec2::new(0.4, 0.2)) {
+                sap.update(i, b);
             }
             if round % 3 == 0 {
                 let b = random_box(&mut rng, extent, size);
@@ -170,21 +186,7 @@ proptest! {
                 sap.swap_remove(p);
             }
             prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes), "round {}", round);
-            let mut batch = Vec::new();
-            let drift = Vec2::new(rng.range(-0.5, 0.5), rng.range(-0.3, 0.3));
-            for i in 0..boxes.len() {
-                let r = rng.uniform();
-                let d = if r < 0.05 {
-                    Vec2::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0))
-                } else {
-                    drift + Vec2::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05))
-                };
-                if r < 0.8 {
-                    let b = Aabb { min: boxes[i].min + d, max: boxes[i].max + d };
-                    boxes[i] = b;
-                    batch.push((i, b));
-                }
-            }
+            let batch = drifting_batch(&mut rng, &mut boxes, Vec2::new(0.5, 0.3));
             sap.update_many(&batch);
             prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes), "batch of round {}", round);
         }

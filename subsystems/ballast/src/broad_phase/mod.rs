@@ -59,6 +59,12 @@ impl Aabb {
             && inner.max.y <= self.max.y
     }
 
+    /// True when the lower corner is not above or right of the upper one (a box, not NaN).
+    #[inline]
+    pub fn is_ordered(&self) -> bool {
+        self.min.x <= self.max.x && self.min.y <= self.max.y
+    }
+
     /// The box grown by `margin` (m) on every side.
     #[inline]
     pub fn inflated(&self, margin: f64) -> Aabb {
@@ -188,36 +194,7 @@ impl SweepAndPrune {
     /// proxies, where a comparison sort of every pair cost a sixth of a step in a falling
     /// column of 10,000 disks, whose pair set changes at nearly every step.
     pub fn ordered_pairs_into(&self, out: &mut Vec<(u32, u32)>, counts: &mut Vec<u32>) {
-        let n = self.boxes.len();
-        counts.clear();
-        counts.resize(n + 1, 0);
-        for &(a, _) in &self.pairs {
-            counts[a as usize + 1] += 1;
-        }
-        for i in 0..n {
-            counts[i + 1] += counts[i];
-        }
-        crate::buffers::clear_with_room(out, self.pairs.len());
-        out.resize(self.pairs.len(), (0, 0));
-        // counts[a] runs from the start of a's run to its end while the run is filled
-        for &(a, b) in &self.pairs {
-            let at = &mut counts[a as usize];
-            out[*at as usize] = (a, b);
-            *at += 1;
-        }
-        // counts[a] is now the end of a's run, which is where a + 1's run starts
-        let mut start = 0;
-        for &end in &counts[..n] {
-            let run = &mut out[start..end as usize];
-            for k in 1..run.len() {
-                let mut j = k;
-                while j > 0 && run[j - 1].1 > run[j].1 {
-                    run.swap(j - 1, j);
-                    j -= 1;
-                }
-            }
-            start = end as usize;
-        }
+        sort_pairs(&self.pairs, self.boxes.len(), out, counts);
     }
 
     /// Rebuilds the index of pairs after deserialization.
@@ -230,11 +207,7 @@ impl SweepAndPrune {
 
     /// Replaces every proxy by `boxes` (proxy `i` is `boxes[i]`): one sort and one sweep.
     pub fn rebuild(&mut self, boxes: &[Aabb]) {
-        debug_assert!(
-            boxes
-                .iter()
-                .all(|b| b.min.x <= b.max.x && b.min.y <= b.max.y)
-        );
+        debug_assert!(boxes.iter().all(Aabb::is_ordered));
         self.boxes = boxes.to_vec();
         let n = boxes.len();
         for axis in 0..2 {
@@ -337,10 +310,7 @@ impl SweepAndPrune {
 
     /// Moves proxy `p` to box `b`, updating the pairs by swap events.
     pub fn update(&mut self, p: usize, b: Aabb) {
-        debug_assert!(
-            b.min.x <= b.max.x && b.min.y <= b.max.y,
-            "inverted box {b:?}"
-        );
+        debug_assert!(b.is_ordered(), "inverted box {b:?}");
         for axis in 0..2 {
             let (lo, hi) = if axis == 0 {
                 (b.min.x, b.max.x)
@@ -391,10 +361,7 @@ impl SweepAndPrune {
             return;
         }
         for &(p, b) in updates {
-            debug_assert!(
-                b.min.x <= b.max.x && b.min.y <= b.max.y,
-                "inverted box {b:?}"
-            );
+            debug_assert!(b.is_ordered(), "inverted box {b:?}");
             self.boxes[p] = b;
             for axis in 0..2 {
                 let (lo, hi) = if axis == 0 {
@@ -570,6 +537,46 @@ impl SweepAndPrune {
                 slot[e.tag as usize] = k as u32;
             }
         }
+    }
+}
+
+/// Writes `pairs` (each `(a, b)` with `a < b < n`) into `out` in ascending order: a counting
+/// sort on the first index (`counts` is its scratch), then an insertion sort of each first
+/// index's few partners. Linear in the pairs and in `n`.
+pub(crate) fn sort_pairs(
+    pairs: &[(u32, u32)],
+    n: usize,
+    out: &mut Vec<(u32, u32)>,
+    counts: &mut Vec<u32>,
+) {
+    counts.clear();
+    counts.resize(n + 1, 0);
+    for &(a, _) in pairs {
+        counts[a as usize + 1] += 1;
+    }
+    for i in 0..n {
+        counts[i + 1] += counts[i];
+    }
+    crate::buffers::clear_with_room(out, pairs.len());
+    out.resize(pairs.len(), (0, 0));
+    // counts[a] runs from the start of a's run to its end while the run is filled
+    for &(a, b) in pairs {
+        let at = &mut counts[a as usize];
+        out[*at as usize] = (a, b);
+        *at += 1;
+    }
+    // counts[a] is now the end of a's run, which is where a + 1's run starts
+    let mut start = 0;
+    for &end in &counts[..n] {
+        let run = &mut out[start..end as usize];
+        for k in 1..run.len() {
+            let mut j = k;
+            while j > 0 && run[j - 1].1 > run[j].1 {
+                run.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        start = end as usize;
     }
 }
 

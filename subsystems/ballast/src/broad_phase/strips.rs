@@ -332,60 +332,20 @@ impl StripedSweepAndPrune {
             strip.sap.ordered_pairs_into(out, &mut scratch.counts);
             return;
         }
-        let n = self.boxes.len();
         let gathered = &mut scratch.gathered;
         gathered.clear();
         for strip in &self.strips {
             gathered.extend(strip.live_pairs());
         }
-        let counts = &mut scratch.counts;
-        counts.clear();
-        counts.resize(n + 1, 0);
-        for &(a, _) in gathered.iter() {
-            counts[a as usize + 1] += 1;
-        }
-        for i in 0..n {
-            counts[i + 1] += counts[i];
-        }
-        let total = gathered.len();
-        crate::buffers::clear_with_room(out, total);
-        out.resize(total, (0, 0));
-        // counts[a] runs from the start of a's run to its end while the run is filled
-        for &(a, b) in gathered.iter() {
-            let at = &mut counts[a as usize];
-            out[*at as usize] = (a, b);
-            *at += 1;
-        }
-        // counts[a] is now the end of a's run: sort each run, and keep each pair once
-        let (mut start, mut kept) = (0, 0);
-        for &end in &counts[..n] {
-            let run = &mut out[start..end as usize];
-            for k in 1..run.len() {
-                let mut j = k;
-                while j > 0 && run[j - 1].1 > run[j].1 {
-                    run.swap(j - 1, j);
-                    j -= 1;
-                }
-            }
-            for k in start..end as usize {
-                if k == start || out[k] != out[k - 1] {
-                    out[kept] = out[k];
-                    kept += 1;
-                }
-            }
-            start = end as usize;
-        }
-        out.truncate(kept);
+        super::sort_pairs(gathered, self.boxes.len(), out, &mut scratch.counts);
+        // a pair found in two strips is now twice in a row
+        out.dedup();
     }
 
     /// Replaces every proxy by `boxes` (proxy `i` is `boxes[i]`) and chooses the strips
     /// from them: one sort and one sweep per strip.
     pub fn rebuild(&mut self, boxes: &[Aabb]) {
-        debug_assert!(
-            boxes
-                .iter()
-                .all(|b| b.min.x <= b.max.x && b.min.y <= b.max.y)
-        );
+        debug_assert!(boxes.iter().all(Aabb::is_ordered));
         self.boxes = boxes.to_vec();
         self.lay_out();
     }
@@ -509,10 +469,7 @@ impl StripedSweepAndPrune {
         }
         let count = self.strips.len();
         for &(p, b) in updates {
-            debug_assert!(
-                b.min.x <= b.max.x && b.min.y <= b.max.y,
-                "inverted box {b:?}"
-            );
+            debug_assert!(b.is_ordered(), "inverted box {b:?}");
             self.boxes[p] = b;
             let (old, new) = (self.span[p], self.span_of(&b, count));
             self.span[p] = new;
