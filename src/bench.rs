@@ -308,16 +308,18 @@ pub fn bandwidth(thread_counts: &[usize]) -> Result<(Vec<BandwidthResult>, Strin
                 .build()
                 .context("building a thread pool")?;
             let best = pool.install(|| {
-                // the arrays are touched first by the threads that stream them
-                let mut a = vec![0.0f64; n];
-                let mut b = vec![0.0f64; n];
-                let c = vec![1.0f64; n];
+                // the arrays are filled by the threads that stream them
                 const CHUNK: usize = 1 << 14;
-                b.par_chunks_mut(CHUNK).enumerate().for_each(|(k, chunk)| {
-                    for (i, x) in chunk.iter_mut().enumerate() {
-                        *x = (k * CHUNK + i) as f64;
-                    }
-                });
+                let (mut a, mut b, mut c) = (vec![0.0f64; n], vec![0.0f64; n], vec![0.0f64; n]);
+                a.par_chunks_mut(CHUNK)
+                    .zip(b.par_chunks_mut(CHUNK))
+                    .zip(c.par_chunks_mut(CHUNK))
+                    .enumerate()
+                    .for_each(|(k, ((a, b), c))| {
+                        for (i, ((a, b), c)) in a.iter_mut().zip(b).zip(c).enumerate() {
+                            (*a, *b, *c) = (0.0, (k * CHUNK + i) as f64, 1.0);
+                        }
+                    });
                 let mut best = 0.0f64;
                 for _ in 0..3 {
                     let started = Instant::now();
