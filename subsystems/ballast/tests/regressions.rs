@@ -139,3 +139,42 @@ fn equal_squares_face_to_face_with_nearly_coincident_corners_do_not_sink_into_ea
     );
     assert!(sim.state().q[k + 4] > 1.49 * a);
 }
+
+// The broad phase's strips are chosen from the boxes when a run starts or is restored, so a
+// restored run of a wide medium has another layout than the uninterrupted one: the pairs,
+// and so the bits, must not depend on it.
+#[test]
+fn a_run_restored_in_a_medium_of_several_strips_continues_to_the_same_bits() {
+    use mbs_ballast::scenes::{Grain, PileScene};
+    let scene = PileScene {
+        grain: Grain::Pentagon,
+        n: 1200,
+        per_row: 200,
+    };
+    let options = SimOptions {
+        method: Method::SymplecticEuler,
+        auto_step: Some(0.5),
+        end_time: 1.0,
+        ..Default::default()
+    };
+    let (mut whole, mut first) = (scene.simulation(options), scene.simulation(options));
+    assert!(ballast(&first).broad_phase().strip_count() > 2);
+    // the bottom row lands after about 900 steps and the rows above it on each other later:
+    // at the split half the grains touch another or the floor
+    for _ in 0..10_000 {
+        whole.step().unwrap();
+    }
+    for _ in 0..8000 {
+        first.step().unwrap();
+    }
+    let contacts = ballast(&first).loaded_contacts();
+    assert!(contacts > scene.n / 2, "{contacts} contacts at the split");
+    let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
+    let fresh = mbs_ballast::Ballast::new(ballast(&first).params().clone()).unwrap();
+    let mut second =
+        Simulation::restore(first.model().clone(), vec![Box::new(fresh)], state).unwrap();
+    for _ in 0..2000 {
+        second.step().unwrap();
+    }
+    assert_eq!(whole.snapshot().hash(), second.snapshot().hash());
+}
