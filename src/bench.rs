@@ -50,6 +50,10 @@ pub struct BenchResult {
     pub medium_bytes_per_particle: f64,
     /// Wall time per particle-step in the broad phase: fat boxes and sweep-and-prune (ns).
     pub broad_ns_per_particle_step: f64,
+    /// Sweep-and-prune swaps (endpoints passing each other) per particle-step: the broad
+    /// phase's work, which stays flat in N when its cost is linear.
+    #[serde(default)]
+    pub swaps_per_particle_step: f64,
     /// Wall time per particle-step in the narrow phase and contact records (ns).
     pub narrow_ns_per_particle_step: f64,
     /// Wall time per particle-step in the contact forces, over all force evaluations (ns).
@@ -124,6 +128,10 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
     pool.install(|| {
         let baseline = resident_memory();
         let mut sim = scene.simulation(options);
+        let swaps = |s: &mbs_core::Simulation| {
+            mbs_ballast::stages::ballast(s).map_or(0, |(b, _)| b.broad_phase().swaps)
+        };
+        let swaps_at_start = swaps(&sim);
         let step = sim.nominal_step();
         let mut contacts = 0u64;
         let start = Instant::now();
@@ -162,6 +170,7 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
             bytes_per_particle: peak as f64 / scene.n as f64,
             medium_bytes_per_particle: peak.saturating_sub(baseline) as f64 / scene.n as f64,
             broad_ns_per_particle_step: ns(phases.broad_phase),
+            swaps_per_particle_step: (swaps(&sim) - swaps_at_start) as f64 / particle_steps,
             narrow_ns_per_particle_step: ns(phases.narrow_phase),
             forces_ns_per_particle_step: ns(phases.forces),
             other_ns_per_particle_step: ns(wall
@@ -248,11 +257,11 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
     Ok((results, table))
 }
 
-const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash\n";
+const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  swaps/p-s  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash\n";
 
 fn row(r: &BenchResult) -> String {
     format!(
-        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}",
+        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>10.2} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}",
         r.scene,
         r.particles,
         r.threads,
@@ -266,6 +275,7 @@ fn row(r: &BenchResult) -> String {
         r.newton_iterations_per_step,
         r.bytes_per_particle,
         r.medium_bytes_per_particle,
+        r.swaps_per_particle_step,
         r.broad_ns_per_particle_step,
         r.narrow_ns_per_particle_step,
         r.forces_ns_per_particle_step,

@@ -306,6 +306,8 @@ fn bench_prints_figures_for_a_scene() {
         v[0]["medium_bytes_per_particle"].as_f64().unwrap(),
     );
     assert!(medium > 0.0 && medium < whole, "{medium} of {whole}");
+    // two milliseconds are within every box's margin: no box has been re-sorted yet
+    assert_eq!(v[0]["swaps_per_particle_step"].as_f64(), Some(0.0));
 }
 
 #[test]
