@@ -21,7 +21,7 @@
 //! A box that leaves a strip is not taken out of that strip's lists (which costs a pass over
 //! them): its entry is marked dead, stays where it is, and comes back to life if the box
 //! returns, which is what a box jittering on a strip boundary does. A strip whose dead
-//! entries outnumber a quarter of its live ones is rebuilt from the live ones.
+//! entries outnumber sixteen plus a quarter of its live ones is rebuilt from the live ones.
 //!
 //! The pair set is a function of the boxes alone (every strip keeps exactly its overlapping
 //! members), so neither the strip layout nor the order of updates changes it, and the ordered
@@ -302,7 +302,7 @@ impl StripedSweepAndPrune {
     }
 
     /// Counts every change of the pair set since this value was created: while it stays the
-    /// same, the pairs are the same (it may also move when they are not).
+    /// same, the pairs are the same (it may also move when they have not changed).
     pub fn pair_changes(&self) -> u64 {
         self.pair_changes
     }
