@@ -36,6 +36,19 @@ fn corner_impact() -> Simulation {
     )
 }
 
+// saves `first`, restores it into a fresh simulation of the same model, steps it `steps`
+// more times and checks that it ends where the uninterrupted run `whole` is
+fn assert_continues_to_the_same_bits(whole: &Simulation, first: &Simulation, steps: usize) {
+    let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
+    let fresh = mbs_ballast::Ballast::new(ballast(first).params().clone()).unwrap();
+    let mut second =
+        Simulation::restore(first.model().clone(), vec![Box::new(fresh)], state).unwrap();
+    for _ in 0..steps {
+        second.step().unwrap();
+    }
+    assert_eq!(whole.snapshot().hash(), second.snapshot().hash());
+}
+
 #[test]
 fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
     // a small square falls corner first on the face of a large one (central impact, no
@@ -88,14 +101,7 @@ fn a_run_restored_while_a_contact_is_tracked_beyond_delta_continues_to_the_same_
         ballast(&first).tracked > 0 && depth > ballast(&first).shapes()[0].delta,
         "the split must fall while the corner is tracked beyond delta (depth {depth:.3e} m)"
     );
-    let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
-    let fresh = mbs_ballast::Ballast::new(ballast(&first).params().clone()).unwrap();
-    let mut second =
-        Simulation::restore(first.model().clone(), vec![Box::new(fresh)], state).unwrap();
-    for _ in 0..1000 {
-        second.step().unwrap();
-    }
-    assert_eq!(whole.snapshot().hash(), second.snapshot().hash());
+    assert_continues_to_the_same_bits(&whole, &first, 1000);
 }
 
 #[test]
@@ -169,12 +175,5 @@ fn a_run_restored_in_a_medium_of_several_strips_continues_to_the_same_bits() {
     }
     let contacts = ballast(&first).loaded_contacts();
     assert!(contacts > scene.n / 2, "{contacts} contacts at the split");
-    let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
-    let fresh = mbs_ballast::Ballast::new(ballast(&first).params().clone()).unwrap();
-    let mut second =
-        Simulation::restore(first.model().clone(), vec![Box::new(fresh)], state).unwrap();
-    for _ in 0..2000 {
-        second.step().unwrap();
-    }
-    assert_eq!(whole.snapshot().hash(), second.snapshot().hash());
+    assert_continues_to_the_same_bits(&whole, &first, 2000);
 }
