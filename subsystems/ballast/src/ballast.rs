@@ -147,8 +147,8 @@ pub struct NewParticle {
 
 /// The layout of [`Snapshot`]: 2 since the shapes no longer store their edge directions, 3
 /// since the broad phase is saved as its boxes alone, 4 since the shapes say whether they are
-/// convex.
-const SNAPSHOT_VERSION: u32 = 4;
+/// convex, 5 since they no longer store their edge lengths.
+const SNAPSHOT_VERSION: u32 = 5;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct Snapshot {
@@ -775,7 +775,7 @@ impl Ballast {
         depth > 0.0
             && depth < es.inscribed_radius
             && along >= -es.delta
-            && along <= es.lengths[k] + es.delta
+            && along <= es.edge_length(k) + es.delta
             && mbs_core::geometry::point_in_polygon(&es.vertices, local)
     }
 

@@ -2,9 +2,10 @@
 //!
 //! A [`Shape`] is immutable and shared by index. Polygon vertices are stored counter-clockwise
 //! in the shape's own frame; for generated particles that frame has its origin at the centroid.
-//! Per vertex `i` it keeps the data of the sensitivity-area method: `rho_i` (vertex), `e_i` (unit
-//! edge direction to vertex `i+1`), `n_i` (outward unit normal of edge `i`), `b_i` (unit outward
-//! bisector of the corner at `i`) and `l_i` (edge length), plus the sensitivity depth `delta`.
+//! Per vertex `i` it keeps the data of the sensitivity-area method: `rho_i` (vertex), `n_i`
+//! (outward unit normal of edge `i`) and `b_i` (unit outward bisector of the corner at `i`),
+//! plus the sensitivity depth `delta`; the unit edge direction `e_i` to vertex `i+1` and the
+//! edge length `l_i` are derived ([`Shape::edge_dir`], [`Shape::edge_length`]).
 
 use mbs_core::Vec2;
 use serde::{Deserialize, Serialize};
@@ -32,8 +33,6 @@ pub struct Shape {
     pub normals: Vec<Vec2>,
     /// Unit outward corner bisectors `b_i` (nv).
     pub bisectors: Vec<Vec2>,
-    /// Edge lengths `l_i` (m) (nv).
-    pub lengths: Vec<f64>,
     /// True for a convex polygon (to within round-off of its size): a point is then inside
     /// exactly when it lies strictly below every edge line, so the narrow phase stops testing a
     /// vertex at the first edge line it is above. False for a disk.
@@ -58,6 +57,15 @@ impl Shape {
     pub fn edge_dir(&self, i: usize) -> Vec2 {
         let n = self.normals[i];
         Vec2::new(-n.y, n.x)
+    }
+
+    /// The length `l_i` of edge `i` (m), from vertex `i` to `i + 1`: computed as the shape's
+    /// normals were, so it has the same bits as a stored value (one array less per particle).
+    #[inline]
+    pub fn edge_length(&self, i: usize) -> f64 {
+        let n = self.vertices.len();
+        let next = if i + 1 == n { 0 } else { i + 1 };
+        (self.vertices[next] - self.vertices[i]).norm()
     }
 
     /// A polygon shape from counter-clockwise vertices given in the shape frame (kept as given:
@@ -121,7 +129,6 @@ impl Shape {
             vertices: v,
             normals,
             bisectors,
-            lengths,
             convex,
             inscribed_radius: r_in,
             delta: sa_depth_ratio * r_in,
@@ -154,7 +161,6 @@ impl Shape {
             vertices: Vec::new(),
             normals: Vec::new(),
             bisectors: Vec::new(),
-            lengths: Vec::new(),
             convex: false,
             inscribed_radius: radius,
             delta: sa_depth_ratio * radius,

@@ -719,17 +719,17 @@ fn regular_pentagon_has_equal_edges_108_degree_angles_and_consistent_contact_dat
     let p = generate(&s, 1, 0).remove(0);
     let sh = &p.shape;
     assert_eq!(sh.len(), 5);
-    let l0 = sh.lengths[0];
+    let l0 = sh.edge_length(0);
     for i in 0..5 {
         let next = sh.vertices[(i + 1) % 5];
         let edge = next - sh.vertices[i];
-        assert!((sh.lengths[i] - l0).abs() <= 1e-12 * l0, "edges equal");
+        assert!((sh.edge_length(i) - l0).abs() <= 1e-12 * l0, "edges equal");
         assert!(
-            (edge.norm() - sh.lengths[i]).abs() <= 1e-12 * l0,
+            (edge.norm() - sh.edge_length(i)).abs() <= 1e-12 * l0,
             "l_i is the edge length"
         );
         assert!(
-            (sh.edge_dir(i) * sh.lengths[i] - edge).norm() <= 1e-12 * l0,
+            (sh.edge_dir(i) * sh.edge_length(i) - edge).norm() <= 1e-12 * l0,
             "e_i"
         );
         assert!((sh.edge_dir(i).norm() - 1.0).abs() < 1e-12);

@@ -110,11 +110,7 @@ fn polygon_vs_disk(
     let c = fp.local_point(centre);
     let rho = poly.vertices.as_slice();
     let nv = rho.len();
-    let (nrm, len, bis) = (
-        &poly.normals[..nv],
-        &poly.lengths[..nv],
-        &poly.bisectors[..nv],
-    );
+    let (nrm, bis) = (&poly.normals[..nv], &poly.bisectors[..nv]);
     let next = |i: usize| if i + 1 == nv { 0 } else { i + 1 };
 
     // nearest feature (first strictly nearer one wins)
@@ -125,7 +121,7 @@ fn polygon_vs_disk(
         let t = d.dot(&poly.edge_dir(i));
         let (d2, f) = if t <= 0.0 {
             (d.norm_squared(), Feature::Vertex(i))
-        } else if t >= len[i] {
+        } else if t >= poly.edge_length(i) {
             let k = next(i);
             ((c - rho[k]).norm_squared(), Feature::Vertex(k))
         } else {
@@ -185,10 +181,11 @@ fn polygon_vs_disk(
     let mut emitted = 0usize;
     let last = nv - 1;
     let mut t_prev = (c - rho[last]).dot(&poly.edge_dir(last));
-    let mut l_prev = len[last];
+    let mut l_prev = poly.edge_length(last);
     for i in 0..nv {
         let d = c - rho[i];
         let t = d.dot(&poly.edge_dir(i));
+        let l = poly.edge_length(i);
 
         // vertex i: beyond the end of edge i-1 and before the start of edge i, outside
         if t <= 0.0 && t_prev >= l_prev && d.dot(&bis[i]) >= 0.0 {
@@ -200,7 +197,7 @@ fn polygon_vs_disk(
         }
 
         // edge i: over the edge's interior, on its outer side
-        if t > 0.0 && t < len[i] {
+        if t > 0.0 && t < l {
             let s = d.dot(&nrm[i]);
             if s > 0.0 && s < r {
                 push(nrm[i], r - s, i as u16);
@@ -208,7 +205,7 @@ fn polygon_vs_disk(
             }
         }
         t_prev = t;
-        l_prev = len[i];
+        l_prev = l;
     }
 
     // round-off on a region boundary can leave the nearest feature in no region: keep it
