@@ -420,3 +420,31 @@ fn a_large_batch_is_sorted_in_at_once_and_a_small_one_box_by_box() {
     let all: Vec<Aabb> = boxes.iter().chain(&few).copied().collect();
     assert_eq!(sap.pairs(), brute_force_sorted(&all));
 }
+
+// A strip's dead entries pile up in `swap_remove` without a compaction; the next move in
+// that strip compacted it, and its fresh lists' change count could equal the old lists' count,
+// so that the pair set changed while `pair_changes` stayed (found in review).
+#[test]
+fn a_compaction_after_removals_does_not_hide_a_change_of_the_pairs() {
+    let bx = |x0: f64, x1: f64| Aabb {
+        min: Vec2::new(x0, 0.0),
+        max: Vec2::new(x1, 1.0),
+    };
+    // 0 and 1 overlap, 2 stands apart, 17 more far away
+    let mut boxes = vec![bx(0.0, 1.0), bx(0.5, 1.5), bx(5.0, 6.0)];
+    boxes.extend((0..17).map(|i| bx(100.0 + 10.0 * i as f64, 101.0 + 10.0 * i as f64)));
+    let mut sap = StripedSweepAndPrune::new();
+    sap.rebuild(&boxes);
+    for _ in 0..17 {
+        sap.swap_remove(sap.len() - 1);
+    }
+    assert_eq!(sap.pairs(), vec![(0, 1)]);
+    let before = sap.pair_changes();
+    // 0 leaves 1 for 2 in the same strip: a move only, which compacts the strip
+    sap.update(0, bx(5.5, 6.5));
+    assert_eq!(sap.pairs(), vec![(0, 2)]);
+    assert!(
+        sap.pair_changes() > before,
+        "the pairs changed, the count did not"
+    );
+}

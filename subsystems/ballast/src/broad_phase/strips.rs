@@ -176,14 +176,12 @@ impl Strip {
             }
         }
         self.entering.clear();
+        // judged before a compaction, whose fresh lists count their changes from scratch
+        let changed = membership_changed || self.sap.pair_changes() != before.0;
         if self.dead > 16 + (self.global.len() - self.dead) / 4 {
             self.compact();
         }
-        let swaps = self.sap.swaps - before.1;
-        (
-            swaps,
-            membership_changed || self.sap.pair_changes() != before.0,
-        )
+        (self.sap.swaps - before.1, changed)
     }
 
     // rebuilds the strip from its live entries, in their local order
