@@ -271,15 +271,6 @@ impl SweepAndPrune {
         }
     }
 
-    /// Makes room for `additional` more proxies.
-    pub fn reserve(&mut self, additional: usize) {
-        self.boxes.reserve(additional);
-        for axis in 0..2 {
-            self.axes[axis].reserve(2 * additional);
-            self.slot[axis].reserve(2 * additional);
-        }
-    }
-
     /// Adds a proxy with box `b` and returns its index; its pairs are found by inserting its
     /// endpoints from the far end of each axis.
     pub fn push(&mut self, b: Aabb) -> usize {

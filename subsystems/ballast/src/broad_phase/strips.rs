@@ -486,23 +486,25 @@ impl StripedSweepAndPrune {
         self.apply_strip_work();
     }
 
-    // every strip with work applies it; the counters add up in strip order
+    // every strip with work applies it; the swaps and the strips whose pairs changed add up
+    // (integer sums: the same on any number of threads), with no list per call
     fn apply_strip_work(&mut self) {
-        let results: Vec<(u64, bool)> = if self.parallel() {
-            self.strips
-                .par_iter_mut()
-                .map(|s| if s.has_work() { s.apply() } else { (0, false) })
-                .collect()
-        } else {
-            self.strips
-                .iter_mut()
-                .map(|s| if s.has_work() { s.apply() } else { (0, false) })
-                .collect()
+        let work = |s: &mut Strip| {
+            if s.has_work() {
+                let (swaps, changed) = s.apply();
+                (swaps, changed as u64)
+            } else {
+                (0, 0)
+            }
         };
-        for (swaps, changed) in results {
-            self.swaps += swaps;
-            self.pair_changes += changed as u64;
-        }
+        let add = |a: (u64, u64), b: (u64, u64)| (a.0 + b.0, a.1 + b.1);
+        let (swaps, changes) = if self.parallel() {
+            self.strips.par_iter_mut().map(work).reduce(|| (0, 0), add)
+        } else {
+            self.strips.iter_mut().map(work).fold((0, 0), add)
+        };
+        self.swaps += swaps;
+        self.pair_changes += changes;
     }
 
     /// Removes proxy `p`: the last proxy takes its index (as in `Vec::swap_remove`).
