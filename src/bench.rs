@@ -177,7 +177,7 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
                 - phases.broad_phase
                 - phases.narrow_phase
                 - phases.forces),
-            state_hash: format!("{:016x}", sim.snapshot().hash()),
+            state_hash: format!("{:016x}", sim.state_hash()),
             runs: 1,
             slowest_wall_seconds: wall,
         })

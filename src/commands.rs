@@ -2,7 +2,7 @@
 //! end-to-end tests call them too.
 
 use crate::cli::*;
-use crate::output::{Series, write_atomic};
+use crate::output::{Series, write_atomic, write_atomic_with};
 use crate::progress::Progress;
 use crate::render::{self, Canvas, Drawn};
 use anyhow::{Context, Result, anyhow, bail};
@@ -166,7 +166,7 @@ fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
 // saves the last good state after a failure and explains where it is
 fn save_failure(sim: &Simulation, out: &Path, e: mbs_core::CoreError) -> Failure {
     let p = out.join("failure-state.mbs");
-    let saved = write_atomic(&p, &sim.snapshot().to_bytes());
+    let saved = write_atomic_with(&p, |w| sim.write_state(w));
     let note = match saved {
         Ok(()) => format!(
             "the last good state (t = {:.6e} s) is in {}",
@@ -255,7 +255,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
     input(flushed)?;
     let state_path = out.join("state.mbs");
     input(
-        write_atomic(&state_path, &sim.snapshot().to_bytes())
+        write_atomic_with(&state_path, |w| sim.write_state(w))
             .with_context(|| format!("writing {}", state_path.display())),
     )?;
     let o = model.options;
@@ -410,7 +410,7 @@ impl StepObserver for FillRecorder {
         }
         if sim.time() >= self.next_checkpoint {
             self.next_checkpoint = sim.time() + self.checkpoint_every;
-            write_atomic(&self.checkpoint, &sim.snapshot().to_bytes())
+            write_atomic_with(&self.checkpoint, |w| sim.write_state(w))
                 .map_err(|e| format!("writing {}: {e}", self.checkpoint.display()))?;
             self.series
                 .flush()
@@ -554,7 +554,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     }
     input(rec.series.flush().context("writing fill.csv"))?;
     input(
-        write_atomic(&checkpoint, &sim.snapshot().to_bytes())
+        write_atomic_with(&checkpoint, |w| sim.write_state(w))
             .with_context(|| format!("writing {}", checkpoint.display())),
     )?;
     let png = out.join("final.png");

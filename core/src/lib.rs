@@ -45,5 +45,6 @@ pub use rng::Rng;
 pub use simulation::Simulation;
 pub use state::State;
 pub use subsystem::{
-    BodyLoads, ContactBody, Contactable, Coords, StepContext, Subsystem, SubsystemSnapshot,
+    BodyLoads, ContactBody, Contactable, Coords, PayloadWriter, SnapshotStream, StepContext,
+    Subsystem, SubsystemSnapshot,
 };

@@ -212,6 +212,24 @@ impl Simulation {
         s
     }
 
+    /// Writes the bytes of `self.snapshot().to_bytes()` into `w` as they are produced: the
+    /// subsystems stream their snapshots, so a checkpoint of a large medium never holds its
+    /// payload whole.
+    pub fn write_state(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        self.state
+            .write_with_snapshots(w, 1 + self.subsystems.len(), |out| {
+                self.main.stream_snapshot(out)?;
+                self.subsystems
+                    .iter()
+                    .try_for_each(|s| s.stream_snapshot(out))
+            })
+    }
+
+    /// The hash of the state, `self.snapshot().hash()`, without building the snapshot.
+    pub fn state_hash(&self) -> u64 {
+        crate::state::fnv1a_of(|w| self.write_state(w))
+    }
+
     /// The step size the options ask for (s): fixed, or from the stiffest subsystem element.
     pub fn nominal_step(&self) -> f64 {
         let o = &self.model.options;
@@ -404,7 +422,7 @@ impl Simulation {
         v: &[f64],
         f: &mut [f64],
     ) -> Result<(), CoreError> {
-        f.fill(0.0);
+        zero(f);
         let ws = &mut self.ws;
         ws.loads.reset(self.model.bodies.len());
         for (i, s) in self.subsystems.iter_mut().enumerate() {
@@ -1075,6 +1093,17 @@ fn history_value(state: &State, target: f64, h: f64) -> Option<HistoryValue<'_>>
 const PARALLEL_MIN: usize = 196_608;
 
 // (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors
+// sets every entry to zero (on all threads for long vectors: the force vector of a large
+// medium is cleared at every evaluation)
+fn zero(x: &mut [f64]) {
+    use rayon::prelude::*;
+    if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
+        x.par_chunks_mut(PARALLEL_MIN / 2).for_each(|c| c.fill(0.0));
+    } else {
+        x.fill(0.0);
+    }
+}
+
 fn par_update(vn: &mut [f64], qn: &mut [f64], f: impl Fn(usize, &mut f64, &mut f64) + Sync) {
     use rayon::prelude::*;
     if vn.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {

@@ -1,7 +1,7 @@
 //! The simulation state: everything a checkpoint holds to continue a run bit for bit.
 
 use crate::integrate::RunStats;
-use crate::subsystem::SubsystemSnapshot;
+use crate::subsystem::{SnapshotStream, SubsystemSnapshot};
 use serde::{Deserialize, Serialize};
 
 /// Magic bytes at the start of a serialized [`State`].
@@ -87,11 +87,19 @@ pub enum StateDecodeError {
 impl State {
     /// Serializes to bytes: magic, version, then postcard (f64 bits exactly).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(16 + 16 * self.q.len());
-        out.extend_from_slice(STATE_MAGIC);
-        out.extend_from_slice(&STATE_VERSION.to_le_bytes());
-        out.extend(postcard::to_stdvec(self).expect("states serialize"));
+        let mut out = Vec::new();
+        self.write_to(&mut out).expect("a vector takes every byte");
         out
+    }
+
+    /// Writes the bytes of [`State::to_bytes`] to `w` as they are produced, without holding
+    /// them all in memory (a checkpoint of a large medium streams to its file).
+    pub fn write_to<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
+        w.write_all(STATE_MAGIC)?;
+        w.write_all(&STATE_VERSION.to_le_bytes())?;
+        postcard::to_io(self, w)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
     }
 
     /// Reads bytes written by [`State::to_bytes`].
@@ -109,13 +117,73 @@ impl State {
         postcard::from_bytes(&bytes[12..]).map_err(|e| StateDecodeError::Corrupt(e.to_string()))
     }
 
-    /// A 64-bit FNV-1a hash of the serialized state, for determinism checks.
+    /// A 64-bit FNV-1a hash of the serialized state, for determinism checks. The bytes are
+    /// hashed as they are produced and never held.
     pub fn hash(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.to_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0100_0000_01b3);
+        fnv1a_of(|w| self.write_to(w))
+    }
+
+    /// Writes what [`State::write_to`] writes for this state with `count` snapshots in place
+    /// of `self.subsystems`, which `snapshots` streams (so that no snapshot payload is held
+    /// whole).
+    pub(crate) fn write_with_snapshots(
+        &self,
+        w: &mut dyn std::io::Write,
+        count: usize,
+        snapshots: impl FnOnce(&mut SnapshotStream<'_>) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
+        let head = StateHead {
+            t: self.t,
+            h: self.h,
+            q: &self.q,
+            v: &self.v,
+            layout: &self.layout,
+            history: &self.history,
+            stats: &self.stats,
+            snapshots: count as u64,
+        };
+        w.write_all(STATE_MAGIC)?;
+        w.write_all(&STATE_VERSION.to_le_bytes())?;
+        postcard::to_io(&head, &mut *w).map_err(std::io::Error::other)?;
+        snapshots(&mut SnapshotStream::new(w))
+    }
+}
+
+// The fields of a `State` in its order, borrowed, with the number of snapshots where the
+// snapshots' sequence starts (postcard writes a sequence as its length and then its items,
+// so the snapshots can follow one by one).
+#[derive(Serialize)]
+struct StateHead<'a> {
+    t: f64,
+    h: f64,
+    q: &'a [f64],
+    v: &'a [f64],
+    layout: &'a [usize],
+    history: &'a History,
+    stats: &'a RunStats,
+    snapshots: u64,
+}
+
+/// The 64-bit FNV-1a hash of the bytes that `write` writes.
+pub(crate) fn fnv1a_of(write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> u64 {
+    let mut h = Fnv1a(0xcbf2_9ce4_8422_2325);
+    write(&mut h).expect("hashing takes every byte");
+    h.0
+}
+
+// a 64-bit FNV-1a hash that bytes are written into
+struct Fnv1a(u64);
+
+impl std::io::Write for Fnv1a {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
         }
-        h
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
     }
 }

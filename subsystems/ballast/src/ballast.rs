@@ -20,7 +20,7 @@
 //!   others, switch gravity on for particles that fell below the drop height.
 
 use crate::broad_phase::{Aabb, PairScratch, StripedSweepAndPrune};
-use crate::buffers::clear_with_room;
+use crate::buffers::{clear_with_room, push_with_room, reserve_with_room};
 use crate::config::BallastParams;
 use crate::contact::{self, ContactForces, Geometry, Pose, Twist};
 use crate::error::BallastError;
@@ -31,11 +31,12 @@ use crate::shape::{Shape, ShapeKind};
 use mbs_core::assembly::DofMap;
 use mbs_core::{
     BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, Mat3, Pose2, Rng,
-    StepContext, Subsystem, SubsystemSnapshot, SurfaceRole, Vec2, Wrench2,
+    SnapshotStream, StepContext, Subsystem, SubsystemSnapshot, SurfaceRole, Vec2, Wrench2,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::any::Any;
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::time::Instant;
 
@@ -150,18 +151,19 @@ pub struct NewParticle {
 /// convex, 5 since they no longer store their edge lengths.
 const SNAPSHOT_VERSION: u32 = 5;
 
+// Saved from borrowed arrays (no copy of the medium beside its bytes), read back as owned.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-struct Snapshot {
-    shapes: Vec<Shape>,
-    mass: Vec<f64>,
-    inertia: Vec<f64>,
-    info: Vec<ParticleInfo>,
+struct Snapshot<'a> {
+    shapes: Cow<'a, [Shape]>,
+    mass: Cow<'a, [f64]>,
+    inertia: Cow<'a, [f64]>,
+    info: Cow<'a, [ParticleInfo]>,
     next_id: u64,
     rng: Rng,
     version: u64,
     // the broad phase's fat boxes, one per particle (its lists and pairs follow from them)
-    broad_boxes: Vec<Aabb>,
-    history: Vec<(ContactKey, Committed)>,
+    broad_boxes: Cow<'a, [Aabb]>,
+    history: Cow<'a, [(ContactKey, Committed)]>,
     stamp: u64,
     rest_since: Option<f64>,
 }
@@ -216,6 +218,9 @@ pub struct Ballast {
     poses_q: Vec<f64>,
     claimed: Vec<bool>,
     moved: Vec<(usize, Aabb)>,
+    // the moved boxes found by each chunk of particles, when they are checked in parallel
+    // (workspace kept from step to step)
+    moved_parts: Vec<Vec<(usize, Aabb)>>,
     // the contacts of each particle, in contact order: (contact, on its vertex side)
     incidence_start: Vec<u32>,
     incidence: Vec<(u32, bool)>,
@@ -234,6 +239,9 @@ pub struct Ballast {
     ordered_at: Option<u64>,
     // the scratch of the ordered pairs (workspace)
     pair_scratch: PairScratch,
+    // the contact lists of the chunks that the narrow phase works on in parallel, kept from
+    // step to step (workspace)
+    chunk_contacts: Vec<Vec<Contact>>,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
     /// impacts: penetrations should stay well below the particle size).
     pub tracked: u64,
@@ -302,6 +310,7 @@ impl Ballast {
             poses_q: Vec::new(),
             claimed: Vec::new(),
             moved: Vec::new(),
+            moved_parts: Vec::new(),
             incidence_start: Vec::new(),
             incidence: Vec::new(),
             body_contacts: Vec::new(),
@@ -312,6 +321,7 @@ impl Ballast {
             ordered_pairs: Vec::new(),
             ordered_at: None,
             pair_scratch: PairScratch::default(),
+            chunk_contacts: Vec::new(),
             tracked: 0,
             rest_since: None,
             phase_times: PhaseTimes::default(),
@@ -597,18 +607,21 @@ impl Ballast {
         for i in 0..n {
             start[i + 1] += start[i];
         }
-        let mut fill: Vec<u32> = start[..n].to_vec();
         clear_with_room(&mut self.incidence, start[n] as usize);
         self.incidence.resize(start[n] as usize, (0, false));
+        // start[i] runs from the start of i's run to its end while the run is filled, and is
+        // then where i + 1's run starts: shifted by one, the runs' starts again
         for (k, c) in self.contacts.iter().enumerate() {
             for (b, on_v) in [(c.v, true), (c.e, false)] {
                 if let BodyRef::Particle(i) = b {
-                    let at = &mut fill[i as usize];
+                    let at = &mut start[i as usize];
                     self.incidence[*at as usize] = (k as u32, on_v);
                     *at += 1;
                 }
             }
         }
+        start.copy_within(0..n, 1);
+        start[0] = 0;
     }
 
     // the placement of particle i for the narrow phase (its cached rotation)
@@ -843,6 +856,23 @@ impl Ballast {
         cp.edge
     }
 
+    // the saved form of the medium, borrowing its arrays
+    fn snapshot<'a>(&'a self, history: &'a [(ContactKey, Committed)]) -> Snapshot<'a> {
+        Snapshot {
+            shapes: Cow::Borrowed(&self.shapes),
+            mass: Cow::Borrowed(&self.mass),
+            inertia: Cow::Borrowed(&self.inertia),
+            info: Cow::Borrowed(&self.info),
+            next_id: self.next_id,
+            rng: self.rng.clone(),
+            version: self.version,
+            broad_boxes: Cow::Borrowed(self.broad.boxes()),
+            history: Cow::Borrowed(history),
+            stamp: self.stamp,
+            rest_since: self.rest_since,
+        }
+    }
+
     // the saved form of the history: in key order, whatever the particle order
     fn live_history(&self) -> Vec<(ContactKey, Committed)> {
         self.history.sorted_by_key()
@@ -890,7 +920,13 @@ impl Ballast {
         // a second call with the same coordinates (the forces after the detection) is one
         // comparison of two slices, bit for bit (0.0 and -0.0 give other sines)
         let same_bits = |a: &[f64], b: &[f64]| {
-            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+            let same = |(x, y): (&f64, &f64)| x.to_bits() == y.to_bits();
+            a.len() == b.len()
+                && if parallel(n) {
+                    a.par_iter().zip(b).with_min_len(8192).all(same)
+                } else {
+                    a.iter().zip(b).all(same)
+                }
         };
         if self.poses.len() == n && same_bits(&self.poses_q, q) {
             return;
@@ -1129,8 +1165,7 @@ impl Subsystem for Ballast {
         const STEPS_AHEAD: f64 = 8.0;
         let boxes = self.broad.boxes();
         let hot = &self.hot;
-        let check = |range: std::ops::Range<usize>| {
-            let mut out = Vec::new();
+        let check = |range: std::ops::Range<usize>, out: &mut Vec<(usize, Aabb)>| {
             for i in range {
                 let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
                 let r = Vec2::new(hot[i].radius, hot[i].radius);
@@ -1146,21 +1181,23 @@ impl Subsystem for Ballast {
                     out.push((i, fat));
                 }
             }
-            out
         };
         let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
         if parallel(n) {
             let size = (n / (4 * rayon::current_num_threads())).max(4096);
-            let parts: Vec<_> = (0..n.div_ceil(size))
-                .into_par_iter()
-                .map(|k| check(k * size..((k + 1) * size).min(n)))
-                .collect();
-            for p in parts {
-                moved.extend(p);
+            let mut parts = std::mem::take(&mut self.moved_parts);
+            parts.resize_with(n.div_ceil(size), Vec::new);
+            parts.par_iter_mut().enumerate().for_each(|(k, out)| {
+                out.clear();
+                check(k * size..((k + 1) * size).min(n), out);
+            });
+            for p in &parts {
+                moved.extend_from_slice(p);
             }
+            self.moved_parts = parts;
         } else {
-            moved.extend(check(0..n));
+            check(0..n, &mut moved);
         }
         self.broad.update_many(&moved);
         self.moved = moved;
@@ -1187,6 +1224,7 @@ impl Subsystem for Ballast {
         let mut contacts = std::mem::take(&mut self.contacts);
         let before = contacts.len();
         clear_with_room(&mut contacts, before);
+        let mut parts = std::mem::take(&mut self.chunk_contacts);
         let this = &*self;
         let chunk_of_pairs = |chunk: &[(u32, u32)], out: &mut Vec<Contact>| {
             let mut points = Vec::new();
@@ -1202,22 +1240,23 @@ impl Subsystem for Ballast {
                 let (sa, sb) = (&this.shapes[a], &this.shapes[b]);
                 narrow::collide_framed(sa, &fa, sb, &fb, sa.delta, sb.delta, &mut points);
                 for cp in &points {
-                    out.push(this.particle_contact(a, b, cp, q));
+                    push_with_room(out, this.particle_contact(a, b, cp, q));
                 }
             }
         };
         if parallel(pairs.len()) {
             let size = (pairs.len() / (4 * rayon::current_num_threads())).max(512);
-            let parts: Vec<Vec<Contact>> = pairs
+            parts.resize_with(pairs.len().div_ceil(size), Vec::new);
+            pairs
                 .par_chunks(size)
-                .map(|chunk| {
-                    let mut out = Vec::new();
-                    chunk_of_pairs(chunk, &mut out);
-                    out
-                })
-                .collect();
-            for p in parts {
-                contacts.extend(p);
+                .zip(parts.par_iter_mut())
+                .for_each(|(chunk, out)| {
+                    out.clear();
+                    chunk_of_pairs(chunk, out);
+                });
+            reserve_with_room(&mut contacts, parts.iter().map(Vec::len).sum());
+            for p in &parts {
+                contacts.extend_from_slice(p);
             }
         } else {
             chunk_of_pairs(pairs, &mut contacts);
@@ -1267,28 +1306,27 @@ impl Subsystem for Ballast {
                             &mut points,
                         );
                         for cp in &points {
-                            out.push(this.body_contact(bi, bpose, bframe, i, cp, q));
+                            push_with_room(out, this.body_contact(bi, bpose, bframe, i, cp, q));
                         }
                     }
                 }
             };
             if parallel(n) {
                 let size = (n / (4 * rayon::current_num_threads())).max(1024);
-                let parts: Vec<Vec<Contact>> = (0..n.div_ceil(size))
-                    .into_par_iter()
-                    .map(|k| {
-                        let mut out = Vec::new();
-                        chunk_of_particles(k * size..((k + 1) * size).min(n), &mut out);
-                        out
-                    })
-                    .collect();
-                for p in parts {
-                    contacts.extend(p);
+                parts.resize_with(n.div_ceil(size), Vec::new);
+                parts.par_iter_mut().enumerate().for_each(|(k, out)| {
+                    out.clear();
+                    chunk_of_particles(k * size..((k + 1) * size).min(n), out);
+                });
+                reserve_with_room(&mut contacts, parts.iter().map(Vec::len).sum());
+                for p in &parts {
+                    contacts.extend_from_slice(p);
                 }
             } else {
                 chunk_of_particles(0..n, &mut contacts);
             }
         }
+        self.chunk_contacts = parts;
         // contacts that carried force in the last step and that the sensitivity areas lost
         // (a vertex deeper than delta) stay tracked while the vertex is inside the other body
         let mut claimed = std::mem::take(&mut self.claimed);
@@ -1680,24 +1718,22 @@ impl Subsystem for Ballast {
     }
     fn save(&self) -> SubsystemSnapshot {
         let history = self.live_history();
-        let snap = Snapshot {
-            shapes: self.shapes.clone(),
-            mass: self.mass.clone(),
-            inertia: self.inertia.clone(),
-            info: self.info.clone(),
-            next_id: self.next_id,
-            rng: self.rng.clone(),
-            version: self.version,
-            broad_boxes: self.broad.boxes().to_vec(),
-            history,
-            stamp: self.stamp,
-            rest_since: self.rest_since,
-        };
         SubsystemSnapshot {
             kind: "ballast".into(),
             version: SNAPSHOT_VERSION,
-            payload: postcard::to_stdvec(&snap).expect("ballast snapshots serialize"),
+            payload: postcard::to_stdvec(&self.snapshot(&history))
+                .expect("ballast snapshots serialize"),
         }
+    }
+
+    fn stream_snapshot(&self, out: &mut SnapshotStream<'_>) -> std::io::Result<()> {
+        let history = self.live_history();
+        let snap = self.snapshot(&history);
+        out.write("ballast", SNAPSHOT_VERSION, &|w| {
+            postcard::to_io(&snap, w)
+                .map(|_| ())
+                .map_err(std::io::Error::other)
+        })
     }
 
     fn restore(&mut self, snapshot: &SubsystemSnapshot) -> Result<(), CoreError> {
@@ -1716,14 +1752,14 @@ impl Subsystem for Ballast {
         }
         let s: Snapshot =
             postcard::from_bytes(&snapshot.payload).map_err(|e| err(e.to_string()))?;
-        self.shapes = s.shapes;
+        self.shapes = s.shapes.into_owned();
         self.hot = self.shapes.iter().map(HotShape::of).collect();
         self.inv_mass = s.mass.iter().map(|m| 1.0 / m).collect();
         self.inv_inertia = s.inertia.iter().map(|j| 1.0 / j).collect();
-        self.mass = s.mass;
-        self.inertia = s.inertia;
+        self.mass = s.mass.into_owned();
+        self.inertia = s.inertia.into_owned();
         self.max_frequency = None;
-        self.info = s.info;
+        self.info = s.info.into_owned();
         self.next_id = s.next_id;
         self.rng = s.rng;
         self.version = s.version;
@@ -1732,7 +1768,7 @@ impl Subsystem for Ballast {
         // the cached poses may belong to other shapes
         self.poses_q.clear();
         self.stamp = s.stamp;
-        self.set_history(s.history);
+        self.set_history(s.history.into_owned());
         self.rest_since = s.rest_since;
         self.pending = None;
         self.contacts.clear();

@@ -156,41 +156,74 @@ proptest! {
     // every move, come back to strips they left, and dead entries are compacted
     #[test]
     fn striped_pairs_equal_brute_force_after_rebuild_moves_insertions_batches_and_removals(seed in any::<u64>(), n in 2usize..150) {
-        let mut rng = Rng::new(seed);
-        let (extent, size) = (10.0, 0.6);
-        let mut boxes: Vec<Aabb> = (0..n).map(|_| random_box(&mut rng, extent, size)).collect();
-        let mut sap = StripedSweepAndPrune::with_layout(2.0, 8);
-        sap.rebuild(&boxes);
-        prop_assert!(n < 8 || sap.strip_count() > 1, "{} strips", sap.strip_count());
-        prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes));
-        for round in 0..20 {
-            for (i, b) in scattered_moves(&mut rng, &mut boxes, (extent, size), Vec2::new(0.4, 0.2)) {
-                sap.update(i, b);
-            }
-            if round % 3 == 0 {
-                let b = random_box(&mut rng, extent, size);
-                boxes.push(b);
-                prop_assert_eq!(sap.push(b), boxes.len() - 1);
-            }
-            // batches small and large: pushed box by box, or sorted in with a new layout
-            if round % 4 == 1 {
-                let k = 1 + rng.below(if round % 8 == 1 { 3 } else { 60 }) as usize;
-                let batch: Vec<Aabb> = (0..k).map(|_| random_box(&mut rng, extent, size)).collect();
-                boxes.extend_from_slice(&batch);
-                sap.push_many(&batch);
-                prop_assert_eq!(sap.len(), boxes.len());
-            }
-            if round % 7 == 3 && boxes.len() > 2 {
-                let p = rng.below(boxes.len() as u64) as usize;
-                boxes.swap_remove(p);
-                sap.swap_remove(p);
-            }
-            prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes), "round {}", round);
-            let batch = drifting_batch(&mut rng, &mut boxes, Vec2::new(0.5, 0.3));
-            sap.update_many(&batch);
-            prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes), "batch of round {}", round);
-        }
+        let sap = StripedSweepAndPrune::with_layout(2.0, 8);
+        check_striped_against_brute_force(seed, n, sap, true)?;
     }
+
+    // the same with the parallel paths taken from 4 boxes on (strip updates, layouts, and
+    // the pair list sorted in two halves), in strips and in one strip
+    #[test]
+    fn striped_pairs_on_two_threads_equal_brute_force(seed in any::<u64>(), n in 2usize..150) {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        pool.install(|| {
+            let strips = StripedSweepAndPrune::with_layout(2.0, 8).with_parallel_from(4);
+            check_striped_against_brute_force(seed, n, strips, true)?;
+            let one = StripedSweepAndPrune::with_layout(1e9, usize::MAX).with_parallel_from(4);
+            check_striped_against_brute_force(seed, n, one, false)
+        })?;
+    }
+}
+
+// random moves, insertions, batches and removals, the pairs checked after each
+fn check_striped_against_brute_force(
+    seed: u64,
+    n: usize,
+    mut sap: StripedSweepAndPrune,
+    split: bool,
+) -> Result<(), TestCaseError> {
+    let mut rng = Rng::new(seed);
+    let (extent, size) = (10.0, 0.6);
+    let mut boxes: Vec<Aabb> = (0..n).map(|_| random_box(&mut rng, extent, size)).collect();
+    sap.rebuild(&boxes);
+    prop_assert!(
+        !split || n < 8 || sap.strip_count() > 1,
+        "{} strips",
+        sap.strip_count()
+    );
+    prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes));
+    for round in 0..20 {
+        for (i, b) in scattered_moves(&mut rng, &mut boxes, (extent, size), Vec2::new(0.4, 0.2)) {
+            sap.update(i, b);
+        }
+        if round % 3 == 0 {
+            let b = random_box(&mut rng, extent, size);
+            boxes.push(b);
+            prop_assert_eq!(sap.push(b), boxes.len() - 1);
+        }
+        // batches small and large: pushed box by box, or sorted in with a new layout
+        if round % 4 == 1 {
+            let k = 1 + rng.below(if round % 8 == 1 { 3 } else { 60 }) as usize;
+            let batch: Vec<Aabb> = (0..k).map(|_| random_box(&mut rng, extent, size)).collect();
+            boxes.extend_from_slice(&batch);
+            sap.push_many(&batch);
+            prop_assert_eq!(sap.len(), boxes.len());
+        }
+        if round % 7 == 3 && boxes.len() > 2 {
+            let p = rng.below(boxes.len() as u64) as usize;
+            boxes.swap_remove(p);
+            sap.swap_remove(p);
+        }
+        prop_assert_eq!(sap.pairs(), brute_force_sorted(&boxes), "round {}", round);
+        let batch = drifting_batch(&mut rng, &mut boxes, Vec2::new(0.5, 0.3));
+        sap.update_many(&batch);
+        prop_assert_eq!(
+            sap.pairs(),
+            brute_force_sorted(&boxes),
+            "batch of round {}",
+            round
+        );
+    }
+    Ok(())
 }
 
 proptest! {

@@ -95,6 +95,25 @@ fn small_fill_gives_the_same_state_hash_on_one_and_two_threads_and_on_repeats() 
 }
 
 #[test]
+fn a_streamed_checkpoint_is_the_snapshot_byte_for_byte() {
+    // mid-fill, with contacts and their tangential histories (Park keeps past states too)
+    let (model, params) = build(Method::Park, 60);
+    let mut sim = new_sim(&model, &params);
+    for _ in 0..300 {
+        sim.step().unwrap();
+    }
+    let snapshot = sim.snapshot();
+    assert!(snapshot.subsystems[1].payload.len() > 60 * 100);
+    let mut streamed = Vec::new();
+    sim.write_state(&mut streamed).unwrap();
+    assert!(streamed == snapshot.to_bytes(), "the streamed bytes differ");
+    let mut written = Vec::new();
+    snapshot.write_to(&mut written).unwrap();
+    assert!(written == streamed);
+    assert_eq!(sim.state_hash(), snapshot.hash());
+}
+
+#[test]
 fn fill_save_restore_continue_equals_uninterrupted() {
     for method in [Method::VelocityVerlet, Method::Park] {
         let (model, params) = build(method, 60);

@@ -194,7 +194,7 @@ impl SweepAndPrune {
     /// proxies, where a comparison sort of every pair cost a sixth of a step in a falling
     /// column of 10,000 disks, whose pair set changes at nearly every step.
     pub fn ordered_pairs_into(&self, out: &mut Vec<(u32, u32)>, counts: &mut Vec<u32>) {
-        sort_pairs(&self.pairs, self.boxes.len(), out, counts);
+        sort_pairs(&[&self.pairs], 0..self.boxes.len(), out, counts);
     }
 
     /// Rebuilds the index of pairs after deserialization.
@@ -531,35 +531,43 @@ impl SweepAndPrune {
     }
 }
 
-/// Writes `pairs` (each `(a, b)` with `a < b < n`) into `out` in ascending order: a counting
-/// sort on the first index (`counts` is its scratch), then an insertion sort of each first
-/// index's few partners. Linear in the pairs and in `n`.
+/// Writes the pairs of `parts` (each `(a, b)` with `a < b` and `a` in `first`) into `out`
+/// in ascending order: a counting sort on the first index (`counts` is its scratch), then an
+/// insertion sort of each first index's few partners. Linear in the pairs and in the length
+/// of `first`.
 pub(crate) fn sort_pairs(
-    pairs: &[(u32, u32)],
-    n: usize,
+    parts: &[&[(u32, u32)]],
+    first: std::ops::Range<usize>,
     out: &mut Vec<(u32, u32)>,
     counts: &mut Vec<u32>,
 ) {
+    let (start, n) = (first.start, first.len());
     counts.clear();
     counts.resize(n + 1, 0);
-    for &(a, _) in pairs {
-        counts[a as usize + 1] += 1;
+    for part in parts {
+        for &(a, _) in *part {
+            debug_assert!(first.contains(&(a as usize)));
+            counts[a as usize - start + 1] += 1;
+        }
     }
     for i in 0..n {
         counts[i + 1] += counts[i];
     }
-    crate::buffers::clear_with_room(out, pairs.len());
-    out.resize(pairs.len(), (0, 0));
+    let total = counts[n] as usize;
+    crate::buffers::clear_with_room(out, total);
+    out.resize(total, (0, 0));
     // counts[a] runs from the start of a's run to its end while the run is filled
-    for &(a, b) in pairs {
-        let at = &mut counts[a as usize];
-        out[*at as usize] = (a, b);
-        *at += 1;
+    for part in parts {
+        for &(a, b) in *part {
+            let at = &mut counts[a as usize - start];
+            out[*at as usize] = (a, b);
+            *at += 1;
+        }
     }
     // counts[a] is now the end of a's run, which is where a + 1's run starts
-    let mut start = 0;
+    let mut run_start = 0;
     for &end in &counts[..n] {
-        let run = &mut out[start..end as usize];
+        let run = &mut out[run_start..end as usize];
         for k in 1..run.len() {
             let mut j = k;
             while j > 0 && run[j - 1].1 > run[j].1 {
@@ -567,7 +575,7 @@ pub(crate) fn sort_pairs(
                 j -= 1;
             }
         }
-        start = end as usize;
+        run_start = end as usize;
     }
 }
 

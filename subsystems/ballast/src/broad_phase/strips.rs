@@ -228,6 +228,11 @@ impl Strip {
 pub struct PairScratch {
     counts: Vec<u32>,
     gathered: Vec<(u32, u32)>,
+    // when two threads sort: what each gathered with a first proxy in the lower and in the
+    // upper half, and the upper half's counts and sorted pairs
+    halves: [[Vec<(u32, u32)>; 2]; 2],
+    upper_counts: Vec<u32>,
+    upper_out: Vec<(u32, u32)>,
 }
 
 /// Sweep-and-prune in vertical strips: the pair set of [`SweepAndPrune`], at a cost per
@@ -247,6 +252,8 @@ pub struct StripedSweepAndPrune {
     // strip width in mean box widths, and the fewest proxies that are split into strips
     strip_boxes: f64,
     split_from: usize,
+    // the fewest proxies that are worked on by several threads
+    parallel_from: usize,
     pair_changes: u64,
     /// Swaps done by every strip since the counter was last reset (for the benchmark).
     pub swaps: u64,
@@ -279,6 +286,7 @@ impl StripedSweepAndPrune {
             laid_out_at: 0,
             strip_boxes,
             split_from,
+            parallel_from: crate::ballast::PARALLEL_MIN,
             pair_changes: 0,
             swaps: 0,
         }
@@ -321,23 +329,75 @@ impl StripedSweepAndPrune {
     ///
     /// The strips' live pairs are gathered in global proxies, then sorted by counting on the
     /// first index with an insertion sort of each proxy's few partners, and the pairs found in
-    /// two strips are dropped: linear in the pairs and the proxies. A medium of one strip
-    /// sorts that strip's pairs directly.
+    /// two strips are dropped: linear in the pairs and the proxies. A large medium sorts the
+    /// pairs of the lower and the upper half of the first indices on two threads (the same
+    /// list). A medium of one strip sorts that strip's pairs directly.
     pub fn ordered_pairs_into(&self, out: &mut Vec<(u32, u32)>, scratch: &mut PairScratch) {
-        if let [strip] = self.strips.as_slice()
-            && strip.identity
-        {
-            strip.sap.ordered_pairs_into(out, &mut scratch.counts);
+        let n = self.boxes.len();
+        let identity = matches!(self.strips.as_slice(), [strip] if strip.identity);
+        if !self.parallel_from_reached() {
+            if identity {
+                self.strips[0]
+                    .sap
+                    .ordered_pairs_into(out, &mut scratch.counts);
+            } else {
+                let gathered = &mut scratch.gathered;
+                gathered.clear();
+                for strip in &self.strips {
+                    gathered.extend(strip.live_pairs());
+                }
+                super::sort_pairs(&[gathered], 0..n, out, &mut scratch.counts);
+                // a pair found in two strips is now twice in a row
+                out.dedup();
+            }
             return;
         }
-        let gathered = &mut scratch.gathered;
-        gathered.clear();
-        for strip in &self.strips {
-            gathered.extend(strip.live_pairs());
+        // two threads gather half of the pairs each, parted by whether their first proxy
+        // is in the lower or the upper half; then each sorts one half of the first proxies
+        let mid = n / 2;
+        let part = |pairs: &mut dyn Iterator<Item = (u32, u32)>, [lo, hi]: &mut [Vec<_>; 2]| {
+            lo.clear();
+            hi.clear();
+            for p in pairs {
+                if (p.0 as usize) < mid {
+                    lo.push(p);
+                } else {
+                    hi.push(p);
+                }
+            }
+        };
+        let PairScratch {
+            counts,
+            halves: [first, second],
+            upper_counts,
+            upper_out,
+            ..
+        } = scratch;
+        if identity {
+            let pairs = self.strips[0].sap.pairs();
+            let (a, b) = pairs.split_at(pairs.len() / 2);
+            rayon::join(
+                || part(&mut a.iter().copied(), first),
+                || part(&mut b.iter().copied(), second),
+            );
+        } else {
+            let (a, b) = self.strips.split_at(self.strips.len() / 2);
+            rayon::join(
+                || part(&mut a.iter().flat_map(Strip::live_pairs), first),
+                || part(&mut b.iter().flat_map(Strip::live_pairs), second),
+            );
         }
-        super::sort_pairs(gathered, self.boxes.len(), out, &mut scratch.counts);
-        // a pair found in two strips is now twice in a row
-        out.dedup();
+        let sorted = |parts: [&[(u32, u32)]; 2], range, out: &mut Vec<_>, counts: &mut Vec<_>| {
+            super::sort_pairs(&parts, range, out, counts);
+            if !identity {
+                out.dedup();
+            }
+        };
+        rayon::join(
+            || sorted([&first[0], &second[0]], 0..mid, out, counts),
+            || sorted([&first[1], &second[1]], mid..n, upper_out, upper_counts),
+        );
+        out.extend_from_slice(upper_out);
     }
 
     /// Replaces every proxy by `boxes` (proxy `i` is `boxes[i]`) and chooses the strips
@@ -389,8 +449,7 @@ impl StripedSweepAndPrune {
             self.span.push(span);
         }
         let boxes = &self.boxes;
-        let parallel =
-            count > 1 && n >= crate::ballast::PARALLEL_MIN && rayon::current_num_threads() > 1;
+        let parallel = count > 1 && self.parallel_from_reached();
         self.strips = if parallel {
             members
                 .par_iter()
@@ -407,9 +466,20 @@ impl StripedSweepAndPrune {
     }
 
     fn parallel(&self) -> bool {
-        self.boxes.len() >= crate::ballast::PARALLEL_MIN
-            && self.strips.len() > 1
-            && rayon::current_num_threads() > 1
+        self.strips.len() > 1 && self.parallel_from_reached()
+    }
+
+    // enough proxies to share the work among threads, and more than one thread
+    fn parallel_from_reached(&self) -> bool {
+        self.boxes.len() >= self.parallel_from && rayon::current_num_threads() > 1
+    }
+
+    /// The same broad phase, working on several threads from `parallel_from` proxies on
+    /// rather than [`crate::ballast::PARALLEL_MIN`] (so that tests reach the parallel paths
+    /// with small media).
+    pub fn with_parallel_from(mut self, parallel_from: usize) -> Self {
+        self.parallel_from = parallel_from;
+        self
     }
 
     // the first and the last strip that the box's x interval reaches, of `count` strips
