@@ -77,25 +77,34 @@ impl CommittedHistory {
     /// groups; the entries of a group keep the order of their items. Items whose group is out
     /// of range are dropped.
     ///
-    /// The items of a step come nearly in group order (the pairs ascending, then the
-    /// particles against main-system bodies in particle order), so the stable sort by group
-    /// is a merge of a few runs.
+    /// A counting sort straight from the items (`entry` is called twice per item: once to
+    /// count its group, once to place it), so that no sorting scratch is allocated: the
+    /// entries of a dense medium weigh megabytes.
     pub fn rebuild(&mut self, groups: usize, count: usize, entry: impl Fn(usize) -> Option<Entry>) {
-        crate::buffers::clear_with_room(&mut self.entries, count);
-        self.entries.extend(
-            (0..count)
-                .filter_map(&entry)
-                .filter(|e| (e.group as usize) < groups),
-        );
-        self.entries.sort_by_key(|e| e.group);
-        self.start.clear();
-        self.start.resize(groups + 1, 0);
-        for e in &self.entries {
-            self.start[e.group as usize + 1] += 1;
+        let kept = |k| entry(k).filter(|e| (e.group as usize) < groups);
+        let start = &mut self.start;
+        start.clear();
+        start.resize(groups + 1, 0);
+        for e in (0..count).filter_map(kept) {
+            start[e.group as usize + 1] += 1;
         }
         for g in 0..groups {
-            self.start[g + 1] += self.start[g];
+            start[g + 1] += start[g];
         }
+        let total = start[groups] as usize;
+        crate::buffers::clear_with_room(&mut self.entries, total);
+        if let Some(any) = (0..count).find_map(kept) {
+            self.entries.resize(total, any);
+        }
+        // start[g] runs from the start of g's entries to their end while they are placed, and
+        // is then where g + 1's start: shifted by one, the groups' starts again
+        for e in (0..count).filter_map(kept) {
+            let at = &mut start[e.group as usize];
+            self.entries[*at as usize] = e;
+            *at += 1;
+        }
+        start.copy_within(0..groups, 1);
+        start[0] = 0;
     }
 
     /// Overwrites the values in place when the items that carry one are exactly the entries:
