@@ -138,4 +138,25 @@ mod tests {
         assert_eq!(r.rows(), &[vec![0.0, 1.0], vec![0.1, 0.25]]);
         std::fs::remove_dir_all(dir).ok();
     }
+
+    #[test]
+    fn a_failed_streamed_write_keeps_the_old_file_and_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("ballast-atomic-{}", std::process::id()));
+        let p = dir.join("state.mbs");
+        write_atomic(&p, b"good state").unwrap();
+        let failed = write_atomic_with(&p, |w| {
+            w.write_all(b"half of a new st")?;
+            Err(std::io::Error::other("the disk is full"))
+        });
+        assert_eq!(failed.unwrap_err().to_string(), "the disk is full");
+        assert_eq!(fs::read(&p).unwrap(), b"good state");
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["state.mbs"], "no temporary file is left behind");
+        write_atomic_with(&p, |w| w.write_all(b"new state")).unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"new state");
+        fs::remove_dir_all(dir).ok();
+    }
 }

@@ -701,20 +701,18 @@ impl Simulation {
                     // second-order prediction v_n + h a_n of the end velocity
                     let an = self.state.history.accel.as_ref().unwrap();
                     let (q, v) = (&self.state.q, &self.state.v);
-                    for i in 0..q.len() {
-                        qn[i] = q[i] + h * (v[i] + 0.5 * h * an[i]);
-                        vn[i] = v[i] + h * an[i];
-                    }
+                    par_update(&mut vn, &mut qn, |i, vn, qn| {
+                        *qn = q[i] + h * (v[i] + 0.5 * h * an[i]);
+                        *vn = v[i] + h * an[i];
+                    });
                     let ctx = self.ctx(t + h, h);
                     self.prepare_all(&ctx, &qn, &vn)?;
                     self.detect_all(&ctx, &qn, &vn)?;
                     self.forces(&ctx, &qn, &vn, &mut f)?;
                     stats.evaluations += 1;
                     self.inverse_mass(&qn, &vn, &f, &mut a)?;
-                    let an = self.state.history.accel.as_ref().unwrap();
-                    for i in 0..qn.len() {
-                        vn[i] = self.state.v[i] + 0.5 * h * (an[i] + a[i]);
-                    }
+                    let (an, v) = (self.state.history.accel.as_ref().unwrap(), &self.state.v);
+                    par_map(&mut vn, |i| v[i] + 0.5 * h * (an[i] + a[i]));
                 }
             }
             Ok::<(), CoreError>(())
@@ -1092,7 +1090,6 @@ fn history_value(state: &State, target: f64, h: f64) -> Option<HistoryValue<'_>>
 /// threads as on one.
 const PARALLEL_MIN: usize = 196_608;
 
-// (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors
 // sets every entry to zero (on all threads for long vectors: the force vector of a large
 // medium is cleared at every evaluation)
 fn zero(x: &mut [f64]) {
@@ -1104,6 +1101,22 @@ fn zero(x: &mut [f64]) {
     }
 }
 
+// x[i] = f(i), elementwise, on all threads for long vectors
+fn par_map(x: &mut [f64], f: impl Fn(usize) -> f64 + Sync) {
+    use rayon::prelude::*;
+    if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
+        x.par_iter_mut()
+            .enumerate()
+            .with_min_len(PARALLEL_MIN / 4)
+            .for_each(|(i, x)| *x = f(i));
+    } else {
+        for (i, x) in x.iter_mut().enumerate() {
+            *x = f(i);
+        }
+    }
+}
+
+// (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors
 fn par_update(vn: &mut [f64], qn: &mut [f64], f: impl Fn(usize, &mut f64, &mut f64) + Sync) {
     use rayon::prelude::*;
     if vn.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
