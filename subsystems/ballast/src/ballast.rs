@@ -994,7 +994,7 @@ impl Ballast {
     pub fn body_reactions(&self, nbodies: usize) -> Vec<Wrench2> {
         let mut w = vec![Wrench2::ZERO; nbodies];
         for (c, r) in self.contacts.iter().zip(&self.results) {
-            for (b, g) in [(c.v, r.on_v), (c.e, r.on_e)] {
+            for (b, g) in [(c.v, r.on_v), (c.e, r.on_e())] {
                 if let BodyRef::Body(k) = b
                     && (k as usize) < nbodies
                 {
@@ -1475,7 +1475,7 @@ impl Subsystem for Ballast {
         let per_particle = |(i, fi): (usize, &mut [f64])| {
             for &(k, on_v) in &incidence[start[i] as usize..start[i + 1] as usize] {
                 let r = &results[k as usize];
-                let w = if on_v { &r.on_v } else { &r.on_e };
+                let w = if on_v { r.on_v } else { r.on_e() };
                 fi[0] += w[0];
                 fi[1] += w[1];
                 fi[2] += w[2];
@@ -1504,7 +1504,7 @@ impl Subsystem for Ballast {
         // reactions on main-system bodies
         for &k in &self.body_contacts {
             let (c, r) = (&self.contacts[k as usize], &self.results[k as usize]);
-            for (b, w) in [(c.v, r.on_v), (c.e, r.on_e)] {
+            for (b, w) in [(c.v, r.on_v), (c.e, r.on_e())] {
                 if let BodyRef::Body(j) = b {
                     loads.add(
                         bodies[j as usize].body,
@@ -1810,7 +1810,7 @@ mod tests {
     #[test]
     fn contact_records_and_their_forces_keep_their_documented_sizes() {
         assert!(std::mem::size_of::<Contact>() <= 96);
-        assert!(std::mem::size_of::<ContactForces>() <= 120);
+        assert!(std::mem::size_of::<ContactForces>() <= 104);
     }
 
     #[test]

@@ -212,12 +212,15 @@ impl From<&LawOutput> for LawForces {
 }
 
 /// The generalized forces of one contact: on V and on E, each `(F_u, F_w, M)` (N, N m).
+///
+/// The force on E is the negation of the force on V (Newton's third law, exact in floating
+/// point), so only E's moment is kept: [`ContactForces::on_e`] rebuilds the rest.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForces {
     /// On the vertex body.
     pub on_v: [f64; 3],
-    /// On the edge body.
-    pub on_e: [f64; 3],
+    /// The moment on the edge body about its centre of mass (N m).
+    pub e_moment: f64,
     /// The law's forces and the history to commit.
     pub law: LawForces,
     /// Penetration (m).
@@ -226,6 +229,14 @@ pub struct ContactForces {
     pub normal: Vec2,
     /// Application point relative to V's centre (m).
     pub r_v: Vec2,
+}
+
+impl ContactForces {
+    /// On the edge body: `(-F_u, -F_w, M_E)` with `F` the force on the vertex body.
+    #[inline]
+    pub fn on_e(&self) -> [f64; 3] {
+        [-self.on_v[0], -self.on_v[1], self.e_moment]
+    }
 }
 
 #[inline]
@@ -294,9 +305,10 @@ pub fn forces(
     }
     let (_, _, out) = evaluate(law, k, &f, tv, te, history, h);
     let (on_v, on_e) = wrenches(&f, out.normal, out.tangential);
+    debug_assert!((0..2).all(|k| on_e[k].to_bits() == (-on_v[k]).to_bits()));
     ContactForces {
         on_v,
-        on_e,
+        e_moment: on_e[2],
         law: LawForces::from(&out),
         penetration: f.delta,
         normal: f.n.val(),
@@ -418,7 +430,7 @@ mod tests {
                 h,
             );
             [
-                f.on_v[0], f.on_v[1], f.on_v[2], f.on_e[0], f.on_e[1], f.on_e[2],
+                f.on_v[0], f.on_v[1], f.on_v[2], f.on_e()[0], f.on_e()[1], f.on_e()[2],
             ]
         };
         let u0 = [pv[0], pv[1], pv[2], pe[0], pe[1], pe[2]];
@@ -594,11 +606,11 @@ mod tests {
             1e-4,
         );
         assert!(f.law.normal > 0.0);
-        assert_eq!(f.on_v[0], -f.on_e[0]);
-        assert_eq!(f.on_v[1], -f.on_e[1]);
+        assert_eq!(f.on_v[0], -f.on_e()[0]);
+        assert_eq!(f.on_v[1], -f.on_e()[1]);
         // total moment about the origin vanishes: M_v + r_cv x F + M_e + r_ce x (-F) = 0
         let fv = Vec2::new(f.on_v[0], f.on_v[1]);
-        let total = f.on_v[2] + mbs_core::math::cross(pv.pos.val(), fv) + f.on_e[2]
+        let total = f.on_v[2] + mbs_core::math::cross(pv.pos.val(), fv) + f.on_e()[2]
             - mbs_core::math::cross(pe.pos.val(), fv);
         assert!(total.abs() < 1e-12 * fv.norm());
     }
