@@ -117,7 +117,7 @@ impl Canvas {
             ShapeKind::Polygon => {
                 let w: Vec<Vec2> = d
                     .shape
-                    .vertices
+                    .vertices()
                     .iter()
                     .map(|p| d.pose.transform_point(*p))
                     .collect();

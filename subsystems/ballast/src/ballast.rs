@@ -148,8 +148,9 @@ pub struct NewParticle {
 
 /// The layout of [`Snapshot`]: 2 since the shapes no longer store their edge directions, 3
 /// since the broad phase is saved as its boxes alone, 4 since the shapes say whether they are
-/// convex, 5 since they no longer store their edge lengths.
-const SNAPSHOT_VERSION: u32 = 5;
+/// convex, 5 since they no longer store their edge lengths, 6 since they keep their vertices,
+/// normals and bisectors in one array.
+const SNAPSHOT_VERSION: u32 = 6;
 
 // Saved from borrowed arrays (no copy of the medium beside its bytes), read back as owned.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -543,9 +544,9 @@ impl Ballast {
             (ShapeKind::Polygon, ShapeKind::Polygon) => {
                 let (i, k) = (cp.vertex as usize, cp.edge as usize);
                 Geometry::VertexEdge {
-                    rho: vs.vertices[i],
-                    q: es.vertices[k],
-                    n: es.normals[k],
+                    rho: vs.vertices()[i],
+                    q: es.vertices()[k],
+                    n: es.normals()[k],
                 }
             }
             (ShapeKind::Disk, ShapeKind::Polygon) => {
@@ -553,22 +554,22 @@ impl Ballast {
                     let k = cp.edge as usize;
                     Geometry::DiskEdge {
                         radius: vs.radius,
-                        q: es.vertices[k],
-                        n: es.normals[k],
+                        q: es.vertices()[k],
+                        n: es.normals()[k],
                     }
                 } else {
                     // the polygon vertex nearest to the contact point
                     let local = e_pose.inverse_transform_point(cp.point);
                     let k = (0..es.len())
                         .min_by(|&a, &b| {
-                            (es.vertices[a] - local)
+                            (es.vertices()[a] - local)
                                 .norm_squared()
-                                .total_cmp(&(es.vertices[b] - local).norm_squared())
+                                .total_cmp(&(es.vertices()[b] - local).norm_squared())
                         })
                         .unwrap_or(0);
                     Geometry::DiskVertex {
                         radius: vs.radius,
-                        vertex: es.vertices[k],
+                        vertex: es.vertices()[k],
                     }
                 }
             }
@@ -782,14 +783,14 @@ impl Ballast {
     // the edge's line by less than the inscribed radius, within the edge's extent widened by
     // the sensitivity depth.
     fn under_edge(es: &Shape, k: usize, local: Vec2) -> bool {
-        let d = local - es.vertices[k];
-        let depth = -d.dot(&es.normals[k]);
+        let d = local - es.vertices()[k];
+        let depth = -d.dot(&es.normals()[k]);
         let along = d.dot(&es.edge_dir(k));
         depth > 0.0
             && depth < es.inscribed_radius
             && along >= -es.delta
             && along <= es.edge_length(k) + es.delta
-            && mbs_core::geometry::point_in_polygon(&es.vertices, local)
+            && mbs_core::geometry::point_in_polygon(es.vertices(), local)
     }
 
     // The edge of a vertex contact. The sensitivity areas give the edge of smallest depth;
@@ -821,12 +822,12 @@ impl Ballast {
         let c = fv.cos * fe.cos + fv.sin * fe.sin;
         let s = fv.sin * fe.cos - fv.cos * fe.sin;
         let own = [
-            mbs_core::math::rotate_sc(vs.normals[(v + nv - 1) % nv], s, c),
-            mbs_core::math::rotate_sc(vs.normals[v], s, c),
+            mbs_core::math::rotate_sc(vs.normals()[(v + nv - 1) % nv], s, c),
+            mbs_core::math::rotate_sc(vs.normals()[v], s, c),
         ];
         let facing = |k: usize| {
             own.iter()
-                .map(|a| -a.dot(&es.normals[k]))
+                .map(|a| -a.dot(&es.normals()[k]))
                 .fold(f64::NEG_INFINITY, f64::max)
         };
         // the cheap facing test before the point-in-polygon one
@@ -1272,7 +1273,7 @@ impl Subsystem for Ballast {
             .map(|(cb, bshape)| {
                 let bpose = Pose2::new(cb.com, cb.frame.angle);
                 let world: Vec<Vec2> = bshape
-                    .vertices
+                    .vertices()
                     .iter()
                     .map(|p| bpose.transform_point(*p))
                     .collect();
@@ -1372,18 +1373,18 @@ impl Subsystem for Ballast {
                 continue;
             }
             let geometry = Geometry::VertexEdge {
-                rho: vshape.vertices[i],
-                q: eshape.vertices[j],
-                n: eshape.normals[j],
+                rho: vshape.vertices()[i],
+                q: eshape.vertices()[j],
+                n: eshape.normals()[j],
             };
-            let p = vpose.transform_point(vshape.vertices[i]);
+            let p = vpose.transform_point(vshape.vertices()[i]);
             let local = epose.inverse_transform_point(p);
             let pv = Pose::new(vpose.pos.x, vpose.pos.y, vpose.angle);
             let pe = Pose::new(epose.pos.x, epose.pos.y, epose.angle);
             let depth = contact::frame(&geometry, &pv, &pe).delta;
             if depth > 0.0
                 && depth < eshape.inscribed_radius
-                && mbs_core::geometry::point_in_polygon(&eshape.vertices, local)
+                && mbs_core::geometry::point_in_polygon(eshape.vertices(), local)
             {
                 let pair = match (v, e) {
                     (BodyRef::Body(b), _) | (_, BodyRef::Body(b)) => {

@@ -430,7 +430,12 @@ mod tests {
                 h,
             );
             [
-                f.on_v[0], f.on_v[1], f.on_v[2], f.on_e()[0], f.on_e()[1], f.on_e()[2],
+                f.on_v[0],
+                f.on_v[1],
+                f.on_v[2],
+                f.on_e()[0],
+                f.on_e()[1],
+                f.on_e()[2],
             ]
         };
         let u0 = [pv[0], pv[1], pv[2], pe[0], pe[1], pe[2]];

@@ -514,7 +514,7 @@ impl RealizedStats {
             corners_cut += p.corners_cut;
             redraws += p.redraws;
             if p.shape.kind == ShapeKind::Polygon {
-                for a in interior_angles(&p.shape.vertices) {
+                for a in interior_angles(p.shape.vertices()) {
                     min_angle = min_angle.min(a.to_degrees());
                     max_angle = max_angle.max(a.to_degrees());
                 }

@@ -186,11 +186,11 @@ pub fn place(
 
 /// The axis-aligned bounding box of a shape in its own frame (m).
 pub fn bbox(shape: &crate::Shape) -> (Vec2, Vec2) {
-    if shape.vertices.is_empty() {
+    if shape.vertices().is_empty() {
         let r = Vec2::new(shape.radius, shape.radius);
         (shape.centroid - r, shape.centroid + r)
     } else {
-        mbs_core::geometry::bounds(&shape.vertices)
+        mbs_core::geometry::bounds(shape.vertices())
     }
 }
 
@@ -227,8 +227,8 @@ pub fn check_no_overlap(particles: &[NewParticle]) -> Result<(), BallastError> {
         );
         // two polygons can also cross with no vertex inside the other (a '+')
         let overlap = !pts.is_empty()
-            || (!pa.shape.vertices.is_empty()
-                && !pb.shape.vertices.is_empty()
+            || (!pa.shape.vertices().is_empty()
+                && !pb.shape.vertices().is_empty()
                 && edges_cross(
                     &narrow::oracle::placed_vertices(&pa.shape, &pa.pose),
                     &narrow::oracle::placed_vertices(&pb.shape, &pb.pose),

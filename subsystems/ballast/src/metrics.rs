@@ -53,7 +53,7 @@ pub fn world_polygon(shape: &Shape, q: &[f64], i: usize) -> Option<Vec<Vec2>> {
     let pose = Pose2::new(Vec2::new(q[3 * i], q[3 * i + 1]), q[3 * i + 2]);
     Some(
         shape
-            .vertices
+            .vertices()
             .iter()
             .map(|p| pose.transform_point(*p))
             .collect(),

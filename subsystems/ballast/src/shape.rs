@@ -26,13 +26,9 @@ pub struct Shape {
     pub kind: ShapeKind,
     /// Disk radius, or for a polygon the bounding radius about the frame origin (m).
     pub radius: f64,
-    /// Vertices `rho_i`, counter-clockwise, in the shape frame (m) (nv; empty for a disk).
-    pub vertices: Vec<Vec2>,
-    /// Outward unit edge normals `n_i = (e_i.y, -e_i.x)` (nv), where `e_i` is the unit
-    /// direction from vertex `i` to `i+1` ([`Shape::edge_dir`]).
-    pub normals: Vec<Vec2>,
-    /// Unit outward corner bisectors `b_i` (nv).
-    pub bisectors: Vec<Vec2>,
+    // the vertices, then the normals, then the bisectors (3 nv): one allocation per shape
+    // (see the accessors)
+    corners: Vec<Vec2>,
     /// True for a convex polygon (to within round-off of its size): a point is then inside
     /// exactly when it lies strictly below every edge line, so the narrow phase stops testing a
     /// vertex at the first edge line it is above. False for a disk.
@@ -50,12 +46,33 @@ pub struct Shape {
 }
 
 impl Shape {
+    /// Vertices `rho_i`, counter-clockwise, in the shape frame (m) (nv; empty for a disk).
+    #[inline]
+    pub fn vertices(&self) -> &[Vec2] {
+        &self.corners[..self.len()]
+    }
+
+    /// Outward unit edge normals `n_i = (e_i.y, -e_i.x)` (nv), where `e_i` is the unit
+    /// direction from vertex `i` to `i+1` ([`Shape::edge_dir`]).
+    #[inline]
+    pub fn normals(&self) -> &[Vec2] {
+        let n = self.len();
+        &self.corners[n..2 * n]
+    }
+
+    /// Unit outward corner bisectors `b_i` (nv).
+    #[inline]
+    pub fn bisectors(&self) -> &[Vec2] {
+        let n = self.len();
+        &self.corners[2 * n..]
+    }
+
     /// The unit direction `e_i` of edge `i`, from vertex `i` to `i + 1`: `perp(n_i) =
     /// (-n_i.y, n_i.x)`, exactly the direction the normal was made from (kept implicit: one
     /// array less per particle).
     #[inline]
     pub fn edge_dir(&self, i: usize) -> Vec2 {
-        let n = self.normals[i];
+        let n = self.normals()[i];
         Vec2::new(-n.y, n.x)
     }
 
@@ -63,9 +80,9 @@ impl Shape {
     /// normals were, so it has the same bits as a stored value (one array less per particle).
     #[inline]
     pub fn edge_length(&self, i: usize) -> f64 {
-        let n = self.vertices.len();
+        let n = self.vertices().len();
         let next = if i + 1 == n { 0 } else { i + 1 };
-        (self.vertices[next] - self.vertices[i]).norm()
+        (self.vertices()[next] - self.vertices()[i]).norm()
     }
 
     /// A polygon shape from counter-clockwise vertices given in the shape frame (kept as given:
@@ -90,7 +107,7 @@ impl Shape {
             lengths.push(l);
         }
         // the outward bisector of corner i bisects the normals of the two edges meeting there
-        let bisectors = (0..n)
+        let bisectors: Vec<Vec2> = (0..n)
             .map(|i| {
                 let s = normals[(i + n - 1) % n] + normals[i];
                 let len = s.norm();
@@ -126,9 +143,7 @@ impl Shape {
         Ok(Shape {
             kind: ShapeKind::Polygon,
             radius: poly.bounding_radius(),
-            vertices: v,
-            normals,
-            bisectors,
+            corners: [v, normals, bisectors].concat(),
             convex,
             inscribed_radius: r_in,
             delta: sa_depth_ratio * r_in,
@@ -158,9 +173,7 @@ impl Shape {
         Shape {
             kind: ShapeKind::Disk,
             radius,
-            vertices: Vec::new(),
-            normals: Vec::new(),
-            bisectors: Vec::new(),
+            corners: Vec::new(),
             convex: false,
             inscribed_radius: radius,
             delta: sa_depth_ratio * radius,
@@ -171,12 +184,13 @@ impl Shape {
     }
 
     /// Number of vertices (0 for a disk).
+    #[inline]
     pub fn len(&self) -> usize {
-        self.vertices.len()
+        self.corners.len() / 3
     }
 
     /// True for a disk.
     pub fn is_empty(&self) -> bool {
-        self.vertices.is_empty()
+        self.corners.is_empty()
     }
 }

@@ -124,7 +124,7 @@ fn bits(shapes: &[GeneratedParticle]) -> Vec<u64> {
     for p in shapes {
         out.push(p.shape.area.to_bits());
         out.push(p.shape.radius.to_bits());
-        for v in &p.shape.vertices {
+        for v in p.shape.vertices() {
             out.push(v.x.to_bits());
             out.push(v.y.to_bits());
         }
@@ -135,11 +135,11 @@ fn bits(shapes: &[GeneratedParticle]) -> Vec<u64> {
 // the checks every generated polygon must pass; `size` scales the tolerances
 fn assert_valid_polygon(shape: &Shape, convex: bool, min_angle_deg: f64) {
     assert_eq!(shape.kind, ShapeKind::Polygon);
-    let poly = Polygon::new(shape.vertices.clone()).expect("a simple CCW polygon");
+    let poly = Polygon::new(shape.vertices().to_vec()).expect("a simple CCW polygon");
     if convex {
-        assert!(poly.is_convex(), "not convex: {:?}", shape.vertices);
+        assert!(poly.is_convex(), "not convex: {:?}", shape.vertices());
     }
-    for a in interior_angles(&shape.vertices) {
+    for a in interior_angles(shape.vertices()) {
         assert!(
             a.to_degrees() >= min_angle_deg * (1.0 - 1e-6),
             "corner of {} deg left below {min_angle_deg}",
@@ -425,7 +425,7 @@ fn generated_polygons_are_ccw_simple_and_convex_when_asked() {
         s.irregularity = 2.0;
         s.random_orientation = true;
         for p in generate(&s, 300, u64::from(vertices)) {
-            assert!(mbs_core::geometry::signed_area(&p.shape.vertices) > 0.0);
+            assert!(mbs_core::geometry::signed_area(p.shape.vertices()) > 0.0);
             assert_valid_polygon(&p.shape, true, s.min_corner_angle_deg);
         }
     }
@@ -440,7 +440,7 @@ fn non_convex_statistics_can_give_non_convex_simple_polygons() {
     let mut non_convex = 0;
     for p in &particles {
         assert_valid_polygon(&p.shape, false, s.min_corner_angle_deg);
-        if !Polygon::new(p.shape.vertices.clone())
+        if !Polygon::new(p.shape.vertices().to_vec())
             .expect("simple")
             .is_convex()
         {
@@ -506,7 +506,7 @@ fn unrotated_bounding_box_is_exactly_the_cell_size_without_cuts() {
         s.min_corner_angle_deg = 0.0;
         for p in generate(&s, 200, 3) {
             let (w, h) = cell_size(&s, &p);
-            let (lo, hi) = bounds(&p.shape.vertices);
+            let (lo, hi) = bounds(p.shape.vertices());
             assert!(
                 ((hi.x - lo.x) - w).abs() <= 1e-12 * w,
                 "width {} vs {w}",
@@ -534,7 +534,7 @@ fn unrotated_bounding_box_shrinks_only_by_the_corner_cuts() {
         let diag = w.hypot(h);
         // each side moves in by at most c d (1 + 2c + (2c)^2 + ...) with d <= the diagonal
         let slack = c * diag / (1.0 - 2.0 * c);
-        let (lo, hi) = bounds(&p.shape.vertices);
+        let (lo, hi) = bounds(p.shape.vertices());
         let (bw, bh) = (hi.x - lo.x, hi.y - lo.y);
         assert!(
             bw <= w * (1.0 + 1e-12) && bw >= w - 2.0 * slack,
@@ -561,7 +561,7 @@ fn mass_properties_equal_a_triangulation_from_the_vertex_mean() {
     s.convex = false;
     s.random_orientation = true;
     for p in generate(&s, 200, 9) {
-        let (area, centroid, polar) = fan_properties(&p.shape.vertices);
+        let (area, centroid, polar) = fan_properties(p.shape.vertices());
         let size = p.shape.radius;
         assert!((p.shape.area - area).abs() <= 1e-12 * area, "area");
         assert!(
@@ -620,7 +620,7 @@ fn test1_pentagons_are_regular_with_the_area_of_their_cell() {
         let scale = side / (hi.x - lo.x);
         let expected = unit_area * scale * scale;
         assert!((p.shape.area - expected).abs() <= 1e-12 * expected);
-        assert_eq!(p.shape.vertices.len(), 5);
+        assert_eq!(p.shape.vertices().len(), 5);
         assert_eq!(p.corners_cut, 0, "108-degree corners are not cut");
     }
 }
@@ -640,20 +640,20 @@ fn test2_realizes_1_to_6_squares_to_disks_with_true_squares_and_true_disks() {
         match p.fraction {
             0 => {
                 assert_eq!(p.shape.kind, ShapeKind::Polygon);
-                assert_eq!(p.shape.vertices.len(), 4);
+                assert_eq!(p.shape.vertices().len(), 4);
                 assert_eq!(p.corners_cut, 0);
                 assert!(
                     (p.shape.area - 4e-6).abs() <= 1e-12 * 4e-6,
                     "{}",
                     p.shape.area
                 );
-                for a in interior_angles(&p.shape.vertices) {
+                for a in interior_angles(p.shape.vertices()) {
                     assert!((a.to_degrees() - 90.0).abs() < 1e-9);
                 }
             }
             1 => {
                 assert_eq!(p.shape.kind, ShapeKind::Disk);
-                assert!(p.shape.vertices.is_empty());
+                assert!(p.shape.vertices().is_empty());
                 assert!((p.shape.radius - 0.285e-3).abs() <= 1e-15 * 0.285e-3);
                 let area = std::f64::consts::PI * 0.285e-3 * 0.285e-3;
                 assert!((p.shape.area - area).abs() <= 1e-14 * area);
@@ -721,8 +721,8 @@ fn regular_pentagon_has_equal_edges_108_degree_angles_and_consistent_contact_dat
     assert_eq!(sh.len(), 5);
     let l0 = sh.edge_length(0);
     for i in 0..5 {
-        let next = sh.vertices[(i + 1) % 5];
-        let edge = next - sh.vertices[i];
+        let next = sh.vertices()[(i + 1) % 5];
+        let edge = next - sh.vertices()[i];
         assert!((sh.edge_length(i) - l0).abs() <= 1e-12 * l0, "edges equal");
         assert!(
             (edge.norm() - sh.edge_length(i)).abs() <= 1e-12 * l0,
@@ -734,23 +734,23 @@ fn regular_pentagon_has_equal_edges_108_degree_angles_and_consistent_contact_dat
         );
         assert!((sh.edge_dir(i).norm() - 1.0).abs() < 1e-12);
         assert!(
-            sh.normals[i].dot(&sh.edge_dir(i)).abs() < 1e-12,
+            sh.normals()[i].dot(&sh.edge_dir(i)).abs() < 1e-12,
             "normals orthogonal"
         );
-        assert!((sh.normals[i].norm() - 1.0).abs() < 1e-12);
+        assert!((sh.normals()[i].norm() - 1.0).abs() < 1e-12);
         // outward: the centroid (origin) is behind every edge
-        assert!(sh.normals[i].dot(&sh.vertices[i]) > 0.0);
-        let b = sh.bisectors[i];
-        let (before, after) = (sh.normals[(i + 4) % 5].dot(&b), sh.normals[i].dot(&b));
+        assert!(sh.normals()[i].dot(&sh.vertices()[i]) > 0.0);
+        let b = sh.bisectors()[i];
+        let (before, after) = (sh.normals()[(i + 4) % 5].dot(&b), sh.normals()[i].dot(&b));
         assert!((b.norm() - 1.0).abs() < 1e-12, "unit bisector");
         assert!(
             (before - after).abs() < 1e-12 && after > 0.0,
             "bisector splits the corner"
         );
         // for a regular polygon the bisector points from the centre through the vertex
-        assert!(cross(b, sh.vertices[i]).abs() <= 1e-12 * sh.radius);
+        assert!(cross(b, sh.vertices()[i]).abs() <= 1e-12 * sh.radius);
     }
-    for a in interior_angles(&sh.vertices) {
+    for a in interior_angles(sh.vertices()) {
         assert!((a.to_degrees() - 108.0).abs() < 1e-9);
     }
     // the inscribed radius is the apothem, and delta follows sa_depth_ratio
@@ -820,7 +820,7 @@ fn per_fraction_overrides_replace_the_global_keys() {
     let (mut areas, mut rotated) = (Vec::new(), 0);
     for p in &particles {
         let (w, h) = cell_size(&s, p);
-        let (lo, hi) = bounds(&p.shape.vertices);
+        let (lo, hi) = bounds(p.shape.vertices());
         if p.fraction == 0 {
             assert!(
                 (p.shape.area - w * h).abs() <= 1e-12 * w * h,
@@ -893,15 +893,15 @@ proptest! {
         s.convex = convex;
         s.min_corner_angle_deg = limit;
         for p in generate(&s, 8, seed) {
-            let poly = Polygon::new(p.shape.vertices.clone());
+            let poly = Polygon::new(p.shape.vertices().to_vec());
             prop_assert!(poly.is_ok(), "{:?}", poly);
             if convex {
                 prop_assert!(poly.expect("checked").is_convex());
             }
-            for a in interior_angles(&p.shape.vertices) {
+            for a in interior_angles(p.shape.vertices()) {
                 prop_assert!(a.to_degrees() >= limit * (1.0 - 1e-6));
             }
-            let (lo, hi) = bounds(&p.shape.vertices);
+            let (lo, hi) = bounds(p.shape.vertices());
             prop_assert!(hi.x - lo.x <= width * (1.0 + 1e-12));
             prop_assert!(hi.y - lo.y <= width * aspect * (1.0 + 1e-12));
         }
@@ -918,7 +918,7 @@ proptest! {
         s.convex = false;
         s.random_orientation = true;
         for p in generate(&s, 8, seed) {
-            prop_assert!(Polygon::new(p.shape.vertices.clone()).is_ok());
+            prop_assert!(Polygon::new(p.shape.vertices().to_vec()).is_ok());
             prop_assert!(p.redraws < mbs_ballast::generate::MAX_DRAFTS);
         }
     }

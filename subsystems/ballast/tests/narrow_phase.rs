@@ -252,7 +252,7 @@ fn thin_wall_gives_the_normal_of_the_face_it_is_pressed_into() {
     assert_relative_eq!(wall.delta, 0.001, max_relative = 1e-12);
     let pentagon = regular(5, 0.05, -0.5 * PI);
     let low = pentagon
-        .vertices
+        .vertices()
         .iter()
         .enumerate()
         .min_by(|a, b| a.1.y.total_cmp(&b.1.y))

@@ -20,7 +20,7 @@ use mbs_core::{Pose2, Vec2};
 /// The world vertices of polygon `shape` placed at `pose` (m), counter-clockwise.
 pub fn placed_vertices(shape: &Shape, pose: &Pose2) -> Vec<Vec2> {
     shape
-        .vertices
+        .vertices()
         .iter()
         .map(|&v| pose.transform_point(v))
         .collect()

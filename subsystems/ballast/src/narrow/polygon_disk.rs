@@ -94,7 +94,7 @@ fn polygon_vs_disk(
     disk_side: Side,
     out: &mut Vec<ContactPoint>,
 ) {
-    debug_assert!(poly.vertices.len() < NO_FEATURE as usize);
+    debug_assert!(poly.vertices().len() < NO_FEATURE as usize);
     let r = disk.radius;
     let centre = pd.pos;
 
@@ -108,9 +108,9 @@ fn polygon_vs_disk(
     // the centre in the polygon's frame
     let fp = pp;
     let c = fp.local_point(centre);
-    let rho = poly.vertices.as_slice();
+    let rho = poly.vertices();
     let nv = rho.len();
-    let (nrm, bis) = (&poly.normals[..nv], &poly.bisectors[..nv]);
+    let (nrm, bis) = (&poly.normals()[..nv], &poly.bisectors()[..nv]);
     let next = |i: usize| if i + 1 == nv { 0 } else { i + 1 };
 
     // nearest feature (first strictly nearer one wins)

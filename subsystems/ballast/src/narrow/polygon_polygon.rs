@@ -97,22 +97,22 @@ fn vertices_in_edges(
     side: Side,
     out: &mut Vec<ContactPoint>,
 ) {
-    debug_assert!(v.vertices.len() < NO_FEATURE as usize);
-    debug_assert!(e.vertices.len() < NO_FEATURE as usize);
+    debug_assert!(v.vertices().len() < NO_FEATURE as usize);
+    debug_assert!(e.vertices().len() < NO_FEATURE as usize);
 
     // map from v's frame into e's: p_e = R_e^T (R_v rho + x_v - x_e)
     let c = fv.cos * fe.cos + fv.sin * fe.sin;
     let s = fv.sin * fe.cos - fv.cos * fe.sin;
     let t = fe.local_point(fv.pos);
 
-    let rho = e.vertices.as_slice();
-    let nrm = &e.normals[..rho.len()];
-    let bis = &e.bisectors[..rho.len()];
+    let rho = e.vertices();
+    let nrm = &e.normals()[..rho.len()];
+    let bis = &e.bisectors()[..rho.len()];
     let ne = rho.len();
     let r2 = e.radius * e.radius;
     let convex = e.convex;
 
-    'vertices: for (j, &q) in v.vertices.iter().enumerate() {
+    'vertices: for (j, &q) in v.vertices().iter().enumerate() {
         let p = Vec2::new(c * q.x - s * q.y + t.x, s * q.x + c * q.y + t.y);
 
         // a vertex outside e's bounding circle cannot be inside e
