@@ -26,16 +26,23 @@ pub fn write_atomic_with(
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    let written = (|| {
-        let mut f = std::io::BufWriter::new(fs::File::create(&tmp)?);
-        write(&mut f)?;
-        f.into_inner().map_err(|e| e.into_error())?.sync_all()
-    })();
-    if let Err(e) = written {
-        let _ = fs::remove_file(&tmp);
-        return Err(e);
+    // removes the temporary file unless it was renamed: after a failed write or rename, and
+    // when `write` panics
+    struct Temporary<'a>(&'a Path, bool);
+    impl Drop for Temporary<'_> {
+        fn drop(&mut self) {
+            if !self.1 {
+                let _ = fs::remove_file(self.0);
+            }
+        }
     }
-    fs::rename(&tmp, path)
+    let mut guard = Temporary(&tmp, false);
+    let mut f = std::io::BufWriter::new(fs::File::create(&tmp)?);
+    write(&mut f)?;
+    f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    fs::rename(&tmp, path)?;
+    guard.1 = true;
+    Ok(())
 }
 
 /// A CSV time series kept in memory and written atomically on [`Series::flush`].
@@ -157,6 +164,25 @@ mod tests {
         assert_eq!(names, ["state.mbs"], "no temporary file is left behind");
         write_atomic_with(&p, |w| w.write_all(b"new state")).unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"new state");
+        fs::remove_dir_all(dir).ok();
+    }
+
+    #[test]
+    fn a_failed_rename_or_a_panic_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("ballast-rename-{}", std::process::id()));
+        // a directory that is not empty cannot be replaced by a file
+        let p = dir.join("state.mbs");
+        fs::create_dir_all(p.join("occupied")).unwrap();
+        assert!(write_atomic_with(&p, |w| w.write_all(b"state")).is_err());
+        let panicked = std::panic::catch_unwind(|| {
+            let _ = write_atomic_with(&dir.join("other.mbs"), |_| panic!("a writer bug"));
+        });
+        assert!(panicked.is_err());
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["state.mbs"], "no temporary file is left behind");
         fs::remove_dir_all(dir).ok();
     }
 }

@@ -97,9 +97,7 @@ impl State {
     pub fn write_to<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
         w.write_all(STATE_MAGIC)?;
         w.write_all(&STATE_VERSION.to_le_bytes())?;
-        postcard::to_io(self, w)
-            .map(|_| ())
-            .map_err(std::io::Error::other)
+        write_postcard(self, &mut w)
     }
 
     /// Reads bytes written by [`State::to_bytes`].
@@ -132,19 +130,31 @@ impl State {
         count: usize,
         snapshots: impl FnOnce(&mut SnapshotStream<'_>) -> std::io::Result<()>,
     ) -> std::io::Result<()> {
+        // every field named, so that a field added to `State` fails to compile here rather
+        // than make the streamed bytes differ
+        let State {
+            t,
+            h,
+            q,
+            v,
+            layout,
+            history,
+            stats,
+            subsystems: _,
+        } = self;
         let head = StateHead {
-            t: self.t,
-            h: self.h,
-            q: &self.q,
-            v: &self.v,
-            layout: &self.layout,
-            history: &self.history,
-            stats: &self.stats,
+            t: *t,
+            h: *h,
+            q,
+            v,
+            layout,
+            history,
+            stats,
             snapshots: count as u64,
         };
         w.write_all(STATE_MAGIC)?;
         w.write_all(&STATE_VERSION.to_le_bytes())?;
-        postcard::to_io(&head, &mut *w).map_err(std::io::Error::other)?;
+        write_postcard(&head, &mut *w)?;
         snapshots(&mut SnapshotStream::new(w))
     }
 }
@@ -162,6 +172,41 @@ struct StateHead<'a> {
     history: &'a History,
     stats: &'a RunStats,
     snapshots: u64,
+}
+
+/// Writes `value` in postcard form into `w`, failing with the writer's own error: postcard
+/// reports any failed write as a full serialization buffer, which would turn "no space left on
+/// device" into a message about buffers.
+pub fn write_postcard<T: Serialize + ?Sized>(
+    value: &T,
+    w: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
+    // keeps the first error of the writer beneath
+    struct Keeping<'a> {
+        w: &'a mut dyn std::io::Write,
+        error: Option<std::io::Error>,
+    }
+    impl std::io::Write for Keeping<'_> {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            self.w.write(bytes).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::Interrupted {
+                    return e;
+                }
+                let told = std::io::Error::new(e.kind(), e.to_string());
+                self.error.get_or_insert(e);
+                told
+            })
+        }
+
+        fn flush(&mut self) -> std::io::Result<()> {
+            self.w.flush()
+        }
+    }
+    let mut keeping = Keeping { w, error: None };
+    match postcard::to_io(value, &mut keeping) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(keeping.error.unwrap_or_else(|| std::io::Error::other(e))),
+    }
 }
 
 /// The 64-bit FNV-1a hash of the bytes that `write` writes.

@@ -137,7 +137,7 @@ impl<'a> SnapshotStream<'a> {
         let mut counted = ByteCount(0);
         payload(&mut counted)?;
         let header = (kind, version, counted.0 as u64);
-        postcard::to_io(&header, &mut *self.w).map_err(std::io::Error::other)?;
+        crate::state::write_postcard(&header, &mut *self.w)?;
         let mut checked = ByteCount(0);
         payload(&mut Tee(&mut *self.w, &mut checked))?;
         if checked.0 != counted.0 {

@@ -1731,9 +1731,7 @@ impl Subsystem for Ballast {
         let history = self.live_history();
         let snap = self.snapshot(&history);
         out.write("ballast", SNAPSHOT_VERSION, &|w| {
-            postcard::to_io(&snap, w)
-                .map(|_| ())
-                .map_err(std::io::Error::other)
+            mbs_core::state::write_postcard(&snap, w)
         })
     }
 

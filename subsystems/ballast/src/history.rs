@@ -85,15 +85,17 @@ impl CommittedHistory {
         let start = &mut self.start;
         start.clear();
         start.resize(groups + 1, 0);
+        let mut any = None;
         for e in (0..count).filter_map(kept) {
             start[e.group as usize + 1] += 1;
+            any.get_or_insert(e);
         }
         for g in 0..groups {
             start[g + 1] += start[g];
         }
         let total = start[groups] as usize;
         crate::buffers::clear_with_room(&mut self.entries, total);
-        if let Some(any) = (0..count).find_map(kept) {
+        if let Some(any) = any {
             self.entries.resize(total, any);
         }
         // start[g] runs from the start of g's entries to their end while they are placed, and

@@ -113,6 +113,43 @@ fn a_streamed_checkpoint_is_the_snapshot_byte_for_byte() {
     assert_eq!(sim.state_hash(), snapshot.hash());
 }
 
+// a disk that is full after `room` bytes
+struct FullAfter(usize);
+
+impl std::io::Write for FullAfter {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        if bytes.len() > self.0 {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::StorageFull,
+                "no space left on device",
+            ));
+        }
+        self.0 -= bytes.len();
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_streamed_checkpoint_on_a_full_disk_fails_with_the_disks_error() {
+    let (model, params) = build(Method::SymplecticEuler, 60);
+    let mut sim = new_sim(&model, &params);
+    for _ in 0..50 {
+        sim.step().unwrap();
+    }
+    let total = sim.snapshot().to_bytes().len();
+    // in the state's head, in the main system's snapshot, in the medium's payload
+    for room in [5, 40, total / 2, total - 1] {
+        let e = sim.write_state(&mut FullAfter(room)).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::StorageFull, "{room}: {e}");
+        assert!(e.to_string().contains("no space left"), "{room}: {e}");
+    }
+    assert!(sim.write_state(&mut FullAfter(total)).is_ok());
+}
+
 #[test]
 fn fill_save_restore_continue_equals_uninterrupted() {
     for method in [Method::VelocityVerlet, Method::Park] {
