@@ -161,6 +161,17 @@ impl PileScene {
 
     /// The scene with modified parameters.
     pub fn simulation_with(&self, params: BallastParams, options: SimOptions) -> Simulation {
+        self.simulation_of(params, self.grains(), options)
+    }
+
+    /// The scene's box and model with other grains (for instance the scene's own, given
+    /// velocities).
+    pub fn simulation_of(
+        &self,
+        params: BallastParams,
+        grains: Vec<NewParticle>,
+        options: SimOptions,
+    ) -> Simulation {
         let bx = hard_box(&params, 0, 0);
         let parts = ModelParts {
             name: self.name(),
@@ -173,7 +184,7 @@ impl PileScene {
         };
         let model = Arc::new(Model::build(parts).expect("the scene's model is valid"));
         let mut b = Ballast::new(params).expect("the scene's parameters are valid");
-        b.add_particles(mbs_core::Coords { q: &[], v: &[] }, self.grains(), 0.0);
+        b.add_particles(mbs_core::Coords { q: &[], v: &[] }, grains, 0.0);
         Simulation::new(model, vec![Box::new(b)]).expect("the scene's options are valid")
     }
 }
