@@ -200,7 +200,7 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
     let mut results = Vec::new();
     for name in &scenes {
         PileScene::from_name(name).ok_or_else(|| anyhow!("unknown scene \"{name}\""))?;
-        for &threads in &args.thread_counts {
+        let child = |threads: usize| {
             let mut cmd = std::process::Command::new(&exe);
             cmd.arg("--threads")
                 .arg(threads.to_string())
@@ -216,33 +216,47 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
             if let Some(h) = args.step {
                 cmd.arg("--step").arg(h.to_string());
             }
-            // the fastest of the runs is the figure (the others were slowed by the machine),
-            // and every run must end in the same state
-            let mut best: Option<BenchResult> = None;
-            let mut slowest: f64 = 0.0;
-            for _ in 0..args.repeat.max(1) {
-                let out = cmd.output().context("running a benchmark child")?;
-                if !out.status.success() {
+            let out = cmd.output().context("running a benchmark child")?;
+            if !out.status.success() {
+                bail!(
+                    "{name} on {threads} threads failed: {}",
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            }
+            serde_json::from_slice::<BenchResult>(&out.stdout)
+                .with_context(|| format!("reading the figures of {name}"))
+        };
+        // the thread counts take turns in each round, so that a machine whose speed drifts
+        // slows them alike; the fastest of a count's runs is its figure (the others were
+        // slowed by the machine), and every run of every count must end in the same state
+        let counts = &args.thread_counts;
+        let mut best: Vec<Option<BenchResult>> = vec![None; counts.len()];
+        let mut slowest = vec![0.0f64; counts.len()];
+        for _ in 0..args.repeat.max(1) {
+            for (k, &threads) in counts.iter().enumerate() {
+                let r = child(threads)?;
+                if let Some(first) = best.iter().flatten().next()
+                    && first.state_hash != r.state_hash
+                {
                     bail!(
-                        "{name} on {threads} threads failed: {}",
-                        String::from_utf8_lossy(&out.stderr)
+                        "{name} ended in different states on {} and {threads} threads or in \
+                         two runs (hashes {} and {}): the run is not deterministic",
+                        first.threads,
+                        first.state_hash,
+                        r.state_hash
                     );
                 }
-                let r: BenchResult = serde_json::from_slice(&out.stdout)
-                    .with_context(|| format!("reading the figures of {name}"))?;
-                slowest = slowest.max(r.wall_seconds);
-                match &best {
-                    Some(b) if b.state_hash != r.state_hash => bail!(
-                        "{name} on {threads} threads ended in different states in two runs \
-                         (hashes {} and {}): the run is not deterministic",
-                        b.state_hash,
-                        r.state_hash
-                    ),
-                    Some(b) if b.wall_seconds <= r.wall_seconds => {}
-                    _ => best = Some(r),
+                slowest[k] = slowest[k].max(r.wall_seconds);
+                if best[k]
+                    .as_ref()
+                    .is_none_or(|b| r.wall_seconds < b.wall_seconds)
+                {
+                    best[k] = Some(r);
                 }
             }
-            let mut r = best.expect("at least one run");
+        }
+        for (b, slowest) in best.into_iter().zip(slowest) {
+            let mut r = b.expect("at least one run");
             r.runs = args.repeat.max(1);
             r.slowest_wall_seconds = slowest;
             eprintln!("{}", row(&r));

@@ -292,6 +292,22 @@ fn bench_repeats_report_the_fastest_run_and_the_slowest_wall_time() {
 }
 
 #[test]
+fn bench_rounds_of_thread_counts_give_a_row_per_count_in_the_same_state() {
+    let (_, v) =
+        bench_small_disk_pile("bench-rounds", &["--thread-counts", "1,2", "--repeat", "2"]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 2, "{v}");
+    assert_eq!(
+        (rows[0]["threads"].clone(), rows[1]["threads"].clone()),
+        (1.into(), 2.into())
+    );
+    for r in rows {
+        assert_eq!(r["runs"], 2, "{r}");
+    }
+    assert_eq!(rows[0]["state_hash"], rows[1]["state_hash"]);
+}
+
+#[test]
 fn bench_prints_figures_for_a_scene() {
     let (out, v) = bench_small_disk_pile("bench", &[]);
     assert!(
