@@ -12,7 +12,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// Like [`write_atomic`], with the contents streamed by `write` into a buffered writer, so
 /// that a large file (a checkpoint of a big medium) is never held in memory whole. If `write`
-/// fails, the temporary file is removed and the file at `path` is left as it was.
+/// fails or panics, or the rename fails, the temporary file is removed and the file at `path`
+/// is left as it was.
 pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
