@@ -94,14 +94,20 @@ fn small_fill_gives_the_same_state_hash_on_one_and_two_threads_and_on_repeats() 
     }
 }
 
+// the 60-particle fill after `steps` steps
+fn stepped(method: Method, steps: usize) -> Simulation {
+    let (model, params) = build(method, 60);
+    let mut sim = new_sim(&model, &params);
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
 #[test]
 fn a_streamed_checkpoint_is_the_snapshot_byte_for_byte() {
     // mid-fill, with contacts and their tangential histories (Park keeps past states too)
-    let (model, params) = build(Method::Park, 60);
-    let mut sim = new_sim(&model, &params);
-    for _ in 0..300 {
-        sim.step().unwrap();
-    }
+    let sim = stepped(Method::Park, 300);
     let snapshot = sim.snapshot();
     assert!(snapshot.subsystems[1].payload.len() > 60 * 100);
     let mut streamed = Vec::new();
@@ -135,11 +141,7 @@ impl std::io::Write for FullAfter {
 
 #[test]
 fn a_streamed_checkpoint_on_a_full_disk_fails_with_the_disks_error() {
-    let (model, params) = build(Method::SymplecticEuler, 60);
-    let mut sim = new_sim(&model, &params);
-    for _ in 0..50 {
-        sim.step().unwrap();
-    }
+    let sim = stepped(Method::SymplecticEuler, 50);
     let total = sim.snapshot().to_bytes().len();
     // in the state's head, in the main system's snapshot, in the medium's payload
     for room in [5, 40, total / 2, total - 1] {

@@ -750,30 +750,22 @@ fn polygon_polygon_call_cost_for_pentagons() {
 fn shapes_know_whether_they_are_convex() {
     assert!(regular(5, 0.01, 0.0).convex && rect(0.1, 0.005, 0.2).convex);
     // a straight-through vertex keeps a square convex
-    let with_collinear = Shape::polygon(
-        vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(0.5, 0.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(0.0, 1.0),
-        ],
+    let with_collinear = poly(
+        &[(0.0, 0.0), (0.5, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)],
         0.2,
-    )
-    .unwrap();
+    );
     assert!(with_collinear.convex);
-    let ell = Shape::polygon(
-        vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(2.0, 0.0),
-            Vec2::new(2.0, 1.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(1.0, 2.0),
-            Vec2::new(0.0, 2.0),
+    let ell = poly(
+        &[
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 2.0),
+            (0.0, 2.0),
         ],
         0.2,
-    )
-    .unwrap();
+    );
     assert!(!ell.convex);
     assert!(!Shape::disk(0.01, 0.2).convex);
 }
