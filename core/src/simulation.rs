@@ -45,6 +45,9 @@ struct Workspace {
     av: Vec<f64>,
     configured: bool,
     adaptive_next: Option<f64>,
+    // every entry of `q` and `v` is known to be finite (set by an explicit attempt, taken by
+    // `accept`)
+    known_finite: bool,
 }
 
 /// Why an attempt at a step failed (the step is then halved).
@@ -451,6 +454,44 @@ impl Simulation {
         )
     }
 
+    // (q, v) => a = M^-1 f for the explicit methods, after prepare_all: each subsystem sums
+    // and scales its own forces (in one pass where it can), then the main system, which takes
+    // the subsystems' reactions; the bits of `forces` followed by `inverse_mass`
+    fn accelerations(
+        &mut self,
+        ctx: &StepContext,
+        q: &[f64],
+        v: &[f64],
+        f: &mut [f64],
+        a: &mut [f64],
+    ) -> Result<(), CoreError> {
+        let ws = &mut self.ws;
+        ws.loads.reset(self.model.bodies.len());
+        for (i, s) in self.subsystems.iter_mut().enumerate() {
+            let r = ws.offsets[i + 1]..ws.offsets[i + 1] + ws.layout[i + 1];
+            s.accelerations(
+                ctx,
+                Coords {
+                    q: &q[r.clone()],
+                    v: &v[r.clone()],
+                },
+                &self.main,
+                &mut f[r.clone()],
+                &mut a[r],
+                &mut ws.loads,
+            )?;
+        }
+        let r0 = ws.offsets[0]..ws.offsets[0] + ws.layout[0];
+        let x = Coords {
+            q: &q[r0.clone()],
+            v: &v[r0.clone()],
+        };
+        zero(&mut f[r0.clone()]);
+        self.main
+            .load_forces(ctx, x, &(), &mut f[r0.clone()], &mut ws.loads)?;
+        self.main.apply_inverse_mass(x, &f[r0.clone()], &mut a[r0])
+    }
+
     fn jacobian(
         &mut self,
         ctx: &StepContext,
@@ -503,30 +544,6 @@ impl Simulation {
                 self.subsystems[i - 1].mass_times(x, &a[r.clone()], &mut out[r]);
             }
         }
-    }
-
-    fn inverse_mass(
-        &self,
-        q: &[f64],
-        v: &[f64],
-        f: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), CoreError> {
-        let ws = &self.ws;
-        for i in 0..ws.layout.len() {
-            let r = ws.offsets[i]..ws.offsets[i] + ws.layout[i];
-            let x = Coords {
-                q: &q[r.clone()],
-                v: &v[r.clone()],
-            };
-            if i == 0 {
-                self.main
-                    .apply_inverse_mass(x, &f[r.clone()], &mut out[r])?;
-            } else {
-                self.subsystems[i - 1].apply_inverse_mass(x, &f[r.clone()], &mut out[r])?;
-            }
-        }
-        Ok(())
     }
 
     // names the first non-finite coordinate
@@ -663,6 +680,8 @@ impl Simulation {
         let mut vn = std::mem::take(&mut self.ws.v);
         let mut stats = StepStats::default();
         let t = self.state.t;
+        // whether every new coordinate is finite, found by the update loops themselves
+        let mut finite = false;
         let result = (|| {
             match method {
                 Method::SymplecticEuler => {
@@ -673,11 +692,10 @@ impl Simulation {
                     let r = (|| {
                         self.prepare_all(&ctx, &q, &v)?;
                         self.detect_all(&ctx, &q, &v)?;
-                        self.forces(&ctx, &q, &v, &mut f)?;
-                        self.inverse_mass(&q, &v, &f, &mut a)
+                        self.accelerations(&ctx, &q, &v, &mut f, &mut a)
                     })();
                     stats.evaluations += 1;
-                    par_update(&mut vn, &mut qn, |i, vn, qn| {
+                    finite = par_update(&mut vn, &mut qn, |i, vn, qn| {
                         *vn = v[i] + h * a[i];
                         *qn = q[i] + h * *vn;
                     });
@@ -686,33 +704,41 @@ impl Simulation {
                     r?;
                 }
                 _ => {
-                    // kick-drift-kick; the first step needs the acceleration at t_n
+                    // kick-drift-kick; the first step needs the acceleration at t_n (kept
+                    // apart, so that a failed step leaves the state as it was)
+                    let mut first = None;
                     if self.state.history.accel.is_none() {
                         let ctx = self.ctx(t, h);
                         let (q, v) = (self.state.q.clone(), self.state.v.clone());
                         self.prepare_all(&ctx, &q, &v)?;
                         self.detect_all(&ctx, &q, &v)?;
-                        self.forces(&ctx, &q, &v, &mut f)?;
+                        self.accelerations(&ctx, &q, &v, &mut f, &mut a)?;
                         stats.evaluations += 1;
-                        self.inverse_mass(&q, &v, &f, &mut a)?;
-                        self.state.history.accel = Some(a.clone());
+                        first = Some(a.clone());
                     }
                     // drift with the half-step velocity; velocity-dependent forces see the
                     // second-order prediction v_n + h a_n of the end velocity
-                    let an = self.state.history.accel.as_ref().unwrap();
+                    let an = first
+                        .as_deref()
+                        .or(self.state.history.accel.as_deref())
+                        .unwrap();
                     let (q, v) = (&self.state.q, &self.state.v);
-                    par_update(&mut vn, &mut qn, |i, vn, qn| {
+                    let positions_finite = par_update(&mut vn, &mut qn, |i, vn, qn| {
                         *qn = q[i] + h * (v[i] + 0.5 * h * an[i]);
                         *vn = v[i] + h * an[i];
                     });
                     let ctx = self.ctx(t + h, h);
                     self.prepare_all(&ctx, &qn, &vn)?;
                     self.detect_all(&ctx, &qn, &vn)?;
-                    self.forces(&ctx, &qn, &vn, &mut f)?;
+                    self.accelerations(&ctx, &qn, &vn, &mut f, &mut a)?;
                     stats.evaluations += 1;
-                    self.inverse_mass(&qn, &vn, &f, &mut a)?;
-                    let (an, v) = (self.state.history.accel.as_ref().unwrap(), &self.state.v);
-                    par_map(&mut vn, |i| v[i] + 0.5 * h * (an[i] + a[i]));
+                    let an = first
+                        .as_deref()
+                        .or(self.state.history.accel.as_deref())
+                        .unwrap();
+                    let v = &self.state.v;
+                    finite =
+                        par_map(&mut vn, |i| v[i] + 0.5 * h * (an[i] + a[i])) && positions_finite;
                 }
             }
             Ok::<(), CoreError>(())
@@ -724,6 +750,7 @@ impl Simulation {
             self.ws.a = a;
             return Err(e);
         }
+        self.ws.known_finite = finite;
         Ok(Attempt::Accepted { a, stats })
     }
 
@@ -897,7 +924,11 @@ impl Simulation {
 
     // (q, v) in the workspace => state; history shift; end_step of every subsystem
     fn accept(&mut self, h: f64, a: Vec<f64>) -> Result<(), CoreError> {
-        self.check_finite(&self.ws.q, &self.ws.v)?;
+        // the explicit updates have checked their results on the way; a scan otherwise, and
+        // to name the first non-finite coordinate
+        if !std::mem::take(&mut self.ws.known_finite) {
+            self.check_finite(&self.ws.q, &self.ws.v)?;
+        }
         let method = self.model.options.method;
         // keep enough past points to interpolate the history after a change of step
         let keep = if method.history_len() > 0 {
@@ -1101,33 +1132,59 @@ fn zero(x: &mut [f64]) {
     }
 }
 
-// x[i] = f(i), elementwise, on all threads for long vectors
-fn par_map(x: &mut [f64], f: impl Fn(usize) -> f64 + Sync) {
+// x[i] = f(i), elementwise, on all threads for long vectors; true when every x[i] is finite
+// (checked in the same pass, which spares the step another read of the vector)
+fn par_map(x: &mut [f64], f: impl Fn(usize) -> f64 + Sync) -> bool {
     use rayon::prelude::*;
     if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
         x.par_iter_mut()
             .enumerate()
             .with_min_len(PARALLEL_MIN / 4)
-            .for_each(|(i, x)| *x = f(i));
+            .fold(
+                || true,
+                |finite, (i, x)| {
+                    *x = f(i);
+                    finite & x.is_finite()
+                },
+            )
+            .reduce(|| true, |a, b| a & b)
     } else {
+        let mut finite = true;
         for (i, x) in x.iter_mut().enumerate() {
             *x = f(i);
+            finite &= x.is_finite();
         }
+        finite
     }
 }
 
-// (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors
-fn par_update(vn: &mut [f64], qn: &mut [f64], f: impl Fn(usize, &mut f64, &mut f64) + Sync) {
+// (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors; true when every
+// vn[i] and qn[i] is finite
+fn par_update(
+    vn: &mut [f64],
+    qn: &mut [f64],
+    f: impl Fn(usize, &mut f64, &mut f64) + Sync,
+) -> bool {
     use rayon::prelude::*;
     if vn.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
         vn.par_iter_mut()
             .zip(qn.par_iter_mut())
             .enumerate()
             .with_min_len(PARALLEL_MIN / 4)
-            .for_each(|(i, (v, q))| f(i, v, q));
+            .fold(
+                || true,
+                |finite, (i, (v, q))| {
+                    f(i, v, q);
+                    finite & v.is_finite() & q.is_finite()
+                },
+            )
+            .reduce(|| true, |a, b| a & b)
     } else {
+        let mut finite = true;
         for (i, (v, q)) in vn.iter_mut().zip(qn.iter_mut()).enumerate() {
             f(i, v, q);
+            finite &= v.is_finite() & q.is_finite();
         }
+        finite
     }
 }

@@ -252,6 +252,25 @@ pub trait Subsystem: Send {
         out: &mut [f64],
     ) -> Result<(), CoreError>;
 
+    /// `a = M^-1 f`, with `f` the forces that [`Subsystem::load_forces`] adds to a zero
+    /// vector, for the explicit methods; the reactions go to `loads` as there. `f` is scratch
+    /// of the own length, whose contents are unspecified after the call. A subsystem with a
+    /// diagonal mass matrix overrides this to compute each body's sum and acceleration in one
+    /// pass, which must give the bits of the default.
+    fn accelerations(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        f: &mut [f64],
+        a: &mut [f64],
+        loads: &mut BodyLoads,
+    ) -> Result<(), CoreError> {
+        f.fill(0.0);
+        self.load_forces(ctx, x, env, f, loads)?;
+        self.apply_inverse_mass(x, f, a)
+    }
+
     /// After an accepted step ending at `x`: commit histories, create or remove bodies. When
     /// the topology changes, [`Subsystem::write_coordinates`] is asked for the new ones.
     fn end_step(

@@ -187,6 +187,15 @@ impl HotShape {
     }
 }
 
+/// What each particle's sum of loads becomes.
+#[derive(Clone, Copy)]
+enum Sums {
+    /// Added to the force vector (N, N m), as `Subsystem::load_forces` does.
+    AddedToForces,
+    /// Scaled by the inverse mass and inertia and written (m/s², rad/s²).
+    Accelerations,
+}
+
 /// The Ballast subsystem.
 pub struct Ballast {
     params: BallastParams,
@@ -222,6 +231,10 @@ pub struct Ballast {
     // the moved boxes found by each chunk of particles, when they are checked in parallel
     // (workspace kept from step to step)
     moved_parts: Vec<Vec<(usize, Aabb)>>,
+    // the particles whose box overlaps a main-system body's, found by the same pass as the
+    // moved boxes, and each chunk's share of them (workspace)
+    near_bodies: Vec<u32>,
+    near_parts: Vec<Vec<u32>>,
     // the contacts of each particle, in contact order: (contact, on its vertex side)
     incidence_start: Vec<u32>,
     incidence: Vec<(u32, bool)>,
@@ -312,6 +325,8 @@ impl Ballast {
             claimed: Vec::new(),
             moved: Vec::new(),
             moved_parts: Vec::new(),
+            near_bodies: Vec::new(),
+            near_parts: Vec::new(),
             incidence_start: Vec::new(),
             incidence: Vec::new(),
             body_contacts: Vec::new(),
@@ -975,6 +990,127 @@ impl Ballast {
         }
     }
 
+    // the contact forces at x, each particle's sum of them with gravity and the ground layer
+    // into `out` (as `sums` says), and the reactions on the main-system bodies into `loads`
+    fn sum_loads(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        out: &mut [f64],
+        loads: &mut BodyLoads,
+        sums: Sums,
+    ) {
+        let started = Instant::now();
+        self.update_poses(x.q);
+        let bodies = env.contact_bodies();
+        let body_state: Vec<(Pose<f64>, Twist)> = (0..bodies.len() as u32)
+            .map(|b| Self::body_pose(env, b))
+            .collect();
+        let law = &*self.law;
+        let h = ctx.h;
+        let poses = &self.poses;
+        let state = |r: BodyRef| match r {
+            BodyRef::Particle(i) => (poses[i as usize], Self::twist(x.v, i as usize)),
+            BodyRef::Body(b) => body_state[b as usize],
+        };
+        let mut results = std::mem::take(&mut self.results);
+        let this = &*self;
+        let evaluate = |c: &Contact| {
+            let (pv, tv) = state(c.v);
+            let (pe, te) = state(c.e);
+            contact::forces(
+                law,
+                &this.contact_constants(c),
+                &c.geometry,
+                &pv,
+                &pe,
+                &tv,
+                &te,
+                c.history,
+                h,
+            )
+        };
+        clear_with_room(&mut results, self.contacts.len());
+        if parallel(self.contacts.len()) {
+            self.contacts
+                .par_iter()
+                .with_min_len(512)
+                .map(evaluate)
+                .collect_into_vec(&mut results);
+        } else {
+            results.extend(self.contacts.iter().map(evaluate));
+        }
+        // each particle sums its own contacts in contact order, then gravity and the ground
+        // layer: the same bits on any number of threads
+        self.results = results;
+        let g = ctx.gravity;
+        let layer = self.params.ground_layer.clone();
+        let (start, incidence, results) = (&self.incidence_start, &self.incidence, &self.results);
+        let (info, mass) = (&self.info, &self.mass);
+        let (im, ij) = (&self.inv_mass, &self.inv_inertia);
+        let per_particle = |(i, out): (usize, &mut [f64])| {
+            // the same additions in the same order either way: a sum that starts at +0.0 is
+            // the force that `f +=` makes of a cleared vector
+            let mut fi = match sums {
+                Sums::AddedToForces => [out[0], out[1], out[2]],
+                Sums::Accelerations => [0.0; 3],
+            };
+            for &(k, on_v) in &incidence[start[i] as usize..start[i + 1] as usize] {
+                let r = &results[k as usize];
+                let w = if on_v { r.on_v } else { r.on_e() };
+                fi[0] += w[0];
+                fi[1] += w[1];
+                fi[2] += w[2];
+            }
+            if info[i].fed {
+                fi[0] += mass[i] * g.x;
+                fi[1] += mass[i] * g.y;
+            }
+            if let Some(l) = &layer
+                && x.q[3 * i + 1] < l.height
+            {
+                fi[0] -= l.damping * x.v[3 * i];
+                fi[1] -= l.damping * x.v[3 * i + 1];
+                fi[2] -= l.angular_damping * x.v[3 * i + 2];
+            }
+            match sums {
+                Sums::AddedToForces => out.copy_from_slice(&fi),
+                Sums::Accelerations => {
+                    out[0] = fi[0] * im[i];
+                    out[1] = fi[1] * im[i];
+                    out[2] = fi[2] * ij[i];
+                }
+            }
+        };
+        let n = self.len();
+        if parallel(n) {
+            out.par_chunks_mut(3)
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(per_particle);
+        } else {
+            out.chunks_mut(3).enumerate().for_each(per_particle);
+        }
+        // reactions on main-system bodies
+        for &k in &self.body_contacts {
+            let (c, r) = (&self.contacts[k as usize], &self.results[k as usize]);
+            for (b, w) in [(c.v, r.on_v), (c.e, r.on_e())] {
+                if let BodyRef::Body(j) = b {
+                    loads.add(
+                        bodies[j as usize].body,
+                        Wrench2 {
+                            force: Vec2::new(w[0], w[1]),
+                            moment: w[2],
+                        },
+                    );
+                }
+            }
+        }
+        self.phase_times.forces += started.elapsed().as_secs_f64();
+        self.phase_times.force_evaluations += 1;
+    }
+
     /// Sum of contact force magnitudes on each particle at the last evaluation (N): the
     /// "force factor" of the colour channels.
     pub fn force_factor(&self) -> Vec<f64> {
@@ -1164,41 +1300,81 @@ impl Subsystem for Ballast {
         // so that fast particles are re-sorted less often
         let margin = self.params.aabb_margin;
         const STEPS_AHEAD: f64 = 8.0;
+        // the main-system bodies' poses, frames and boxes, tested against the particles below
+        let bodies: Vec<(Pose2, narrow::Frame, Aabb)> = env
+            .contact_bodies()
+            .iter()
+            .zip(&self.body_shapes)
+            .map(|(cb, bshape)| {
+                let bpose = Pose2::new(cb.com, cb.frame.angle);
+                let world: Vec<Vec2> = bshape
+                    .vertices()
+                    .iter()
+                    .map(|p| bpose.transform_point(*p))
+                    .collect();
+                let (lo, hi) = mbs_core::geometry::bounds(&world);
+                (bpose, narrow::Frame::new(&bpose), Aabb { min: lo, max: hi })
+            })
+            .collect();
+        let body_boxes: Vec<Aabb> = bodies.iter().map(|b| b.2).collect();
         let boxes = self.broad.boxes();
         let hot = &self.hot;
-        let check = |range: std::ops::Range<usize>, out: &mut Vec<(usize, Aabb)>| {
-            for i in range {
-                let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
-                let r = Vec2::new(hot[i].radius, hot[i].radius);
-                let tight = Aabb {
-                    min: c - r,
-                    max: c + r,
-                };
-                if !boxes[i].contains(&tight) {
-                    let mut fat = tight.inflated(margin * hot[i].radius);
-                    let travel = Vec2::new(x.v[3 * i], x.v[3 * i + 1]) * (STEPS_AHEAD * ctx.h);
-                    fat.min += travel.inf(&Vec2::zeros());
-                    fat.max += travel.sup(&Vec2::zeros());
-                    out.push((i, fat));
+        // one pass over the particles finds the boxes to refresh and the particles whose box
+        // (as it will be after the refresh) overlaps a body's
+        let check =
+            |range: std::ops::Range<usize>, out: &mut Vec<(usize, Aabb)>, near: &mut Vec<u32>| {
+                for i in range {
+                    let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
+                    let r = Vec2::new(hot[i].radius, hot[i].radius);
+                    let tight = Aabb {
+                        min: c - r,
+                        max: c + r,
+                    };
+                    let mut now = boxes[i];
+                    // a position that is not finite keeps its box (the step is refused when
+                    // it ends, and the sweep-and-prune never sorts a NaN)
+                    if !now.contains(&tight) && c.x.is_finite() && c.y.is_finite() {
+                        let mut fat = tight.inflated(margin * hot[i].radius);
+                        let travel = Vec2::new(x.v[3 * i], x.v[3 * i + 1]) * (STEPS_AHEAD * ctx.h);
+                        if travel.x.is_finite() && travel.y.is_finite() {
+                            fat.min += travel.inf(&Vec2::zeros());
+                            fat.max += travel.sup(&Vec2::zeros());
+                        }
+                        out.push((i, fat));
+                        now = fat;
+                    }
+                    if body_boxes.iter().any(|b| now.overlaps(b)) {
+                        near.push(i as u32);
+                    }
                 }
-            }
-        };
+            };
         let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
+        let mut near = std::mem::take(&mut self.near_bodies);
+        near.clear();
         if parallel(n) {
             let size = (n / (4 * rayon::current_num_threads())).max(4096);
             let mut parts = std::mem::take(&mut self.moved_parts);
+            let mut near_parts = std::mem::take(&mut self.near_parts);
             parts.resize_with(n.div_ceil(size), Vec::new);
-            parts.par_iter_mut().enumerate().for_each(|(k, out)| {
-                out.clear();
-                check(k * size..((k + 1) * size).min(n), out);
-            });
-            for p in &parts {
+            near_parts.resize_with(n.div_ceil(size), Vec::new);
+            parts
+                .par_iter_mut()
+                .zip(near_parts.par_iter_mut())
+                .enumerate()
+                .for_each(|(k, (out, near))| {
+                    out.clear();
+                    near.clear();
+                    check(k * size..((k + 1) * size).min(n), out, near);
+                });
+            for (p, b) in parts.iter().zip(&near_parts) {
                 moved.extend_from_slice(p);
+                near.extend_from_slice(b);
             }
             self.moved_parts = parts;
+            self.near_parts = near_parts;
         } else {
-            check(0..n, &mut moved);
+            check(0..n, &mut moved, &mut near);
         }
         self.broad.update_many(&moved);
         self.moved = moved;
@@ -1264,29 +1440,15 @@ impl Subsystem for Ballast {
         }
         self.narrow_calls = pairs.len();
         self.ordered_pairs = ordered;
-        // particles against main-system bodies: one pass over the particles' boxes tests
-        // every body (the boxes are read once, not once per body)
-        let bodies: Vec<(Pose2, narrow::Frame, Aabb)> = env
-            .contact_bodies()
-            .iter()
-            .zip(&self.body_shapes)
-            .map(|(cb, bshape)| {
-                let bpose = Pose2::new(cb.com, cb.frame.angle);
-                let world: Vec<Vec2> = bshape
-                    .vertices()
-                    .iter()
-                    .map(|p| bpose.transform_point(*p))
-                    .collect();
-                let (lo, hi) = mbs_core::geometry::bounds(&world);
-                (bpose, narrow::Frame::new(&bpose), Aabb { min: lo, max: hi })
-            })
-            .collect();
+        // particles against main-system bodies: the particles near one were found with the
+        // moved boxes, and each of them tests every body
         if !bodies.is_empty() {
             let this = &*self;
             let bodies = &bodies;
-            let chunk_of_particles = |range: std::ops::Range<usize>, out: &mut Vec<Contact>| {
+            let chunk_of_particles = |chunk: &[u32], out: &mut Vec<Contact>| {
                 let mut points = Vec::new();
-                for i in range {
+                for &i in chunk {
+                    let i = i as usize;
                     let pbox = &this.broad.boxes()[i];
                     for (bi, (bpose, bframe, bbox)) in bodies.iter().enumerate() {
                         if !pbox.overlaps(bbox) {
@@ -1312,21 +1474,25 @@ impl Subsystem for Ballast {
                     }
                 }
             };
-            if parallel(n) {
-                let size = (n / (4 * rayon::current_num_threads())).max(1024);
-                parts.resize_with(n.div_ceil(size), Vec::new);
-                parts.par_iter_mut().enumerate().for_each(|(k, out)| {
-                    out.clear();
-                    chunk_of_particles(k * size..((k + 1) * size).min(n), out);
-                });
+            let near = near.as_slice();
+            if parallel(near.len()) {
+                let size = (near.len() / (4 * rayon::current_num_threads())).max(1024);
+                parts.resize_with(near.len().div_ceil(size), Vec::new);
+                near.par_chunks(size)
+                    .zip(parts.par_iter_mut())
+                    .for_each(|(chunk, out)| {
+                        out.clear();
+                        chunk_of_particles(chunk, out);
+                    });
                 reserve_with_room(&mut contacts, parts.iter().map(Vec::len).sum());
                 for p in &parts {
                     contacts.extend_from_slice(p);
                 }
             } else {
-                chunk_of_particles(0..n, &mut contacts);
+                chunk_of_particles(near, &mut contacts);
             }
         }
+        self.near_bodies = near;
         self.chunk_contacts = parts;
         // contacts that carried force in the last step and that the sensitivity areas lost
         // (a vertex deeper than delta) stay tracked while the vertex is inside the other body
@@ -1426,99 +1592,22 @@ impl Subsystem for Ballast {
         f: &mut [f64],
         loads: &mut BodyLoads,
     ) -> Result<(), CoreError> {
-        let started = Instant::now();
-        self.update_poses(x.q);
-        let bodies = env.contact_bodies();
-        let body_state: Vec<(Pose<f64>, Twist)> = (0..bodies.len() as u32)
-            .map(|b| Self::body_pose(env, b))
-            .collect();
-        let law = &*self.law;
-        let h = ctx.h;
-        let poses = &self.poses;
-        let state = |r: BodyRef| match r {
-            BodyRef::Particle(i) => (poses[i as usize], Self::twist(x.v, i as usize)),
-            BodyRef::Body(b) => body_state[b as usize],
-        };
-        let mut results = std::mem::take(&mut self.results);
-        let this = &*self;
-        let evaluate = |c: &Contact| {
-            let (pv, tv) = state(c.v);
-            let (pe, te) = state(c.e);
-            contact::forces(
-                law,
-                &this.contact_constants(c),
-                &c.geometry,
-                &pv,
-                &pe,
-                &tv,
-                &te,
-                c.history,
-                h,
-            )
-        };
-        clear_with_room(&mut results, self.contacts.len());
-        if parallel(self.contacts.len()) {
-            self.contacts
-                .par_iter()
-                .with_min_len(512)
-                .map(evaluate)
-                .collect_into_vec(&mut results);
-        } else {
-            results.extend(self.contacts.iter().map(evaluate));
-        }
-        // each particle sums its own contacts in contact order, then gravity and the ground
-        // layer: the same bits on any number of threads
-        self.results = results;
-        let g = ctx.gravity;
-        let layer = self.params.ground_layer.clone();
-        let (start, incidence, results) = (&self.incidence_start, &self.incidence, &self.results);
-        let (info, mass) = (&self.info, &self.mass);
-        let per_particle = |(i, fi): (usize, &mut [f64])| {
-            for &(k, on_v) in &incidence[start[i] as usize..start[i + 1] as usize] {
-                let r = &results[k as usize];
-                let w = if on_v { r.on_v } else { r.on_e() };
-                fi[0] += w[0];
-                fi[1] += w[1];
-                fi[2] += w[2];
-            }
-            if info[i].fed {
-                fi[0] += mass[i] * g.x;
-                fi[1] += mass[i] * g.y;
-            }
-            if let Some(l) = &layer
-                && x.q[3 * i + 1] < l.height
-            {
-                fi[0] -= l.damping * x.v[3 * i];
-                fi[1] -= l.damping * x.v[3 * i + 1];
-                fi[2] -= l.angular_damping * x.v[3 * i + 2];
-            }
-        };
-        let n = self.len();
-        if parallel(n) {
-            f.par_chunks_mut(3)
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(per_particle);
-        } else {
-            f.chunks_mut(3).enumerate().for_each(per_particle);
-        }
-        // reactions on main-system bodies
-        for &k in &self.body_contacts {
-            let (c, r) = (&self.contacts[k as usize], &self.results[k as usize]);
-            for (b, w) in [(c.v, r.on_v), (c.e, r.on_e())] {
-                if let BodyRef::Body(j) = b {
-                    loads.add(
-                        bodies[j as usize].body,
-                        Wrench2 {
-                            force: Vec2::new(w[0], w[1]),
-                            moment: w[2],
-                        },
-                    );
-                }
-            }
-        }
-        self.phase_times.forces += started.elapsed().as_secs_f64();
-        self.phase_times.force_evaluations += 1;
+        self.sum_loads(ctx, x, env, f, loads, Sums::AddedToForces);
+        Ok(())
+    }
+
+    fn accelerations(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        _f: &mut [f64],
+        a: &mut [f64],
+        loads: &mut BodyLoads,
+    ) -> Result<(), CoreError> {
+        // each particle's sum is scaled where it is made: the force vector is neither cleared
+        // nor written nor read again
+        self.sum_loads(ctx, x, env, a, loads, Sums::Accelerations);
         Ok(())
     }
 

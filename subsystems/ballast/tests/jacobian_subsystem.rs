@@ -76,9 +76,13 @@ fn ctx() -> StepContext {
 
 // two pentagons pressed into the slab's top face and into each other
 fn setup(friction: f64) -> Setup {
+    setup_from(params(PairConfig::automatic(200.0, 0.3, friction)))
+}
+
+fn setup_from(params: mbs_ballast::BallastParams) -> Setup {
     let model = slab_model();
     let main = MainSystem::new(model.clone());
-    let mut ballast = Ballast::new(params(PairConfig::automatic(200.0, 0.3, friction))).unwrap();
+    let mut ballast = Ballast::new(params).unwrap();
     let r = 0.012;
     // a rests tilted on the slab (its flat bottom is 0.809 r below its centre, a vertex up);
     // b presses its flat bottom onto a's top vertex
@@ -238,4 +242,54 @@ fn assembled_jacobian_with_body_couplings_matches_finite_differences_frictionles
 #[test]
 fn assembled_jacobian_with_body_couplings_matches_finite_differences_with_sticking_friction() {
     check(5.0);
+}
+
+#[test]
+fn one_pass_accelerations_are_the_bits_of_the_forces_times_the_inverse_mass() {
+    // contacts with the slab and between the particles, gravity, and a ground layer that holds
+    // the lower pentagon (its centre is 2 cm up) but not the upper one
+    let mut p = params(PairConfig::automatic(200.0, 0.3, 0.5));
+    p.ground_layer = Some(mbs_ballast::config::GroundLayerConfig {
+        damping: 3.0,
+        angular_damping: 0.01,
+        height: 0.03,
+    });
+    let mut s = setup_from(p);
+    assert!(s.ballast.contacts().len() >= 2);
+    let c = StepContext {
+        gravity: Vec2::new(0.3, -9.81),
+        ..ctx()
+    };
+    let (qp, vp) = (&s.q[s.nq..], &s.v[s.nq..]);
+    let x = Coords { q: qp, v: vp };
+    let n = qp.len();
+    // the default of the trait: the forces on a cleared vector, then M^-1
+    let mut f = vec![0.0; n];
+    let mut expected = vec![0.0; n];
+    let mut loads_expected = BodyLoads::default();
+    loads_expected.reset(1);
+    s.ballast
+        .load_forces(&c, x, &s.main, &mut f, &mut loads_expected)
+        .unwrap();
+    s.ballast.apply_inverse_mass(x, &f, &mut expected).unwrap();
+    // the Ballast's one pass, with junk in the scratch and the output
+    let mut scratch = vec![f64::NAN; n];
+    let mut a = vec![7.0; n];
+    let mut loads = BodyLoads::default();
+    loads.reset(1);
+    s.ballast
+        .accelerations(&c, x, &s.main, &mut scratch, &mut a, &mut loads)
+        .unwrap();
+    let bits = |v: &[f64]| v.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&expected));
+    assert!(expected.iter().all(|z| z.is_finite() && *z != 0.0));
+    let w = |l: &BodyLoads| {
+        l.wrenches
+            .iter()
+            .flat_map(|w| [w.force.x, w.force.y, w.moment])
+            .map(f64::to_bits)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(w(&loads), w(&loads_expected));
+    assert!(loads.wrenches[0].force.norm() > 0.0);
 }

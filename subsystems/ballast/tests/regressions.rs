@@ -177,3 +177,34 @@ fn a_run_restored_in_a_medium_of_several_strips_continues_to_the_same_bits() {
     assert!(contacts > scene.n / 2, "{contacts} contacts at the split");
     assert_continues_to_the_same_bits(&whole, &first, 2000);
 }
+
+#[test]
+fn a_velocity_that_is_not_finite_stops_the_explicit_step_naming_the_particle_and_keeps_the_state() {
+    // the explicit updates check their results in the same pass (no second scan when all is
+    // well): a NaN must still stop the step, name the coordinate and leave the state as it was
+    for method in [Method::SymplecticEuler, Method::VelocityVerlet] {
+        let pair = PairConfig::automatic(200.0, 0.3, 0.5);
+        let falling = |vel| particle(square(0.01), 2000.0, Vec2::new(0.0, 0.1), 0.0, vel, 0.0);
+        let mut particles = vec![falling(Vec2::zeros()); 3];
+        particles[1].pose = Pose2::new(Vec2::new(0.1, 0.1), 0.0);
+        particles[2].pose = Pose2::new(Vec2::new(0.2, 0.1), 0.0);
+        particles[1].vel = Vec2::new(0.0, f64::NAN);
+        let gravity = Vec2::new(0.0, -9.81);
+        let mut sim = scene(
+            false,
+            gravity,
+            params(pair),
+            particles,
+            options(method, 1e-4),
+        );
+        let before = (sim.time(), sim.state_hash());
+        match sim.step() {
+            Err(CoreError::NonFinite { subsystem, dof, .. }) => {
+                assert_eq!(subsystem, "ballast", "{method:?}");
+                assert!(dof.starts_with("particle 1 "), "{method:?}: {dof}");
+            }
+            other => panic!("{method:?}: expected a non-finite coordinate, got {other:?}"),
+        }
+        assert_eq!((sim.time(), sim.state_hash()), before, "{method:?}");
+    }
+}
