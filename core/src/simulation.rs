@@ -374,6 +374,7 @@ impl Simulation {
             h,
             gravity: self.model.gravity,
             policy: self.model.options.jacobian,
+            point: StepContext::new_point(),
         }
     }
 
@@ -805,7 +806,7 @@ impl Simulation {
             }
         };
         update(&a, &mut q, &mut v, &aq, &av);
-        let ctx = self.ctx(self.state.t + h, h);
+        let mut ctx = self.ctx(self.state.t + h, h);
         let coeffs = match opts.jacobian {
             JacobianPolicy::None => KrmCoeffs {
                 cm: 1.0,
@@ -829,6 +830,8 @@ impl Simulation {
             let mut last_err = f64::NAN;
             for it in 0..=opts.newton.max_iterations {
                 if it > 0 {
+                    // the coordinates have moved with the Newton correction
+                    ctx.point = StepContext::new_point();
                     self.prepare_all(&ctx, &q, &v)?;
                 }
                 self.forces(&ctx, &q, &v, &mut f)?;
@@ -969,6 +972,7 @@ impl Simulation {
             h,
             gravity: self.model.gravity,
             policy: self.model.options.jacobian,
+            point: StepContext::new_point(),
         };
         self.state.t += h;
         let (q, v) = (

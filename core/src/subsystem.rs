@@ -30,6 +30,19 @@ pub struct StepContext {
     pub gravity: Vec2,
     /// Jacobian policy of the run.
     pub policy: JacobianPolicy,
+    /// Names the coordinates of the evaluation: every call that gets the same non-zero
+    /// `point` sees the same `q` and `v`, bit for bit, so that a subsystem may keep what it
+    /// derived from them (the simulation draws a new one from [`StepContext::new_point`]
+    /// whenever the coordinates may have changed). 0 promises nothing.
+    pub point: u64,
+}
+
+impl StepContext {
+    /// A point number that no other evaluation in this process has had (never 0).
+    pub fn new_point() -> u64 {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+    }
 }
 
 /// A subsystem's own slice of the global coordinates.

@@ -12,6 +12,7 @@ fn generalized_forces(main: &mut MainSystem, q: &[f64], v: &[f64]) -> Vec<f64> {
         h: 1e-3,
         gravity: main.model().gravity,
         policy: JacobianPolicy::Full,
+        point: 0,
     };
     let x = Coords { q, v };
     main.prepare(&ctx, x).unwrap();
@@ -35,6 +36,7 @@ fn check(sim: Simulation) {
         h: 1e-3,
         gravity: model.gravity,
         policy: JacobianPolicy::Full,
+        point: 0,
     };
     generalized_forces(&mut main, &q, &v);
     let mut sink = JacobianSink::default();

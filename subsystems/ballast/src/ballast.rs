@@ -169,22 +169,46 @@ struct Snapshot<'a> {
     rest_since: Option<f64>,
 }
 
-/// What the per-step passes need of a shape: 16 bytes beside its full record.
+/// What the per-step passes need of a particle: 16 bytes beside its shape's full record and
+/// its cold data.
 #[derive(Clone, Copy, Debug)]
-struct HotShape {
+struct HotParticle {
     /// Bounding radius about the centre of mass (m).
     radius: f64,
     /// True for a disk (its rotation never matters to the contact geometry).
     disk: bool,
+    /// True once the particle feels gravity (a copy of [`ParticleInfo::fed`]).
+    fed: bool,
 }
 
-impl HotShape {
-    fn of(s: &Shape) -> Self {
+impl HotParticle {
+    fn of(s: &Shape, info: &ParticleInfo) -> Self {
         Self {
             radius: s.radius,
             disk: s.kind == ShapeKind::Disk,
+            fed: info.fed,
         }
     }
+}
+
+// the pose of a particle at its coordinates `now` (u, w, phi); `phi` is the angle its pose
+// was made from, and the sine and cosine are computed only when the angle has changed
+#[inline]
+fn update_pose(hot: &HotParticle, now: &[f64], phi: &mut f64, p: &mut Pose<f64>) {
+    let (x, y, angle) = (now[0], now[1], now[2]);
+    if hot.disk {
+        // a disk's contact geometry never uses its rotation
+        *p = Pose {
+            pos: crate::dual::V2::new(x, y),
+            c: 1.0,
+            s: 0.0,
+        };
+    } else if phi.to_bits() == angle.to_bits() {
+        p.pos = crate::dual::V2::new(x, y);
+    } else {
+        *p = Pose::new(x, y, angle);
+    }
+    *phi = angle;
 }
 
 /// What each particle's sum of loads becomes.
@@ -205,7 +229,7 @@ pub struct Ballast {
     // each shape's bounding radius (m) and whether it is a disk, read by every pass over the
     // particles and every pair test without touching the shapes themselves (workspace,
     // derived from the shapes)
-    hot: Vec<HotShape>,
+    hot: Vec<HotParticle>,
     mass: Vec<f64>,
     inertia: Vec<f64>,
     info: Vec<ParticleInfo>,
@@ -225,7 +249,11 @@ pub struct Ballast {
     body_roles: Vec<SurfaceRole>,
     body_mass: Vec<Option<f64>>,
     poses: Vec<Pose<f64>>,
-    poses_q: Vec<f64>,
+    // the angle each pose was made from (rad; NaN: none), so that the sine and cosine are
+    // computed only when it changes
+    poses_phi: Vec<f64>,
+    // the evaluation point the poses were made at (`StepContext::point`; 0: none)
+    poses_point: u64,
     claimed: Vec<bool>,
     moved: Vec<(usize, Aabb)>,
     // the moved boxes found by each chunk of particles, when they are checked in parallel
@@ -321,7 +349,8 @@ impl Ballast {
             body_roles: Vec::new(),
             body_mass: Vec::new(),
             poses: Vec::new(),
-            poses_q: Vec::new(),
+            poses_phi: Vec::new(),
+            poses_point: 0,
             claimed: Vec::new(),
             moved: Vec::new(),
             moved_parts: Vec::new(),
@@ -402,6 +431,7 @@ impl Ballast {
     /// Adds particles; `current` are the subsystem's coordinates now (from the simulation).
     /// The topology changes: the simulation picks the new coordinates up at its next step.
     pub fn add_particles(&mut self, current: Coords<'_>, new: Vec<NewParticle>, t: f64) {
+        self.poses_point = 0;
         let (mut q, mut v) = match self.pending.take() {
             Some(p) => p,
             None => (current.q.to_vec(), current.v.to_vec()),
@@ -429,18 +459,19 @@ impl Ballast {
             let b = self.tight_box(&p.shape, p.pose.pos);
             let margin = self.params.aabb_margin * p.shape.radius;
             boxes.push(b.inflated(margin));
-            self.hot.push(HotShape::of(&p.shape));
+            let info = ParticleInfo {
+                id: self.next_id,
+                fraction: p.fraction,
+                birth: t,
+                fed,
+            };
+            self.hot.push(HotParticle::of(&p.shape, &info));
             self.shapes.push(p.shape);
             self.mass.push(m);
             self.inertia.push(j);
             self.inv_mass.push(1.0 / m);
             self.inv_inertia.push(1.0 / j);
-            self.info.push(ParticleInfo {
-                id: self.next_id,
-                fraction: p.fraction,
-                birth: t,
-                fed,
-            });
+            self.info.push(info);
             self.next_id += 1;
         }
         self.broad.push_many(&boxes);
@@ -457,6 +488,7 @@ impl Ballast {
         ids: &[u64],
         offset: Vec2,
     ) -> Result<(), BallastError> {
+        self.poses_point = 0;
         let index: HashMap<u64, usize> = self
             .info
             .iter()
@@ -931,60 +963,59 @@ impl Ballast {
 
     // one sine and cosine per particle per configuration (detection and the force evaluation
     // of an explicit step share them), and none for a particle whose angle has not changed
-    fn update_poses(&mut self, q: &[f64]) {
+    // sizes the pose cache for the particles; a new entry matches no coordinates (NaN angle)
+    fn fit_poses(&mut self) {
         let n = self.len();
-        // a second call with the same coordinates (the forces after the detection) is one
-        // comparison of two slices, bit for bit (0.0 and -0.0 give other sines)
-        let same_bits = |a: &[f64], b: &[f64]| {
-            let same = |(x, y): (&f64, &f64)| x.to_bits() == y.to_bits();
-            a.len() == b.len()
-                && if parallel(n) {
-                    a.par_iter().zip(b).with_min_len(8192).all(same)
-                } else {
-                    a.iter().zip(b).all(same)
-                }
-        };
-        if self.poses.len() == n && same_bits(&self.poses_q, q) {
+        if self.poses.len() != n || self.poses_phi.len() != n {
+            self.poses.clear();
+            self.poses.resize(n, Pose::new(f64::NAN, f64::NAN, 0.0));
+            self.poses_phi.clear();
+            self.poses_phi.resize(n, f64::NAN);
+        }
+    }
+
+    fn update_poses(&mut self, q: &[f64], point: u64) {
+        let n = self.len();
+        // a second call at the same point (the forces after the detection) finds the poses
+        // made; without a point, it compares the coordinates with those of the poses, bit for
+        // bit (0.0 and -0.0 give other sines)
+        if point != 0 && point == self.poses_point && self.poses.len() == n {
             return;
         }
-        if self.poses.len() != n || self.poses_q.len() != q.len() {
-            self.poses.clear();
-            self.poses.resize(n, Pose::new(0.0, 0.0, 0.0));
-            // NaN matches no coordinate: every pose is computed
-            self.poses_q.clear();
-            self.poses_q.resize(q.len(), f64::NAN);
-        }
-        let hot = &self.hot;
-        // one pass (on all threads for large media) computes each pose and keeps the
-        // coordinates it was computed from; the sine and cosine only when the angle changed
-        let update = |(i, (p, old)): (usize, (&mut Pose<f64>, &mut [f64]))| {
-            let now = &q[3 * i..3 * i + 3];
-            let (x, y, phi) = (now[0], now[1], now[2]);
-            if hot[i].disk {
-                // a disk's contact geometry never uses its rotation
-                *p = Pose {
-                    pos: crate::dual::V2::new(x, y),
-                    c: 1.0,
-                    s: 0.0,
-                };
-            } else if old[2].to_bits() == phi.to_bits() {
-                p.pos = crate::dual::V2::new(x, y);
+        self.poses_point = point;
+        self.fit_poses();
+        let (poses, phis) = (&self.poses, &self.poses_phi);
+        let same = |i: usize| {
+            let p = &poses[i];
+            p.pos.x.to_bits() == q[3 * i].to_bits()
+                && p.pos.y.to_bits() == q[3 * i + 1].to_bits()
+                && phis[i].to_bits() == q[3 * i + 2].to_bits()
+        };
+        if point == 0
+            && if parallel(n) {
+                (0..n).into_par_iter().with_min_len(8192).all(same)
             } else {
-                *p = Pose::new(x, y, phi);
+                (0..n).all(same)
             }
-            old.copy_from_slice(now);
+        {
+            return;
+        }
+        // one pass (on all threads for large media)
+        let hot = &self.hot;
+        let update = |(i, (p, phi)): (usize, (&mut Pose<f64>, &mut f64))| {
+            update_pose(&hot[i], &q[3 * i..3 * i + 3], phi, p);
         };
         if parallel(n) {
             self.poses
                 .par_iter_mut()
-                .zip(self.poses_q.par_chunks_mut(3))
+                .zip(self.poses_phi.par_iter_mut())
                 .enumerate()
                 .with_min_len(2048)
                 .for_each(update);
         } else {
             self.poses
                 .iter_mut()
-                .zip(self.poses_q.chunks_mut(3))
+                .zip(self.poses_phi.iter_mut())
                 .enumerate()
                 .for_each(update);
         }
@@ -1002,7 +1033,7 @@ impl Ballast {
         sums: Sums,
     ) {
         let started = Instant::now();
-        self.update_poses(x.q);
+        self.update_poses(x.q, ctx.point);
         let bodies = env.contact_bodies();
         let body_state: Vec<(Pose<f64>, Twist)> = (0..bodies.len() as u32)
             .map(|b| Self::body_pose(env, b))
@@ -1047,7 +1078,7 @@ impl Ballast {
         let g = ctx.gravity;
         let layer = self.params.ground_layer.clone();
         let (start, incidence, results) = (&self.incidence_start, &self.incidence, &self.results);
-        let (info, mass) = (&self.info, &self.mass);
+        let (hot, mass) = (&self.hot, &self.mass);
         let (im, ij) = (&self.inv_mass, &self.inv_inertia);
         let per_particle = |(i, out): (usize, &mut [f64])| {
             // the same additions in the same order either way: a sum that starts at +0.0 is
@@ -1063,7 +1094,7 @@ impl Ballast {
                 fi[1] += w[1];
                 fi[2] += w[2];
             }
-            if info[i].fed {
+            if hot[i].fed {
                 fi[0] += mass[i] * g.x;
                 fi[1] += mass[i] * g.y;
             }
@@ -1317,37 +1348,46 @@ impl Subsystem for Ballast {
             })
             .collect();
         let body_boxes: Vec<Aabb> = bodies.iter().map(|b| b.2).collect();
+        self.fit_poses();
+        let mut poses = std::mem::take(&mut self.poses);
+        let mut phis = std::mem::take(&mut self.poses_phi);
         let boxes = self.broad.boxes();
         let hot = &self.hot;
-        // one pass over the particles finds the boxes to refresh and the particles whose box
-        // (as it will be after the refresh) overlaps a body's
-        let check =
-            |range: std::ops::Range<usize>, out: &mut Vec<(usize, Aabb)>, near: &mut Vec<u32>| {
-                for i in range {
-                    let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
-                    let r = Vec2::new(hot[i].radius, hot[i].radius);
-                    let tight = Aabb {
-                        min: c - r,
-                        max: c + r,
-                    };
-                    let mut now = boxes[i];
-                    // a position that is not finite keeps its box (the step is refused when
-                    // it ends, and the sweep-and-prune never sorts a NaN)
-                    if !now.contains(&tight) && c.x.is_finite() && c.y.is_finite() {
-                        let mut fat = tight.inflated(margin * hot[i].radius);
-                        let travel = Vec2::new(x.v[3 * i], x.v[3 * i + 1]) * (STEPS_AHEAD * ctx.h);
-                        if travel.x.is_finite() && travel.y.is_finite() {
-                            fat.min += travel.inf(&Vec2::zeros());
-                            fat.max += travel.sup(&Vec2::zeros());
-                        }
-                        out.push((i, fat));
-                        now = fat;
+        // one pass over the particles (from `start` on, as many as `poses` holds) makes their
+        // poses and finds the boxes to refresh and the particles whose box (as it will be
+        // after the refresh) overlaps a body's
+        let check = |start: usize,
+                     poses: &mut [Pose<f64>],
+                     phis: &mut [f64],
+                     out: &mut Vec<(usize, Aabb)>,
+                     near: &mut Vec<u32>| {
+            for (k, (p, phi)) in poses.iter_mut().zip(phis).enumerate() {
+                let i = start + k;
+                update_pose(&hot[i], &x.q[3 * i..3 * i + 3], phi, p);
+                let c = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
+                let r = Vec2::new(hot[i].radius, hot[i].radius);
+                let tight = Aabb {
+                    min: c - r,
+                    max: c + r,
+                };
+                let mut now = boxes[i];
+                // a position that is not finite keeps its box (the step is refused when
+                // it ends, and the sweep-and-prune never sorts a NaN)
+                if !now.contains(&tight) && c.x.is_finite() && c.y.is_finite() {
+                    let mut fat = tight.inflated(margin * hot[i].radius);
+                    let travel = Vec2::new(x.v[3 * i], x.v[3 * i + 1]) * (STEPS_AHEAD * ctx.h);
+                    if travel.x.is_finite() && travel.y.is_finite() {
+                        fat.min += travel.inf(&Vec2::zeros());
+                        fat.max += travel.sup(&Vec2::zeros());
                     }
-                    if body_boxes.iter().any(|b| now.overlaps(b)) {
-                        near.push(i as u32);
-                    }
+                    out.push((i, fat));
+                    now = fat;
                 }
-            };
+                if body_boxes.iter().any(|b| now.overlaps(b)) {
+                    near.push(i as u32);
+                }
+            }
+        };
         let mut moved = std::mem::take(&mut self.moved);
         moved.clear();
         let mut near = std::mem::take(&mut self.near_bodies);
@@ -1358,14 +1398,16 @@ impl Subsystem for Ballast {
             let mut near_parts = std::mem::take(&mut self.near_parts);
             parts.resize_with(n.div_ceil(size), Vec::new);
             near_parts.resize_with(n.div_ceil(size), Vec::new);
-            parts
-                .par_iter_mut()
+            poses
+                .par_chunks_mut(size)
+                .zip(phis.par_chunks_mut(size))
+                .zip(parts.par_iter_mut())
                 .zip(near_parts.par_iter_mut())
                 .enumerate()
-                .for_each(|(k, (out, near))| {
+                .for_each(|(k, (((poses, phis), out), near))| {
                     out.clear();
                     near.clear();
-                    check(k * size..((k + 1) * size).min(n), out, near);
+                    check(k * size, poses, phis, out, near);
                 });
             for (p, b) in parts.iter().zip(&near_parts) {
                 moved.extend_from_slice(p);
@@ -1374,15 +1416,17 @@ impl Subsystem for Ballast {
             self.moved_parts = parts;
             self.near_parts = near_parts;
         } else {
-            check(0..n, &mut moved, &mut near);
+            check(0, &mut poses, &mut phis, &mut moved, &mut near);
         }
+        self.poses = poses;
+        self.poses_phi = phis;
+        self.poses_point = ctx.point;
         self.broad.update_many(&moved);
         self.moved = moved;
         let sorted = Instant::now();
         self.phase_times.broad_phase += (sorted - started).as_secs_f64();
         // narrow phase and contact records of the particle pairs, in chunks (in parallel for
         // large media), concatenated in pair order: the same list on any number of threads
-        self.update_poses(x.q);
         let q = x.q;
         // the pairs in ascending order: the shapes and poses of a chunk are then read nearly
         // in memory order (the broad phase keeps its pairs in the order they appeared, which
@@ -1643,7 +1687,7 @@ impl Subsystem for Ballast {
         if c.ck == 0.0 && c.cr == 0.0 {
             return Ok(());
         }
-        self.update_poses(x.q);
+        self.update_poses(x.q, ctx.point);
         let bodies = env.contact_bodies();
         let body_state: Vec<(Pose<f64>, Twist)> = (0..bodies.len() as u32)
             .map(|b| Self::body_pose(env, b))
@@ -1785,6 +1829,7 @@ impl Subsystem for Ballast {
             for i in 0..self.len() {
                 if !self.info[i].fed && x.q[3 * i + 1] <= feed.drop_height {
                     self.info[i].fed = true;
+                    self.hot[i].fed = true;
                 }
             }
         }
@@ -1841,7 +1886,12 @@ impl Subsystem for Ballast {
         let s: Snapshot =
             postcard::from_bytes(&snapshot.payload).map_err(|e| err(e.to_string()))?;
         self.shapes = s.shapes.into_owned();
-        self.hot = self.shapes.iter().map(HotShape::of).collect();
+        self.hot = self
+            .shapes
+            .iter()
+            .zip(s.info.iter())
+            .map(|(shape, info)| HotParticle::of(shape, info))
+            .collect();
         self.inv_mass = s.mass.iter().map(|m| 1.0 / m).collect();
         self.inv_inertia = s.inertia.iter().map(|j| 1.0 / j).collect();
         self.mass = s.mass.into_owned();
@@ -1854,7 +1904,8 @@ impl Subsystem for Ballast {
         self.broad.rebuild(&s.broad_boxes);
         self.ordered_at = None;
         // the cached poses may belong to other shapes
-        self.poses_q.clear();
+        self.poses_phi.clear();
+        self.poses_point = 0;
         self.stamp = s.stamp;
         self.set_history(s.history.into_owned());
         self.rest_since = s.rest_since;

@@ -71,6 +71,7 @@ fn ctx() -> StepContext {
         h: 1e-4,
         gravity: Vec2::zeros(),
         policy: JacobianPolicy::Full,
+        point: 0,
     }
 }
 
