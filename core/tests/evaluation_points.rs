@@ -152,8 +152,7 @@ fn spied_run(method: Method, policy: JacobianPolicy) -> Vec<Seen> {
     for _ in 0..20 {
         sim.step().unwrap();
     }
-    let calls = seen.lock().unwrap().clone();
-    calls
+    seen.lock().unwrap().clone()
 }
 
 #[test]
