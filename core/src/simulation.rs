@@ -1136,29 +1136,30 @@ fn zero(x: &mut [f64]) {
     }
 }
 
+// The parallel vector loops work on chunks of this many entries, each a plain loop in which
+// the element function is inlined (called per element through rayon's adaptors, it was not,
+// and the loop ran at half the serial speed per element).
+const CHUNK: usize = PARALLEL_MIN / 4;
+
 // x[i] = f(i), elementwise, on all threads for long vectors; true when every x[i] is finite
 // (checked in the same pass, which spares the step another read of the vector)
 fn par_map(x: &mut [f64], f: impl Fn(usize) -> f64 + Sync) -> bool {
     use rayon::prelude::*;
-    if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
-        x.par_iter_mut()
-            .enumerate()
-            .with_min_len(PARALLEL_MIN / 4)
-            .fold(
-                || true,
-                |finite, (i, x)| {
-                    *x = f(i);
-                    finite & x.is_finite()
-                },
-            )
-            .reduce(|| true, |a, b| a & b)
-    } else {
+    let chunk = |start: usize, x: &mut [f64]| {
         let mut finite = true;
-        for (i, x) in x.iter_mut().enumerate() {
-            *x = f(i);
+        for (k, x) in x.iter_mut().enumerate() {
+            *x = f(start + k);
             finite &= x.is_finite();
         }
         finite
+    };
+    if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
+        x.par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(k, x)| chunk(k * CHUNK, x))
+            .reduce(|| true, |a, b| a & b)
+    } else {
+        chunk(0, x)
     }
 }
 
@@ -1170,25 +1171,21 @@ fn par_update(
     f: impl Fn(usize, &mut f64, &mut f64) + Sync,
 ) -> bool {
     use rayon::prelude::*;
-    if vn.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
-        vn.par_iter_mut()
-            .zip(qn.par_iter_mut())
-            .enumerate()
-            .with_min_len(PARALLEL_MIN / 4)
-            .fold(
-                || true,
-                |finite, (i, (v, q))| {
-                    f(i, v, q);
-                    finite & v.is_finite() & q.is_finite()
-                },
-            )
-            .reduce(|| true, |a, b| a & b)
-    } else {
+    let chunk = |start: usize, vn: &mut [f64], qn: &mut [f64]| {
         let mut finite = true;
-        for (i, (v, q)) in vn.iter_mut().zip(qn.iter_mut()).enumerate() {
-            f(i, v, q);
+        for (k, (v, q)) in vn.iter_mut().zip(qn.iter_mut()).enumerate() {
+            f(start + k, v, q);
             finite &= v.is_finite() & q.is_finite();
         }
         finite
+    };
+    if vn.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
+        vn.par_chunks_mut(CHUNK)
+            .zip(qn.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(k, (vn, qn))| chunk(k * CHUNK, vn, qn))
+            .reduce(|| true, |a, b| a & b)
+    } else {
+        chunk(0, vn, qn)
     }
 }
