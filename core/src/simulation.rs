@@ -328,15 +328,13 @@ impl Simulation {
         } else {
             self.ws.sink.configure(full, n, &blocks);
         }
-        for b in [
-            &mut self.ws.f,
-            &mut self.ws.a,
-            &mut self.ws.q,
-            &mut self.ws.v,
-        ] {
+        for b in [&mut self.ws.a, &mut self.ws.q, &mut self.ws.v] {
             b.clear();
             b.resize(n, 0.0);
         }
+        // a fresh zeroed allocation: a subsystem whose accelerations need no force vector
+        // never touches its part, whose pages then take no memory
+        self.ws.f = vec![0.0; n];
         // the Newton vectors only for the implicit methods (implicit_attempt sizes them)
         for b in [
             &mut self.ws.r,
