@@ -47,10 +47,6 @@ use std::time::Instant;
 /// function and collected in order).
 pub const PARALLEL_MIN: usize = 32_768;
 
-fn parallel(n: usize) -> bool {
-    n >= PARALLEL_MIN && rayon::current_num_threads() > 1
-}
-
 /// What a contact's second body is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum BodyRef {
@@ -292,6 +288,8 @@ pub struct Ballast {
     pub rest_since: Option<f64>,
     /// Wall time spent in each phase so far (workspace, not state: never saved or hashed).
     pub phase_times: PhaseTimes,
+    // the loops run on all threads from this many items (PARALLEL_MIN but in tests)
+    parallel_min: usize,
 }
 
 /// Wall time spent in the phases of the contact computation, accumulated over a run (s).
@@ -370,12 +368,39 @@ impl Ballast {
             tracked: 0,
             rest_since: None,
             phase_times: PhaseTimes::default(),
+            parallel_min: PARALLEL_MIN,
         })
     }
 
     /// Replaces the contact law.
     pub fn set_law(&mut self, law: Box<dyn ContactLaw>) {
         self.law = law;
+    }
+
+    /// Runs the loops over particles, pairs and contacts on all threads from `items` on,
+    /// rather than from [`PARALLEL_MIN`], with their chunks shrunk in proportion, and the
+    /// broad phase likewise: for tests that check that the parallel paths give the bits of
+    /// the serial ones on a medium small enough to simulate quickly. Results never depend on
+    /// it.
+    pub fn set_parallel_threshold(&mut self, items: usize) {
+        let items = items.max(1);
+        self.parallel_min = items;
+        let broad = std::mem::take(&mut self.broad);
+        self.broad = broad.with_parallel_from(items);
+    }
+
+    // whether a loop over `n` items runs on all threads
+    fn parallel(&self, n: usize) -> bool {
+        n >= self.parallel_min && rayon::current_num_threads() > 1
+    }
+
+    // the least chunk of a parallel loop, `c` items at the production threshold
+    fn min_chunk(&self, c: usize) -> usize {
+        if self.parallel_min >= PARALLEL_MIN {
+            c
+        } else {
+            (c * self.parallel_min / PARALLEL_MIN).max(1)
+        }
     }
 
     /// The parameters.
@@ -992,8 +1017,11 @@ impl Ballast {
                 && phis[i].to_bits() == q[3 * i + 2].to_bits()
         };
         if point == 0
-            && if parallel(n) {
-                (0..n).into_par_iter().with_min_len(8192).all(same)
+            && if self.parallel(n) {
+                (0..n)
+                    .into_par_iter()
+                    .with_min_len(self.min_chunk(8192))
+                    .all(same)
             } else {
                 (0..n).all(same)
             }
@@ -1001,16 +1029,17 @@ impl Ballast {
             return;
         }
         // one pass (on all threads for large media)
+        let (par, chunk) = (self.parallel(n), self.min_chunk(2048));
         let hot = &self.hot;
         let update = |(i, (p, phi)): (usize, (&mut Pose<f64>, &mut f64))| {
             update_pose(&hot[i], &q[3 * i..3 * i + 3], phi, p);
         };
-        if parallel(n) {
+        if par {
             self.poses
                 .par_iter_mut()
                 .zip(self.poses_phi.par_iter_mut())
                 .enumerate()
-                .with_min_len(2048)
+                .with_min_len(chunk)
                 .for_each(update);
         } else {
             self.poses
@@ -1063,10 +1092,10 @@ impl Ballast {
             )
         };
         clear_with_room(&mut results, self.contacts.len());
-        if parallel(self.contacts.len()) {
+        if self.parallel(self.contacts.len()) {
             self.contacts
                 .par_iter()
-                .with_min_len(512)
+                .with_min_len(self.min_chunk(512))
                 .map(evaluate)
                 .collect_into_vec(&mut results);
         } else {
@@ -1115,10 +1144,10 @@ impl Ballast {
             }
         };
         let n = self.len();
-        if parallel(n) {
+        if self.parallel(n) {
             out.par_chunks_mut(3)
                 .enumerate()
-                .with_min_len(1024)
+                .with_min_len(self.min_chunk(1024))
                 .for_each(per_particle);
         } else {
             out.chunks_mut(3).enumerate().for_each(per_particle);
@@ -1392,8 +1421,8 @@ impl Subsystem for Ballast {
         moved.clear();
         let mut near = std::mem::take(&mut self.near_bodies);
         near.clear();
-        if parallel(n) {
-            let size = (n / (4 * rayon::current_num_threads())).max(4096);
+        if self.parallel(n) {
+            let size = (n / (4 * rayon::current_num_threads())).max(self.min_chunk(4096));
             let mut parts = std::mem::take(&mut self.moved_parts);
             let mut near_parts = std::mem::take(&mut self.near_parts);
             parts.resize_with(n.div_ceil(size), Vec::new);
@@ -1465,8 +1494,8 @@ impl Subsystem for Ballast {
                 }
             }
         };
-        if parallel(pairs.len()) {
-            let size = (pairs.len() / (4 * rayon::current_num_threads())).max(512);
+        if self.parallel(pairs.len()) {
+            let size = (pairs.len() / (4 * rayon::current_num_threads())).max(self.min_chunk(512));
             parts.resize_with(pairs.len().div_ceil(size), Vec::new);
             pairs
                 .par_chunks(size)
@@ -1519,8 +1548,9 @@ impl Subsystem for Ballast {
                 }
             };
             let near = near.as_slice();
-            if parallel(near.len()) {
-                let size = (near.len() / (4 * rayon::current_num_threads())).max(1024);
+            if self.parallel(near.len()) {
+                let size =
+                    (near.len() / (4 * rayon::current_num_threads())).max(self.min_chunk(1024));
                 parts.resize_with(near.len().div_ceil(size), Vec::new);
                 near.par_chunks(size)
                     .zip(parts.par_iter_mut())
@@ -1724,10 +1754,10 @@ impl Subsystem for Ballast {
             };
             [blk(0, 0), blk(0, 3), blk(3, 0), blk(3, 3)]
         };
-        let blocks: Vec<[Mat3; 4]> = if parallel(self.contacts.len()) {
+        let blocks: Vec<[Mat3; 4]> = if self.parallel(self.contacts.len()) {
             self.contacts
                 .par_iter()
-                .with_min_len(512)
+                .with_min_len(self.min_chunk(512))
                 .map(blocks_of)
                 .collect()
         } else {
@@ -1769,11 +1799,11 @@ impl Subsystem for Ballast {
             o[1] = f[1] * im[i];
             o[2] = f[2] * ij[i];
         };
-        if parallel(self.len()) {
+        if self.parallel(self.len()) {
             out.par_chunks_mut(3)
                 .zip(f.par_chunks(3))
                 .enumerate()
-                .with_min_len(4096)
+                .with_min_len(self.min_chunk(4096))
                 .for_each(each);
         } else {
             out.chunks_mut(3)

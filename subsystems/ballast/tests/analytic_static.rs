@@ -67,6 +67,52 @@ fn square_on_two_contacts_penetrates_g_over_two_k_c_squared() {
     assert!((pen - exact).abs() < 1e-3 * exact);
 }
 
+#[test]
+fn each_surface_role_carries_a_disk_with_its_own_contact_constants() {
+    // the particles' own constants give 100 Hz; the floor's role alone gets 160 Hz, so the
+    // penetration at rest tells which constants the contact used
+    let (f_particle, f_role) = (100.0, 160.0);
+    let k_role = 2.0 * std::f64::consts::PI * f_role;
+    for role in [
+        SurfaceRole::HorizontalWall,
+        SurfaceRole::VerticalWall,
+        SurfaceRole::External,
+    ] {
+        let mut p = params(PairConfig::automatic(f_particle, 0.5, 0.0));
+        let own = Some(PairConfig::automatic(f_role, 0.5, 0.0));
+        match role {
+            SurfaceRole::HorizontalWall => p.contact.horizontal_wall = own,
+            SurfaceRole::VerticalWall => p.contact.vertical_wall = own,
+            SurfaceRole::External => p.contact.external = own,
+        }
+        let mut floor = floor_body(1.0);
+        floor.surface.as_mut().unwrap().role = role;
+        let disk = particle(
+            mbs_ballast::Shape::disk(0.01, 0.2),
+            2600.0,
+            Vec2::new(0.0, 0.0101),
+            0.0,
+            Vec2::zeros(),
+            0.0,
+        );
+        let mut sim = scene_over(
+            Some(floor),
+            Vec2::new(0.0, -G),
+            p,
+            vec![disk],
+            options(Method::Bdf2, 2e-5),
+        );
+        settle(&mut sim, 0.15);
+        let k = sim.model().nq();
+        let pen = 0.01 - sim.state().q[k + 1];
+        let exact = G / (k_role * k_role);
+        assert!(
+            (pen - exact).abs() < 1e-3 * exact,
+            "{role:?}: penetration {pen:.6e} m, {exact:.6e} m with the role's constants"
+        );
+    }
+}
+
 // `count` copies of `shape` (height `size`) on the floor, 0.1 mm apart, each shifted right by
 // `shift` (m) from the one below, friction 0.5
 fn stack(shape: mbs_ballast::Shape, size: f64, count: usize, shift: f64) -> Simulation {

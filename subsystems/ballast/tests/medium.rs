@@ -285,3 +285,106 @@ fn selected_particles_shift_by_id_and_by_rectangle() {
     assert!((q[1] - 0.5).abs() < 1e-9 && (q[10] - 0.5).abs() < 1e-9);
     let _ = Ballast::new(params(PairConfig::automatic(1.0, 0.0, 0.0))).unwrap();
 }
+
+#[test]
+fn the_box_walls_follow_width_height_thickness_and_shift() {
+    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    p.box_ = BoxConfig {
+        width: 0.6,
+        height: 0.5,
+        wall_thickness: 0.05,
+        shift: 0.2,
+    };
+    let parts = mbs_ballast::hard_box::hard_box(&p, 0, 0);
+    let (l, r, d, h) = (0.2 - 0.3, 0.2 + 0.3, 0.05, 0.5);
+    // (name, role, lower-left, upper-right) of each outline, in world coordinates
+    let expected = [
+        ("box.left", SurfaceRole::VerticalWall, (l - d, -d), (l, h)),
+        ("box.right", SurfaceRole::VerticalWall, (r, -d), (r + d, h)),
+        (
+            "box.bottom",
+            SurfaceRole::HorizontalWall,
+            (l - d, -d),
+            (r + d, 0.0),
+        ),
+    ];
+    assert_eq!(parts.bodies.len(), 3);
+    for (body, (name, role, lo, hi)) in parts.bodies.iter().zip(expected) {
+        assert_eq!(body.name, name);
+        let surface = body.surface.as_ref().unwrap();
+        assert_eq!(surface.role, role, "{name}");
+        let v = surface.outline.vertices();
+        assert_eq!(v.len(), 4, "{name}");
+        assert!(
+            mbs_core::geometry::signed_area(v) > 0.0,
+            "{name} is counter-clockwise"
+        );
+        let (a, b) = mbs_core::geometry::bounds(v);
+        let tol = 1e-12;
+        assert!(
+            (a.x - lo.0).abs() < tol
+                && (a.y - lo.1).abs() < tol
+                && (b.x - hi.0).abs() < tol
+                && (b.y - hi.1).abs() < tol,
+            "{name}: {a:?} {b:?}"
+        );
+    }
+    // no compaction: fixed bodies, no drives
+    assert!(parts.drives.is_empty());
+}
+
+#[test]
+fn the_vertical_translation_lifts_every_placed_particle_by_its_value() {
+    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    p.infill.width = 0.3;
+    p.infill.gap = 0.001;
+    let at_rest = infill::place(&p, generated(40, 3)).unwrap();
+    p.infill.vertical_translation = 0.07;
+    let lifted = infill::place(&p, generated(40, 3)).unwrap();
+    assert_eq!(at_rest.len(), 40);
+    for (a, b) in at_rest.iter().zip(&lifted) {
+        assert_eq!(a.pose.pos.x, b.pose.pos.x);
+        assert!((b.pose.pos.y - a.pose.pos.y - 0.07).abs() < 1e-12);
+    }
+}
+
+// a medium of the given particles, and its coordinates
+fn medium_of(particles: Vec<NewParticle>) -> (Ballast, Vec<f64>) {
+    let mut b = Ballast::new(params(PairConfig::automatic(100.0, 0.3, 0.5))).unwrap();
+    b.add_particles(Coords { q: &[], v: &[] }, particles, 0.0);
+    let (mut q, mut v) = (vec![0.0; b.ndof()], vec![0.0; b.ndof()]);
+    b.write_coordinates(&mut q, &mut v);
+    (b, q)
+}
+
+#[test]
+fn porosity_and_top_level_of_three_rows_of_squares_with_a_gappy_middle_row() {
+    // rows of eight squares of side a over [-4a, 4a]: full at the bottom and the top, every
+    // other square in the middle, so that S = 8a x 3a, S1 = 20 a^2 and the porosity is 1/6
+    let a = 0.02;
+    let mut ps = Vec::new();
+    for row in 0..3 {
+        for k in 0..8 {
+            if row == 1 && k % 2 == 1 {
+                continue;
+            }
+            let c = Vec2::new(-3.5 * a + k as f64 * a, (row as f64 + 0.5) * a);
+            ps.push(particle(square(a), 2000.0, c, 0.0, Vec2::zeros(), 0.0));
+        }
+    }
+    let (b, q) = medium_of(ps);
+    let s = mbs_ballast::metrics::structure(&b, &q, -4.0 * a, 4.0 * a);
+    let tol = 1e-9;
+    assert!((s.top_level - 3.0 * a).abs() < tol * a, "{}", s.top_level);
+    assert!((s.occupied_area - 24.0 * a * a).abs() < tol * a * a);
+    assert!((s.particle_area - 20.0 * a * a).abs() < tol * a * a);
+    assert!((s.porosity - 1.0 / 6.0).abs() < tol, "{}", s.porosity);
+    // the local porosity of the middle row alone is one half
+    let mid = mbs_ballast::metrics::local_porosity(
+        &b,
+        &q,
+        Vec2::new(-4.0 * a, a),
+        Vec2::new(4.0 * a, 2.0 * a),
+    );
+    assert!((mid - 0.5).abs() < tol, "{mid}");
+}

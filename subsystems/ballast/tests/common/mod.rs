@@ -122,14 +122,26 @@ pub fn scene(
     particles: Vec<NewParticle>,
     options: SimOptions,
 ) -> Simulation {
+    let floor = with_floor.then(|| floor_body(1.0));
+    scene_over(floor, gravity, params, particles, options)
+}
+
+/// A simulation of particles over an optional fixed body (its frame at the origin).
+pub fn scene_over(
+    floor: Option<Body>,
+    gravity: Vec2,
+    params: BallastParams,
+    particles: Vec<NewParticle>,
+    options: SimOptions,
+) -> Simulation {
     let mut parts = ModelParts {
         name: "scene".into(),
         gravity,
         options,
         ..Default::default()
     };
-    if with_floor {
-        parts.bodies.push(floor_body(1.0));
+    if let Some(floor) = floor {
+        parts.bodies.push(floor);
         parts.joints.push(Joint {
             name: "floor".into(),
             parent: None,
