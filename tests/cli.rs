@@ -202,6 +202,78 @@ fn a_resumed_fill_gives_the_same_bits_as_an_uninterrupted_one() {
 }
 
 #[test]
+fn a_fill_interrupted_after_its_last_checkpoint_resumes_to_the_same_bits() {
+    // a process killed between two checkpoints leaves rows of the series beyond the last
+    // checkpoint: they are made here by running on to 0.045 s and putting the 0.03 s
+    // checkpoint back; the resumed run must drop them and end as the uninterrupted one
+    let model = arg(&library("box-test1.toml"));
+    let whole = scratch("fill-whole-interrupted");
+    let parts = scratch("fill-interrupted");
+    let common = ["--step", "2e-4", "--checkpoint-every", "0.01"];
+    let (w, p) = (arg(&whole), arg(&parts));
+    let run = |until: &str, out: &str, resume: bool| {
+        let mut a = vec!["fill", model.as_str(), "--until", until, "--out", out];
+        a.extend(common);
+        if resume {
+            a.push("--resume");
+        }
+        ok(&a)
+    };
+    run("0.06", &w, false);
+    run("0.03", &p, false);
+    let at_checkpoint = std::fs::read(parts.join("checkpoint.mbs")).unwrap();
+    run("0.045", &p, true);
+    let series = std::fs::read_to_string(parts.join("fill.csv")).unwrap();
+    let last_t: f64 = series
+        .lines()
+        .last()
+        .and_then(|l| l.split(',').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap();
+    assert!(
+        last_t > 0.04,
+        "the series runs past the checkpoint: {last_t}"
+    );
+    std::fs::write(parts.join("checkpoint.mbs"), at_checkpoint).unwrap();
+    let out = run("0.06", &p, true);
+    assert!(out.contains("(resumed)"), "{out}");
+    assert_eq!(
+        std::fs::read(whole.join("checkpoint.mbs")).unwrap(),
+        std::fs::read(parts.join("checkpoint.mbs")).unwrap(),
+        "the resumed state differs"
+    );
+    assert_eq!(
+        std::fs::read_to_string(whole.join("fill.csv")).unwrap(),
+        std::fs::read_to_string(parts.join("fill.csv")).unwrap(),
+        "the resumed time series differs"
+    );
+}
+
+#[test]
+fn fill_runs_with_the_integrator_and_step_given_on_the_command_line() {
+    let dir = scratch("fill-implicit-euler");
+    let out = ok(&[
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--until",
+        "0.01",
+        "--integrator",
+        "implicit-euler",
+        "--step",
+        "1e-4",
+        "--out",
+        &arg(&dir),
+    ]);
+    let summary = std::fs::read_to_string(dir.join("summary.txt")).unwrap();
+    assert!(
+        summary.contains("integrator  implicit-euler: 100 steps"),
+        "{summary}\n{out}"
+    );
+    let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(json.contains("\"method\": \"implicit-euler\""), "{json}");
+}
+
+#[test]
 fn fill_of_a_model_without_ballast_is_an_input_error() {
     let o = ballast(&[
         "fill",
