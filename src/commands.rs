@@ -337,6 +337,9 @@ pub struct FillSummary {
     pub model: String,
     /// Method.
     pub method: String,
+    /// The plane of 3-D space the medium lies in (`YZ`, `XZ` or `XY`): its first letter is
+    /// the axis of `u`, the second that of `w`, in every result below.
+    pub plane: String,
     /// The stage's report.
     pub report: FillReport,
     /// Wall time of this invocation (s).
@@ -351,6 +354,10 @@ impl std::fmt::Display for FillSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let r = &self.report;
         writeln!(f, "model       {}", self.model)?;
+        let axes: Vec<char> = self.plane.chars().collect();
+        if let [u, w] = axes.as_slice() {
+            writeln!(f, "plane       {} (u along {u}, w along {w})", self.plane)?;
+        }
         match r.stop {
             FillStop::AtRest(t) => writeln!(f, "stopped     at rest at t = {t:.6} s")?,
             FillStop::EndTime => writeln!(f, "stopped     at the end time t = {:.6} s", r.time)?,
@@ -563,6 +570,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     let summary = FillSummary {
         model: loaded.model.name.clone(),
         method: loaded.model.options.method.name().into(),
+        plane: loaded.model.plane.to_string(),
         report,
         wall_seconds: start.elapsed().as_secs_f64(),
         resumed,

@@ -274,6 +274,45 @@ fn fill_runs_with_the_integrator_and_step_given_on_the_command_line() {
 }
 
 #[test]
+fn fill_reports_the_plane_the_medium_lies_in_and_the_same_medium_in_another_plane() {
+    // the manual's box model laid in the XZ plane (a freight car's longitudinal plane): the
+    // same planar medium, whose summary names the 3-D axes of u and w
+    let dir = scratch("fill-plane-xz");
+    let text = std::fs::read_to_string(library("box-test1.toml"))
+        .unwrap()
+        .replace("plane = \"YZ\"", "plane = \"XZ\"")
+        .replace(
+            "geometry_file = \"test1.bst\"",
+            &format!("geometry_file = {:?}", arg(&library("test1.bst"))),
+        );
+    assert!(text.contains("plane = \"XZ\""));
+    let model = dir.join("box-xz.toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&model, text).unwrap();
+    let (xz, yz) = (dir.join("xz"), dir.join("yz"));
+    for (m, out) in [(model.clone(), &xz), (library("box-test1.toml"), &yz)] {
+        ok(&["fill", &arg(&m), "--until", "0.01", "--out", &arg(out)]);
+    }
+    let summary = std::fs::read_to_string(xz.join("summary.txt")).unwrap();
+    assert!(
+        summary.contains("plane       XZ (u along X, w along Z)"),
+        "{summary}"
+    );
+    let json = std::fs::read_to_string(xz.join("summary.json")).unwrap();
+    assert!(json.contains("\"plane\": \"XZ\""), "{json}");
+    let default = std::fs::read_to_string(yz.join("summary.txt")).unwrap();
+    assert!(
+        default.contains("plane       YZ (u along Y, w along Z)"),
+        "{default}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(xz.join("fill.csv")).unwrap(),
+        std::fs::read_to_string(yz.join("fill.csv")).unwrap(),
+        "the plane changes the names of the axes, not the planar medium"
+    );
+}
+
+#[test]
 fn fill_of_a_model_without_ballast_is_an_input_error() {
     let o = ballast(&[
         "fill",
