@@ -161,6 +161,20 @@ fn fill_writes_checkpoint_series_summary_and_picture() {
     assert!(csv.lines().next().unwrap().contains("box.bottom_Fw_N"));
 }
 
+// the two fill directories hold the same checkpoint and the same series, byte for byte
+fn assert_same_fill(whole: &std::path::Path, parts: &std::path::Path) {
+    assert_eq!(
+        std::fs::read(whole.join("checkpoint.mbs")).unwrap(),
+        std::fs::read(parts.join("checkpoint.mbs")).unwrap(),
+        "the resumed state differs"
+    );
+    assert_eq!(
+        std::fs::read_to_string(whole.join("fill.csv")).unwrap(),
+        std::fs::read_to_string(parts.join("fill.csv")).unwrap(),
+        "the resumed time series differs"
+    );
+}
+
 #[test]
 fn a_resumed_fill_gives_the_same_bits_as_an_uninterrupted_one() {
     // a round step, so that the first run's end is a step boundary of the whole run
@@ -189,16 +203,7 @@ fn a_resumed_fill_gives_the_same_bits_as_an_uninterrupted_one() {
     c.extend(common);
     let out = ok(&c);
     assert!(out.contains("(resumed)"), "{out}");
-    assert_eq!(
-        std::fs::read(whole.join("checkpoint.mbs")).unwrap(),
-        std::fs::read(parts.join("checkpoint.mbs")).unwrap(),
-        "the resumed state differs"
-    );
-    assert_eq!(
-        std::fs::read_to_string(whole.join("fill.csv")).unwrap(),
-        std::fs::read_to_string(parts.join("fill.csv")).unwrap(),
-        "the resumed time series differs"
-    );
+    assert_same_fill(&whole, &parts);
 }
 
 #[test]
@@ -237,16 +242,7 @@ fn a_fill_interrupted_after_its_last_checkpoint_resumes_to_the_same_bits() {
     std::fs::write(parts.join("checkpoint.mbs"), at_checkpoint).unwrap();
     let out = run("0.06", &p, true);
     assert!(out.contains("(resumed)"), "{out}");
-    assert_eq!(
-        std::fs::read(whole.join("checkpoint.mbs")).unwrap(),
-        std::fs::read(parts.join("checkpoint.mbs")).unwrap(),
-        "the resumed state differs"
-    );
-    assert_eq!(
-        std::fs::read_to_string(whole.join("fill.csv")).unwrap(),
-        std::fs::read_to_string(parts.join("fill.csv")).unwrap(),
-        "the resumed time series differs"
-    );
+    assert_same_fill(&whole, &parts);
 }
 
 #[test]

@@ -13,18 +13,23 @@ fn settle(sim: &mut Simulation, t: f64) {
     sim.run_until(t, &mut ()).unwrap();
 }
 
-#[test]
-fn disk_at_rest_penetrates_g_over_k_c_squared() {
-    let f_c = 100.0;
-    let k_c = 2.0 * std::f64::consts::PI * f_c;
-    let p = particle(
+// a 1 cm disk at rest 0.1 mm above the floor
+fn disk_above_the_floor() -> mbs_ballast::ballast::NewParticle {
+    particle(
         mbs_ballast::Shape::disk(0.01, 0.2),
         2600.0,
         Vec2::new(0.0, 0.0101),
         0.0,
         Vec2::zeros(),
         0.0,
-    );
+    )
+}
+
+#[test]
+fn disk_at_rest_penetrates_g_over_k_c_squared() {
+    let f_c = 100.0;
+    let k_c = 2.0 * std::f64::consts::PI * f_c;
+    let p = disk_above_the_floor();
     let mut sim = scene(
         true,
         Vec2::new(0.0, -G),
@@ -87,14 +92,7 @@ fn each_surface_role_carries_a_disk_with_its_own_contact_constants() {
         }
         let mut floor = floor_body(1.0);
         floor.surface.as_mut().unwrap().role = role;
-        let disk = particle(
-            mbs_ballast::Shape::disk(0.01, 0.2),
-            2600.0,
-            Vec2::new(0.0, 0.0101),
-            0.0,
-            Vec2::zeros(),
-            0.0,
-        );
+        let disk = disk_above_the_floor();
         let mut sim = scene_over(
             Some(floor),
             Vec2::new(0.0, -G),

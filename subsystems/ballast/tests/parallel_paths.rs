@@ -5,23 +5,34 @@ use mbs_ballast::ballast::Ballast;
 use mbs_ballast::scenes::PileScene;
 use mbs_core::{JacobianPolicy, Method, SimOptions, Vec2};
 
-// the state hash and the loaded contacts after `steps` steps of a pile just large enough for
-// every parallel loop, whose odd rows are thrown down onto the even ones (so that contacts
-// open, carry force and close within a few steps)
-fn run(method: Method, steps: usize, threads: usize) -> (u64, usize) {
-    let pool = rayon::ThreadPoolBuilder::new()
+// runs `f` on a pool of `threads` threads
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .unwrap();
-    pool.install(|| {
+        .unwrap()
+        .install(f)
+}
+
+// the scene's grains with the odd rows thrown down onto the even ones (so that contacts open,
+// carry force and close within a few steps)
+fn thrown_rows(scene: &PileScene) -> Vec<mbs_ballast::ballast::NewParticle> {
+    let mut grains = scene.grains();
+    for (i, g) in grains.iter_mut().enumerate() {
+        if (i / scene.per_row) % 2 == 1 {
+            g.vel = Vec2::new(0.0, -4.0);
+        }
+    }
+    grains
+}
+
+// the state hash and the loaded contacts after `steps` steps of a pile just large enough for
+// every parallel loop
+fn run(method: Method, steps: usize, threads: usize) -> (u64, usize) {
+    on_threads(threads, || {
         let scene = PileScene::from_name("pile-disks-66000-row300").unwrap();
         assert!(3 * scene.n >= 196_608, "the core's loops must split");
-        let mut grains = scene.grains();
-        for (i, g) in grains.iter_mut().enumerate() {
-            if (i / scene.per_row) % 2 == 1 {
-                g.vel = Vec2::new(0.0, -4.0);
-            }
-        }
+        let grains = thrown_rows(&scene);
         let options = SimOptions {
             method,
             auto_step: Some(0.5),
@@ -57,19 +68,10 @@ fn run_small(
     steps: usize,
     threads: usize,
 ) -> (u64, Vec<String>) {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_threads(threads, || {
         // five rows of 300: several strips of the broad phase
         let scene = PileScene::from_name("pile-pentagons-1500-row300").unwrap();
-        let mut grains = scene.grains();
-        for (i, g) in grains.iter_mut().enumerate() {
-            if (i / scene.per_row) % 2 == 1 {
-                g.vel = Vec2::new(0.0, -4.0);
-            }
-        }
+        let grains = thrown_rows(&scene);
         let options = SimOptions {
             method,
             jacobian,
