@@ -584,7 +584,10 @@ impl Simulation {
         Ok(())
     }
 
-    /// Advances by one accepted step. On error the state is the last good one.
+    /// Advances by one accepted step. On error the time, the coordinates and the integrator
+    /// history are the last good ones; a subsystem may have refreshed parts of its own state
+    /// that change no later result (the Ballast subsystem's broad-phase boxes, which a failed
+    /// attempt may have moved to where the particles were going).
     pub fn step(&mut self) -> Result<StepStats, CoreError> {
         self.step_limited(f64::INFINITY)
     }
@@ -1123,8 +1126,8 @@ fn history_value(state: &State, target: f64, h: f64) -> Option<HistoryValue<'_>>
 /// threads as on one.
 const PARALLEL_MIN: usize = 196_608;
 
-// sets every entry to zero (on all threads for long vectors: the force vector of a large
-// medium is cleared at every evaluation)
+// sets every entry to zero (on all threads for long vectors: the implicit methods clear the
+// force vector of a large medium at every evaluation)
 fn zero(x: &mut [f64]) {
     use rayon::prelude::*;
     if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {

@@ -17,7 +17,8 @@ use crate::model::{BodyId, SurfaceRole};
 use serde::{Deserialize, Serialize};
 use std::any::Any;
 
-/// Numbers every stage of one evaluation reads (computed once per step, Box2D's step context).
+/// Numbers every stage of one evaluation reads (Box2D's step context): made once per step
+/// and evaluation point, with a new [`StepContext::point`] whenever the coordinates change.
 #[derive(Clone, Copy, Debug)]
 pub struct StepContext {
     /// Time at which forces are evaluated (s).

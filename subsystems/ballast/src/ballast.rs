@@ -222,9 +222,10 @@ pub struct Ballast {
     law: Box<dyn ContactLaw>,
     /// particle shapes (one per particle)
     shapes: Vec<Shape>,
-    // each shape's bounding radius (m) and whether it is a disk, read by every pass over the
-    // particles and every pair test without touching the shapes themselves (workspace,
-    // derived from the shapes)
+    // each shape's bounding radius (m), whether it is a disk and whether the particle feels
+    // gravity, read by every pass over the particles and every pair test without touching the
+    // shapes and the cold records (workspace, derived from the shapes and from `info`, whose
+    // `fed` it mirrors: add_particles, end_step and restore keep the two in step)
     hot: Vec<HotParticle>,
     mass: Vec<f64>,
     inertia: Vec<f64>,
@@ -986,8 +987,6 @@ impl Ballast {
         )
     }
 
-    // one sine and cosine per particle per configuration (detection and the force evaluation
-    // of an explicit step share them), and none for a particle whose angle has not changed
     // sizes the pose cache for the particles; a new entry matches no coordinates (NaN angle)
     fn fit_poses(&mut self) {
         let n = self.len();
@@ -999,6 +998,9 @@ impl Ballast {
         }
     }
 
+    // the poses at q: one sine and cosine per particle per evaluation point (the detection,
+    // which makes them in its pass over the boxes, and the force evaluation of an explicit
+    // step share them), and none for a particle whose angle has not changed
     fn update_poses(&mut self, q: &[f64], point: u64) {
         let n = self.len();
         // a second call at the same point (the forces after the detection) finds the poses
@@ -1915,6 +1917,22 @@ impl Subsystem for Ballast {
         }
         let s: Snapshot =
             postcard::from_bytes(&snapshot.payload).map_err(|e| err(e.to_string()))?;
+        let n = s.shapes.len();
+        if [
+            s.mass.len(),
+            s.inertia.len(),
+            s.info.len(),
+            s.broad_boxes.len(),
+        ] != [n; 4]
+        {
+            return Err(err(format!(
+                "the snapshot's particle lists differ in length ({n} shapes, {} masses, {} inertias, {} records, {} boxes)",
+                s.mass.len(),
+                s.inertia.len(),
+                s.info.len(),
+                s.broad_boxes.len()
+            )));
+        }
         self.shapes = s.shapes.into_owned();
         self.hot = self
             .shapes

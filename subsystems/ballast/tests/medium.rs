@@ -144,8 +144,16 @@ fn a_particle_above_the_drop_height_falls_at_the_feed_speed_then_under_gravity()
         sim.state().v[1]
     );
     assert!(!ballast(&sim).info()[0].fed);
+    // a run restored while the particle is not yet fed goes on as this one (the gravity flag
+    // of the per-step record comes back from the saved one)
+    let state = State::from_bytes(&sim.snapshot().to_bytes()).unwrap();
+    let fresh = Ballast::new(ballast(&sim).params().clone()).unwrap();
+    let mut restored =
+        Simulation::restore(sim.model().clone(), vec![Box::new(fresh)], state).unwrap();
+    restored.run_until(0.3, &mut ()).unwrap();
     // it crosses 0.5 m at t = 0.125 s, then accelerates for good
     sim.run_until(0.3, &mut ()).unwrap();
+    assert_eq!(restored.state_hash(), sim.state_hash());
     assert!(ballast(&sim).info()[0].fed);
     let expect = -0.8 - 9.81 * (0.3 - 0.125);
     assert!(
@@ -387,4 +395,64 @@ fn porosity_and_top_level_of_three_rows_of_squares_with_a_gappy_middle_row() {
         Vec2::new(4.0 * a, 2.0 * a),
     );
     assert!((mid - 0.5).abs() < tol, "{mid}");
+}
+
+#[test]
+fn a_particle_whose_box_is_refreshed_onto_a_wall_touches_it_in_the_same_detection() {
+    // the bodies are tested against each particle's box as it is after the refresh: a disk
+    // moved from high above the floor into it must touch it at once, although the box it
+    // had does not reach the floor
+    let model = std::sync::Arc::new(
+        Model::build(ModelParts {
+            name: "floor".into(),
+            bodies: vec![floor_body(1.0)],
+            joints: vec![Joint {
+                name: "floor".into(),
+                parent: None,
+                child: BodyId(0),
+                chain: vec![Elementary {
+                    axis: ElementaryAxis::TranslateU,
+                    motion: Motion::Constant(0.0),
+                }],
+            }],
+            ..Default::default()
+        })
+        .unwrap(),
+    );
+    let mut main = MainSystem::new(model);
+    let mut b = Ballast::new(params(PairConfig::automatic(100.0, 0.3, 0.5))).unwrap();
+    let high = particle(
+        mbs_ballast::Shape::disk(0.01, 0.2),
+        2000.0,
+        Vec2::new(0.0, 0.5),
+        0.0,
+        Vec2::zeros(),
+        0.0,
+    );
+    b.add_particles(Coords { q: &[], v: &[] }, vec![high], 0.0);
+    let ctx = StepContext {
+        t: 0.0,
+        t_start: 0.0,
+        h: 1e-5,
+        gravity: Vec2::zeros(),
+        policy: JacobianPolicy::BlockDiagonal,
+        point: 0,
+    };
+    let none = Coords { q: &[], v: &[] };
+    main.prepare(&ctx, none).unwrap();
+    // the disk 0.1 mm into the floor, at rest
+    let (q, v) = ([0.0, 0.0099, 0.0], [0.0; 3]);
+    let x = Coords { q: &q, v: &v };
+    b.prepare(&ctx, x).unwrap();
+    assert!(
+        b.broad_phase().boxes()[0].min.y > 0.4,
+        "the box is still the high one"
+    );
+    b.detect(&ctx, x, &main).unwrap();
+    assert!(
+        b.broad_phase().boxes()[0].min.y < 0.0,
+        "the box was refreshed"
+    );
+    assert_eq!(b.contacts().len(), 1, "the disk touches the floor");
+    assert_eq!(b.contacts()[0].e, mbs_ballast::ballast::BodyRef::Body(0));
 }

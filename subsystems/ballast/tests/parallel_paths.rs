@@ -3,7 +3,7 @@
 
 use mbs_ballast::ballast::Ballast;
 use mbs_ballast::scenes::PileScene;
-use mbs_core::{JacobianPolicy, Method, SimOptions, Vec2};
+use mbs_core::{CoreError, JacobianPolicy, Method, SimOptions, Vec2};
 
 // runs `f` on a pool of `threads` threads
 fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
@@ -129,5 +129,35 @@ fn every_parallel_path_of_the_subsystem_gives_the_bits_of_one_thread_for_every_m
             two.1.len()
         );
         assert_eq!(one.0, two.0, "{}: state hashes", method.name());
+    }
+}
+
+#[test]
+fn a_velocity_that_is_not_finite_in_a_large_medium_stops_the_step_on_two_threads() {
+    // the update loops' finiteness check on several threads: each chunk's answer must count
+    for method in [Method::SymplecticEuler, Method::VelocityVerlet] {
+        on_threads(2, || {
+            let scene = PileScene::from_name("pile-disks-66000-row300").unwrap();
+            let mut grains = scene.grains();
+            grains[40_000].vel = Vec2::new(0.0, f64::NAN);
+            let options = SimOptions {
+                method,
+                auto_step: Some(0.5),
+                ..Default::default()
+            };
+            let mut sim = scene.simulation_of(scene.params(), grains, options);
+            let before = (sim.time(), sim.state_hash());
+            match sim.step() {
+                Err(CoreError::NonFinite { dof, .. }) => {
+                    assert!(
+                        dof.starts_with("particle 40000 "),
+                        "{}: {dof}",
+                        method.name()
+                    )
+                }
+                other => panic!("{}: {other:?}", method.name()),
+            }
+            assert_eq!((sim.time(), sim.state_hash()), before, "{}", method.name());
+        });
     }
 }
