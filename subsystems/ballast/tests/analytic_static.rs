@@ -46,6 +46,35 @@ fn disk_at_rest_penetrates_g_over_k_c_squared() {
 }
 
 #[test]
+fn a_disk_on_manual_constants_penetrates_its_weight_over_the_stiffness() {
+    // manual mode: the stiffness c (N/m) and damping mu (N s/m, per metre of thickness) are
+    // given, not derived from a frequency; at rest the penetration is m g / c
+    let c = 2.0e5;
+    let pair = PairConfig {
+        stiffness: Some(c),
+        damping: Some(500.0),
+        friction: 0.0,
+        ..Default::default()
+    };
+    let mut sim = scene(
+        true,
+        Vec2::new(0.0, -G),
+        params(pair),
+        vec![disk_above_the_floor()],
+        options(Method::Bdf2, 2e-5),
+    );
+    settle(&mut sim, 0.15);
+    let k = sim.model().nq();
+    let pen = 0.01 - sim.state().q[k + 1];
+    let exact = ballast(&sim).masses()[0] * G / c;
+    eprintln!("manual penetration {pen:.6e} m, m g / c = {exact:.6e} m");
+    assert!(
+        (pen - exact).abs() < 1e-3 * exact,
+        "penetration {pen:.6e} m, m g / c = {exact:.6e} m"
+    );
+}
+
+#[test]
 fn square_on_two_contacts_penetrates_g_over_two_k_c_squared() {
     let f_c = 100.0;
     let k_c = 2.0 * std::f64::consts::PI * f_c;
