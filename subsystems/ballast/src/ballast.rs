@@ -390,6 +390,37 @@ impl Ballast {
         self.broad = broad.with_parallel_from(items);
     }
 
+    // the contacts `each` finds in `items`, appended to `out`: in chunks on all threads for
+    // many items (at least `least` at the production threshold per chunk, each chunk's list
+    // kept in `parts` from step to step), concatenated in item order, so that the list is the
+    // same on any number of threads
+    fn chunked_contacts<T: Sync>(
+        &self,
+        items: &[T],
+        least: usize,
+        parts: &mut Vec<Vec<Contact>>,
+        out: &mut Vec<Contact>,
+        each: impl Fn(&[T], &mut Vec<Contact>) + Sync,
+    ) {
+        if !self.parallel(items.len()) {
+            each(items, out);
+            return;
+        }
+        let size = (items.len() / (4 * rayon::current_num_threads())).max(self.min_chunk(least));
+        parts.resize_with(items.len().div_ceil(size), Vec::new);
+        items
+            .par_chunks(size)
+            .zip(parts.par_iter_mut())
+            .for_each(|(chunk, part)| {
+                part.clear();
+                each(chunk, part);
+            });
+        reserve_with_room(out, parts.iter().map(Vec::len).sum());
+        for p in parts.iter() {
+            out.extend_from_slice(p);
+        }
+    }
+
     // whether a loop over `n` items runs on all threads
     fn parallel(&self, n: usize) -> bool {
         n >= self.parallel_min && rayon::current_num_threads() > 1
@@ -1496,23 +1527,7 @@ impl Subsystem for Ballast {
                 }
             }
         };
-        if self.parallel(pairs.len()) {
-            let size = (pairs.len() / (4 * rayon::current_num_threads())).max(self.min_chunk(512));
-            parts.resize_with(pairs.len().div_ceil(size), Vec::new);
-            pairs
-                .par_chunks(size)
-                .zip(parts.par_iter_mut())
-                .for_each(|(chunk, out)| {
-                    out.clear();
-                    chunk_of_pairs(chunk, out);
-                });
-            reserve_with_room(&mut contacts, parts.iter().map(Vec::len).sum());
-            for p in &parts {
-                contacts.extend_from_slice(p);
-            }
-        } else {
-            chunk_of_pairs(pairs, &mut contacts);
-        }
+        self.chunked_contacts(pairs, 512, &mut parts, &mut contacts, chunk_of_pairs);
         self.narrow_calls = pairs.len();
         self.ordered_pairs = ordered;
         // particles against main-system bodies: the particles near one were found with the
@@ -1549,24 +1564,7 @@ impl Subsystem for Ballast {
                     }
                 }
             };
-            let near = near.as_slice();
-            if self.parallel(near.len()) {
-                let size =
-                    (near.len() / (4 * rayon::current_num_threads())).max(self.min_chunk(1024));
-                parts.resize_with(near.len().div_ceil(size), Vec::new);
-                near.par_chunks(size)
-                    .zip(parts.par_iter_mut())
-                    .for_each(|(chunk, out)| {
-                        out.clear();
-                        chunk_of_particles(chunk, out);
-                    });
-                reserve_with_room(&mut contacts, parts.iter().map(Vec::len).sum());
-                for p in &parts {
-                    contacts.extend_from_slice(p);
-                }
-            } else {
-                chunk_of_particles(near, &mut contacts);
-            }
+            self.chunked_contacts(&near, 1024, &mut parts, &mut contacts, chunk_of_particles);
         }
         self.near_bodies = near;
         self.chunk_contacts = parts;

@@ -402,23 +402,7 @@ fn a_particle_whose_box_is_refreshed_onto_a_wall_touches_it_in_the_same_detectio
     // the bodies are tested against each particle's box as it is after the refresh: a disk
     // moved from high above the floor into it must touch it at once, although the box it
     // had does not reach the floor
-    let model = std::sync::Arc::new(
-        Model::build(ModelParts {
-            name: "floor".into(),
-            bodies: vec![floor_body(1.0)],
-            joints: vec![Joint {
-                name: "floor".into(),
-                parent: None,
-                child: BodyId(0),
-                chain: vec![Elementary {
-                    axis: ElementaryAxis::TranslateU,
-                    motion: Motion::Constant(0.0),
-                }],
-            }],
-            ..Default::default()
-        })
-        .unwrap(),
-    );
+    let model = model_over(Some(floor_body(1.0)), Vec2::zeros(), SimOptions::default());
     let mut main = MainSystem::new(model);
     let mut b = Ballast::new(params(PairConfig::automatic(100.0, 0.3, 0.5))).unwrap();
     let high = particle(

@@ -126,14 +126,8 @@ pub fn scene(
     scene_over(floor, gravity, params, particles, options)
 }
 
-/// A simulation of particles over an optional fixed body (its frame at the origin).
-pub fn scene_over(
-    floor: Option<Body>,
-    gravity: Vec2,
-    params: BallastParams,
-    particles: Vec<NewParticle>,
-    options: SimOptions,
-) -> Simulation {
+/// The model of a scene: an optional fixed body (its frame at the origin).
+pub fn model_over(floor: Option<Body>, gravity: Vec2, options: SimOptions) -> Arc<Model> {
     let mut parts = ModelParts {
         name: "scene".into(),
         gravity,
@@ -152,7 +146,18 @@ pub fn scene_over(
             }],
         });
     }
-    let model = Arc::new(Model::build(parts).unwrap());
+    Arc::new(Model::build(parts).unwrap())
+}
+
+/// A simulation of particles over an optional fixed body (its frame at the origin).
+pub fn scene_over(
+    floor: Option<Body>,
+    gravity: Vec2,
+    params: BallastParams,
+    particles: Vec<NewParticle>,
+    options: SimOptions,
+) -> Simulation {
+    let model = model_over(floor, gravity, options);
     let mut b = Ballast::new(params).unwrap();
     b.add_particles(Coords { q: &[], v: &[] }, particles, 0.0);
     Simulation::new(model, vec![Box::new(b)]).unwrap()
