@@ -63,6 +63,10 @@ pub struct BenchResult {
     pub other_ns_per_particle_step: f64,
     /// State hash at the end (the same on any number of threads).
     pub state_hash: String,
+    /// Hash of the time, coordinates and velocities alone at the end (unchanged by a change
+    /// of the state's format).
+    #[serde(default)]
+    pub motion_hash: String,
     /// Runs of this scene and thread count; the figures are those of the fastest.
     #[serde(default = "one")]
     pub runs: usize,
@@ -178,6 +182,7 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
                 - phases.narrow_phase
                 - phases.forces),
             state_hash: format!("{:016x}", sim.state_hash()),
+            motion_hash: format!("{:016x}", sim.motion_hash()),
             runs: 1,
             slowest_wall_seconds: wall,
         })
@@ -271,11 +276,11 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
     Ok((results, table))
 }
 
-const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  swaps/p-s  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash\n";
+const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  swaps/p-s  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash              motion\n";
 
 fn row(r: &BenchResult) -> String {
     format!(
-        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>10.2} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}",
+        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>10.2} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}  {}",
         r.scene,
         r.particles,
         r.threads,
@@ -296,7 +301,8 @@ fn row(r: &BenchResult) -> String {
         r.other_ns_per_particle_step,
         r.runs,
         r.slowest_wall_seconds,
-        r.state_hash
+        r.state_hash,
+        r.motion_hash
     )
 }
 

@@ -346,6 +346,9 @@ pub struct FillSummary {
     pub wall_seconds: f64,
     /// True when the run continued from a checkpoint.
     pub resumed: bool,
+    /// Hash of the final time, coordinates and velocities, bit for bit (the same on any
+    /// number of threads; unchanged by a change of the checkpoint's format).
+    pub motion_hash: String,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -574,6 +577,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         report,
         wall_seconds: start.elapsed().as_secs_f64(),
         resumed,
+        motion_hash: format!("{:016x}", sim.motion_hash()),
         files: vec![
             checkpoint,
             series_path,

@@ -233,6 +233,19 @@ impl Simulation {
         crate::state::fnv1a_of(|w| self.write_state(w))
     }
 
+    /// The hash of the motion alone: the time, the coordinates and the velocities, bit for
+    /// bit. Unlike [`Simulation::state_hash`] it does not change when the state's format
+    /// gains or loses a record, so it compares trajectories across such changes.
+    pub fn motion_hash(&self) -> u64 {
+        crate::state::fnv1a_of(|w| {
+            w.write_all(&self.state.t.to_le_bytes())?;
+            for x in self.state.q.iter().chain(&self.state.v) {
+                w.write_all(&x.to_le_bytes())?;
+            }
+            Ok(())
+        })
+    }
+
     /// The step size the options ask for (s): fixed, or from the stiffest subsystem element.
     pub fn nominal_step(&self) -> f64 {
         let o = &self.model.options;
