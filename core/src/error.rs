@@ -1,5 +1,8 @@
 //! Errors of the core.
 
+use crate::observer::ObserverError;
+use crate::options::OptionsError;
+
 /// What can go wrong while building or running a simulation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -29,6 +32,14 @@ pub enum CoreError {
         halvings: u32,
         /// Why the last attempt failed.
         reason: String,
+    },
+    /// The step to take is zero, negative or NaN.
+    #[error("at t = {t:.6e} s the step to take is not positive ({h} s)")]
+    StepNotPositive {
+        /// Time (s).
+        t: f64,
+        /// The step (s).
+        h: f64,
     },
     /// A Newton matrix block is singular.
     #[error("singular Newton matrix in the block starting at dof {dof}")]
@@ -64,10 +75,18 @@ pub enum CoreError {
     /// A saved state does not fit the model.
     #[error("cannot restore the state: {0}")]
     Restore(String),
-    /// An observer stopped the run.
-    #[error("observer: {0}")]
-    Observer(String),
+    /// An observer failed and stopped the run.
+    #[error("an observer failed")]
+    Observer(#[source] ObserverError),
     /// Bad options.
-    #[error("invalid option: {0}")]
-    Options(String),
+    #[error("invalid option `{}`", .0.option())]
+    Options(#[from] OptionsError),
+    /// A handle of another simulation.
+    #[error("the handle names subsystem {index}, which is not a {type_name} in this simulation")]
+    Handle {
+        /// The handle's index.
+        index: usize,
+        /// The type it names.
+        type_name: &'static str,
+    },
 }

@@ -229,13 +229,6 @@ impl Polygon {
         area_properties(&self.vertices)
     }
 
-    /// The same outline shifted by `-origin` (m): expresses it relative to a new origin.
-    pub fn relative_to(&self, origin: Vec2) -> Polygon {
-        Polygon {
-            vertices: self.vertices.iter().map(|p| p - origin).collect(),
-        }
-    }
-
     /// True when every interior angle is at most 180 degrees.
     pub fn is_convex(&self) -> bool {
         let n = self.vertices.len();

@@ -81,14 +81,6 @@ impl Pose2 {
     pub fn inverse_transform_point(&self, p: Vec2) -> Vec2 {
         rotate(p - self.pos, -self.angle)
     }
-
-    /// The composition `self * other`: `other` is given in this frame.
-    pub fn compose(&self, other: &Pose2) -> Pose2 {
-        Pose2 {
-            pos: self.transform_point(other.pos),
-            angle: self.angle + other.angle,
-        }
-    }
 }
 
 /// Velocity of a planar rigid body: velocity of a reference point (m/s) and angular velocity (rad/s).
@@ -134,11 +126,6 @@ impl Wrench2 {
             force: f,
             moment: cross(r, f),
         }
-    }
-
-    /// As a 3-vector `(Fu, Fw, M)`.
-    pub fn to_vec3(&self) -> Vec3 {
-        Vec3::new(self.force.x, self.force.y, self.moment)
     }
 }
 

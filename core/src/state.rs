@@ -1,6 +1,6 @@
 //! The simulation state: everything a checkpoint holds to continue a run bit for bit.
 
-use crate::integrate::RunStats;
+use crate::integrator::RunStats;
 use crate::subsystem::{SnapshotStream, SubsystemSnapshot};
 use serde::{Deserialize, Serialize};
 

@@ -69,14 +69,14 @@ fn tool_model_with(method: Method, drives: Vec<NamedDrive>) -> Simulation {
         ],
         dofs: vec![dof("swing", 1, DofKind::Rotation, 0.3, 0.0)],
         drives,
-        options: SimOptions {
-            method,
-            step: 2e-4,
-            ..Default::default()
-        },
         ..Default::default()
     };
-    Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap()
+    let options = SimOptions {
+        method,
+        step: 2e-4,
+        ..Default::default()
+    };
+    Simulation::new(Arc::new(Model::build(parts).unwrap()), options, vec![]).unwrap()
 }
 
 #[test]
@@ -97,7 +97,7 @@ fn driven_body_follows_its_prescribed_motion_exactly() {
             let vo = k.vel + mbs_core::math::cross_sv(k.omega, r);
             assert!((vo.x - u.rate).abs() < 1e-12 && (vo.y - w.rate).abs() < 1e-12);
             assert!((k.omega - a.rate).abs() < 1e-12);
-            Ok(())
+            std::ops::ControlFlow::Continue(())
         })
         .unwrap();
     }
@@ -130,14 +130,14 @@ fn reaction_on_a_driven_body_is_mass_times_acceleration_minus_applied_forces() {
             ],
         }],
         drives: drives(),
-        options: SimOptions {
-            method: Method::Bdf2,
-            step: 1e-3,
-            ..Default::default()
-        },
         ..Default::default()
     };
-    let mut sim = Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap();
+    let options = SimOptions {
+        method: Method::Bdf2,
+        step: 1e-3,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(Arc::new(Model::build(parts).unwrap()), options, vec![]).unwrap();
     let d = drives();
     for _ in 0..150 {
         sim.step().unwrap();

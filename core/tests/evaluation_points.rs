@@ -3,7 +3,6 @@
 //! must draw a new point whenever it hands over other coordinates (each Newton iteration).
 
 use mbs_core::*;
-use std::any::Any;
 use std::sync::{Arc, Mutex};
 
 /// What a spy saw in one call: the point and the bits of its coordinates.
@@ -122,12 +121,6 @@ impl Subsystem for Spy {
     fn restore(&mut self, _snapshot: &SubsystemSnapshot) -> Result<(), CoreError> {
         Ok(())
     }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
-    }
 }
 
 fn spied_run(method: Method, policy: JacobianPolicy) -> Vec<Seen> {
@@ -135,12 +128,6 @@ fn spied_run(method: Method, policy: JacobianPolicy) -> Vec<Seen> {
     let model = Model::build(ModelParts {
         name: "spy".into(),
         gravity: Vec2::zeros(),
-        options: SimOptions {
-            method,
-            step: 2e-4,
-            jacobian: policy,
-            ..Default::default()
-        },
         ..Default::default()
     })
     .unwrap();
@@ -148,7 +135,13 @@ fn spied_run(method: Method, policy: JacobianPolicy) -> Vec<Seen> {
         seen: seen.clone(),
         q0: 0.01,
     };
-    let mut sim = Simulation::new(Arc::new(model), vec![Box::new(spy)]).unwrap();
+    let options = SimOptions {
+        method,
+        step: 2e-4,
+        jacobian: policy,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(Arc::new(model), options, vec![Box::new(spy)]).unwrap();
     for _ in 0..20 {
         sim.step().unwrap();
     }

@@ -83,7 +83,7 @@ fn double_pendulum_energy_is_conserved_by_verlet_and_implicit_methods() {
         let mut worst: f64 = 0.0;
         sim.run_until(5.0, &mut |s: &Simulation, _: &StepStats| {
             worst = worst.max((energy(s) - e0).abs() / scale);
-            Ok(())
+            std::ops::ControlFlow::Continue(())
         })
         .unwrap();
         eprintln!(
@@ -118,7 +118,7 @@ fn newton_converges_quadratically_with_the_analytic_jacobian() {
     // the rope's stiffness is geometric and nonlinear: few iterations per step mean the
     // analytic Jacobian (including the geometric term of the joint chain) is right
     let mut sim = hanging_block(Method::Bdf2, 2e-3, JacobianPolicy::Full);
-    let run = sim.run_until(1.0, &mut ()).unwrap();
+    let run = sim.run_until(1.0, &mut ()).unwrap().stats;
     eprintln!(
         "hanging block: {:.2} Newton iterations per step, {} rejected",
         run.iterations_per_step(),
@@ -143,7 +143,8 @@ fn save_restore_continue_gives_the_same_bits_as_an_uninterrupted_run() {
         let state = State::from_bytes(&bytes).unwrap();
         let fresh = hanging_block(method, 1e-3, JacobianPolicy::Full);
         let mut second =
-            Simulation::restore(fresh.model().clone(), vec![], state).expect("restore");
+            Simulation::restore(fresh.model().clone(), *fresh.options(), vec![], state)
+                .expect("restore");
         second.run_until(0.4, &mut ()).unwrap();
         assert_eq!(
             whole.snapshot().to_bytes(),
@@ -162,14 +163,14 @@ fn rejected_steps_are_halved_and_recover() {
         method: Method::ImplicitEuler,
         step: 2e-2,
         jacobian: JacobianPolicy::None,
-        newton: mbs_core::integrate::NewtonOptions {
+        newton: mbs_core::NewtonOptions {
             tolerance: 1e-8,
             max_iterations: 6,
             max_halvings: 10,
         },
         ..Default::default()
     });
-    let run = sim.run_until(0.5, &mut ()).unwrap();
+    let run = sim.run_until(0.5, &mut ()).unwrap().stats;
     eprintln!(
         "rejected {} step range [{:.2e}, {:.2e}]",
         run.rejected, run.min_step, run.max_step
@@ -185,7 +186,7 @@ fn a_step_that_cannot_converge_fails_with_a_clear_error_after_the_allowed_halvin
         method: Method::ImplicitEuler,
         step: 0.5,
         jacobian: JacobianPolicy::None,
-        newton: mbs_core::integrate::NewtonOptions {
+        newton: mbs_core::NewtonOptions {
             tolerance: 1e-14,
             max_iterations: 1,
             max_halvings: 2,
@@ -207,20 +208,15 @@ fn a_step_that_cannot_converge_fails_with_a_clear_error_after_the_allowed_halvin
 fn adaptive_step_meets_its_tolerance_on_the_oscillator() {
     let omega = 2.0 * std::f64::consts::PI;
     let mut sim = oscillator(omega, Method::Bdf2, 1e-3, JacobianPolicy::Full);
-    let model = sim.model().clone();
-    let _ = &mut sim;
-    // rebuild with adaptive options
-    let parts_model = {
-        let mut o = model.options;
-        o.adaptive = Some(mbs_core::integrate::AdaptiveOptions {
-            tolerance: 1e-7,
-            min_step: 1e-6,
-            max_step: 0.05,
-        });
-        o
-    };
-    let mut sim = oscillator_with(omega, parts_model);
-    let run = sim.run_until(1.0, &mut ()).unwrap();
+    // the options change apart from the model, which is not rebuilt
+    let mut o = *sim.options();
+    o.adaptive = Some(mbs_core::AdaptiveOptions {
+        tolerance: 1e-7,
+        min_step: 1e-6,
+        max_step: 0.05,
+    });
+    sim.set_options(o).unwrap();
+    let run = sim.run_until(1.0, &mut ()).unwrap().stats;
     let err = (sim.state().q[0] - (omega * sim.time()).cos()).abs();
     eprintln!(
         "adaptive: {} steps, h in [{:.2e}, {:.2e}], error {err:.2e}",

@@ -37,14 +37,14 @@ fn pendulum(theta0: f64, method: Method, h: f64) -> Simulation {
             initial_value: theta0,
             initial_rate: 0.0,
         }],
-        options: SimOptions {
-            method,
-            step: h,
-            ..Default::default()
-        },
         ..Default::default()
     };
-    Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap()
+    let options = SimOptions {
+        method,
+        step: h,
+        ..Default::default()
+    };
+    Simulation::new(Arc::new(Model::build(parts).unwrap()), options, vec![]).unwrap()
 }
 
 // complete elliptic integral of the first kind by the arithmetic-geometric mean
@@ -76,7 +76,7 @@ fn pendulum_period_at_large_amplitude_matches_elliptic_integral() {
                 half = Some(t - h * rate / (rate - prev_rate));
             }
             prev_rate = rate;
-            Ok(())
+            std::ops::ControlFlow::Continue(())
         })
         .unwrap();
         let period = 2.0 * half.expect("a half period");

@@ -1,6 +1,8 @@
 //! Small model builders shared by the core's integration tests.
 #![allow(dead_code)]
 
+pub mod beads;
+
 use mbs_core::force::{JointSpringDamper, PointSpringDamper};
 use mbs_core::*;
 use std::sync::Arc;
@@ -47,7 +49,7 @@ pub fn oscillator(omega: f64, method: Method, h: f64, policy: JacobianPolicy) ->
             method,
             step: h,
             jacobian: policy,
-            newton: mbs_core::integrate::NewtonOptions {
+            newton: NewtonOptions {
                 tolerance: 1e-12,
                 ..Default::default()
             },
@@ -75,17 +77,16 @@ pub fn oscillator_with(omega: f64, options: SimOptions) -> Simulation {
         forces: vec![ForceSlot {
             name: "spring".into(),
             ports: vec![Port::Dof(DofId(0))],
-            element: Box::new(JointSpringDamper {
+            element: Arc::new(JointSpringDamper {
                 stiffness: omega * omega,
                 damping: 0.0,
                 free_value: 0.0,
                 preload: 0.0,
             }),
         }],
-        options,
         ..Default::default()
     };
-    Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap()
+    Simulation::new(Arc::new(Model::build(parts).unwrap()), options, vec![]).unwrap()
 }
 
 /// Double pendulum of two point-like masses on massless rods of 1 m.
@@ -112,19 +113,19 @@ pub fn double_pendulum(method: Method, h: f64, policy: JacobianPolicy) -> Simula
             dof("a1", 0, DofKind::Rotation, 1.5, 0.0),
             dof("a2", 1, DofKind::Rotation, 0.5, 0.0),
         ],
-        options: SimOptions {
-            method,
-            step: h,
-            jacobian: policy,
-            newton: mbs_core::integrate::NewtonOptions {
-                tolerance: 1e-10,
-                ..Default::default()
-            },
+        ..Default::default()
+    };
+    let options = SimOptions {
+        method,
+        step: h,
+        jacobian: policy,
+        newton: NewtonOptions {
+            tolerance: 1e-10,
             ..Default::default()
         },
         ..Default::default()
     };
-    Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap()
+    Simulation::new(Arc::new(Model::build(parts).unwrap()), options, vec![]).unwrap()
 }
 
 /// A body hanging from the base on a point spring-damper, free in u, w and phi.
@@ -133,7 +134,7 @@ pub fn hanging_block(method: Method, h: f64, policy: JacobianPolicy) -> Simulati
         method,
         step: h,
         jacobian: policy,
-        newton: mbs_core::integrate::NewtonOptions {
+        newton: NewtonOptions {
             tolerance: 1e-10,
             ..Default::default()
         },
@@ -166,7 +167,7 @@ pub fn hanging_block_with(options: SimOptions) -> Simulation {
         forces: vec![ForceSlot {
             name: "rope".into(),
             ports: vec![Port::Body(BodyId(0)), Port::Ground],
-            element: Box::new(PointSpringDamper {
+            element: Arc::new(PointSpringDamper {
                 point_a: Vec2::new(0.1, 0.05),
                 point_b: Vec2::zeros(),
                 stiffness: 800.0,
@@ -175,10 +176,9 @@ pub fn hanging_block_with(options: SimOptions) -> Simulation {
                 preload: 0.0,
             }),
         }],
-        options,
         ..Default::default()
     };
-    Simulation::new(Arc::new(Model::build(parts).unwrap()), vec![]).unwrap()
+    Simulation::new(Arc::new(Model::build(parts).unwrap()), options, vec![]).unwrap()
 }
 
 /// Total energy of the main system (J).

@@ -1,4 +1,10 @@
-//! Integration methods, their options and step statistics.
+//! Integration methods and step statistics; one file per family of methods.
+//!
+//! * [`explicit`]: symplectic Euler and velocity Verlet, whose step is limited by the stiffest
+//!   contact;
+//! * [`multistep`]: implicit Euler, BDF2 and Park's method, solved by Newton iterations;
+//! * [`step_control`]: one accepted step, halving on failure, the adaptive step;
+//! * [`history`]: the past points of the multistep formulas and their interpolation.
 //!
 //! The implicit methods are linear multistep formulas applied to both `q' = v` and `v' = a`:
 //! `x_{n+1} = sum_i alpha_i x_{n-i} + beta h x'_{n+1}`. With the acceleration `a` at
@@ -16,8 +22,12 @@
 //! structural dynamic equations", J. Appl. Mech. 42 (1975). Multistep methods start (and restart
 //! after a change of step or topology) with the lower-order formulas while history builds up.
 
-use crate::assembly::JacobianPolicy;
 use serde::{Deserialize, Serialize};
+
+pub mod explicit;
+pub mod history;
+pub mod multistep;
+pub mod step_control;
 
 /// An integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -93,86 +103,6 @@ pub fn multistep_coefficients(k: usize) -> (&'static [f64], f64) {
         1 => (&[1.0], 1.0),
         2 => (&[4.0 / 3.0, -1.0 / 3.0], 2.0 / 3.0),
         _ => (&[1.5, -0.6, 0.1], 0.6),
-    }
-}
-
-/// When the Newton matrix is rebuilt and refactorized.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum JacobianUpdate {
-    /// At every Newton iteration (full Newton).
-    #[default]
-    EveryIteration,
-    /// Once per step, at the predictor (modified Newton).
-    EveryStep,
-}
-
-/// Options of the Newton iterations.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct NewtonOptions {
-    /// Convergence when every position correction is below `tolerance` times its dof's scale
-    /// (dimensionless; relative to particle or body size).
-    pub tolerance: f64,
-    /// Iterations before the step is rejected.
-    pub max_iterations: u32,
-    /// Halvings of a rejected step before the run fails.
-    pub max_halvings: u32,
-}
-
-impl Default for NewtonOptions {
-    fn default() -> Self {
-        Self {
-            tolerance: 1e-6,
-            max_iterations: 12,
-            max_halvings: 10,
-        }
-    }
-}
-
-/// Options of the adaptive step.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct AdaptiveOptions {
-    /// Tolerated local error, relative to each dof's scale (dimensionless).
-    pub tolerance: f64,
-    /// Smallest step (s).
-    pub min_step: f64,
-    /// Largest step (s).
-    pub max_step: f64,
-}
-
-/// Integrator and step options of a run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SimOptions {
-    /// Method.
-    pub method: Method,
-    /// Jacobian of the implicit methods.
-    pub jacobian: JacobianPolicy,
-    /// When the Jacobian is rebuilt.
-    pub jacobian_update: JacobianUpdate,
-    /// Step (s). Ignored when `auto_step` is set and a subsystem reports its stiffest frequency.
-    pub step: f64,
-    /// For explicit methods: pick `h = auto_step * 2 / omega_max` from the stiffest contact.
-    pub auto_step: Option<f64>,
-    /// Newton options.
-    pub newton: NewtonOptions,
-    /// Adaptive step from a local error estimate (implicit methods).
-    pub adaptive: Option<AdaptiveOptions>,
-    /// End time of a run (s).
-    pub end_time: f64,
-}
-
-impl Default for SimOptions {
-    fn default() -> Self {
-        Self {
-            method: Method::default(),
-            jacobian: JacobianPolicy::default(),
-            jacobian_update: JacobianUpdate::default(),
-            step: 1e-3,
-            auto_step: None,
-            newton: NewtonOptions::default(),
-            adaptive: None,
-            end_time: 1.0,
-        }
     }
 }
 

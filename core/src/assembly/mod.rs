@@ -1,0 +1,51 @@
+//! Jacobian assembly and the linear solves of the Newton iterations.
+//!
+//! Subsystems add `c_m M + c_r R + c_k K` (with `K = -df/dq`, `R = -df/dv`) into a
+//! [`JacobianSink`] in global dof indices. Under the `block-diagonal` policy the sink keeps only
+//! entries inside the declared diagonal blocks (3x3 per particle, one dense block for the main
+//! system) and solves each block on its own; under `full` it keeps every entry and solves one
+//! sparse LU, reusing the symbolic factorization while the sparsity pattern is unchanged.
+
+mod sink;
+mod solver;
+#[cfg(test)]
+mod tests;
+
+pub use sink::JacobianSink;
+pub use solver::LinearSolver;
+
+use crate::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// Coefficients of the combination `c_m M + c_r R + c_k K` a Newton matrix is made of.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KrmCoeffs {
+    /// Factor of the mass matrix.
+    pub cm: f64,
+    /// Factor of the damping matrix `R = -df/dv`.
+    pub cr: f64,
+    /// Factor of the stiffness matrix `K = -df/dq`.
+    pub ck: f64,
+}
+
+/// Which Jacobian the implicit methods use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JacobianPolicy {
+    /// Per-block (per particle, per subsystem) diagonal blocks: cost linear in N.
+    #[default]
+    BlockDiagonal,
+    /// Every coupling, one sparse LU.
+    Full,
+    /// No Jacobian: fixed-point iteration with the mass matrix only.
+    None,
+}
+
+/// How a block of rows or columns maps to global dofs.
+#[derive(Clone, Copy, Debug)]
+pub enum DofMap<'a> {
+    /// Three consecutive global dofs starting here (a free body's `u, w, phi`).
+    Dofs(usize),
+    /// A main-system body: `(global dof, Jacobian column)` pairs of its centre of mass.
+    Columns(&'a [(usize, Vec3)]),
+}

@@ -1,0 +1,245 @@
+//! The simulation: model, options, subsystems, state and workspace.
+//!
+//! One step (each stage `(inputs) => (outputs)`; the order is declared in [`crate::pipeline`]
+//! and driven by [`crate::integrator::step_control`]):
+//! 1. `setup`: `(subsystem topology versions) => (offsets, blocks, global vectors)`; history
+//!    restarts when a version changed.
+//! 2. `predict`: `(q_n, v_n, history) => (q, v)` at `t + h`.
+//! 3. `detect`: `(q, v) => frozen contact set` (once per step).
+//! 4. `newton`: repeat `(q, v) => kinematics => forces f => residual r = M a - f =>
+//!    Jacobian c_m M + c_r R + c_k K => solve => (q, v)` until the correction is below the
+//!    tolerance; on failure the step is halved and retried.
+//! 5. `accept`: `(q, v) => state`, history shift, subsystem `end_step` (contact histories,
+//!    particle creation), non-finite check before anything is committed.
+//! 6. `observe`: observers read the state and may stop the run ([`Simulation::run_until`]).
+//!
+//! Explicit methods reuse 3, the force part of 4, and 5-6.
+//!
+//! Subsystems are reached by typed handles ([`Simulation::add`], [`Simulation::get`]); a
+//! running simulation grows through the edit API ([`Simulation::edit`],
+//! [`Simulation::extend_model`]).
+
+mod edit;
+mod handles;
+mod run;
+
+pub use edit::EditCoords;
+pub use handles::Handle;
+pub use run::{Ending, RunOutcome};
+
+use crate::error::CoreError;
+use crate::main_system::MainSystem;
+use crate::model::Model;
+use crate::options::SimOptions;
+use crate::state::{History, State};
+use crate::subsystem::{Coords, Subsystem};
+use crate::workspace::Workspace;
+use std::sync::Arc;
+
+/// A running simulation.
+pub struct Simulation {
+    pub(crate) model: Arc<Model>,
+    pub(crate) options: SimOptions,
+    pub(crate) main: MainSystem,
+    pub(crate) subsystems: Vec<Box<dyn Subsystem>>,
+    pub(crate) state: State,
+    pub(crate) ws: Workspace,
+}
+
+impl Simulation {
+    /// A simulation at the model's initial configuration, run with `options`, with extra
+    /// subsystems after the main system (more can be added with [`Simulation::add`]).
+    pub fn new(
+        model: Arc<Model>,
+        options: SimOptions,
+        subsystems: Vec<Box<dyn Subsystem>>,
+    ) -> Result<Self, CoreError> {
+        options.validate()?;
+        let main = MainSystem::new(model.clone());
+        let mut sim = Self {
+            model,
+            options,
+            main,
+            subsystems,
+            state: State {
+                t: 0.0,
+                h: 0.0,
+                q: Vec::new(),
+                v: Vec::new(),
+                layout: Vec::new(),
+                history: History::default(),
+                stats: Default::default(),
+                subsystems: Vec::new(),
+            },
+            ws: Workspace::default(),
+        };
+        sim.rebuild_coordinates(true);
+        sim.state.h = sim.nominal_step();
+        Ok(sim)
+    }
+
+    /// Restores a simulation from a state made by [`Simulation::snapshot`] of the same model;
+    /// `subsystems` are freshly built from the model, as for [`Simulation::new`].
+    pub fn restore(
+        model: Arc<Model>,
+        options: SimOptions,
+        subsystems: Vec<Box<dyn Subsystem>>,
+        state: State,
+    ) -> Result<Self, CoreError> {
+        let mut sim = Simulation::new(model, options, subsystems)?;
+        if state.subsystems.len() != 1 + sim.subsystems.len() {
+            return Err(CoreError::Restore(format!(
+                "the state has {} subsystems, the model {}",
+                state.subsystems.len(),
+                1 + sim.subsystems.len()
+            )));
+        }
+        sim.main.restore(&state.subsystems[0])?;
+        for (s, snap) in sim.subsystems.iter_mut().zip(&state.subsystems[1..]) {
+            s.restore(snap)?;
+        }
+        let layout = sim.current_layout();
+        if layout != state.layout
+            || state.q.len() != layout.iter().sum::<usize>()
+            || state.v.len() != state.q.len()
+        {
+            return Err(CoreError::Restore(format!(
+                "the state's layout {:?} does not match the subsystems' dofs {:?}",
+                state.layout, layout
+            )));
+        }
+        sim.ws.versions = sim.current_versions();
+        sim.state = state;
+        sim.state.subsystems.clear();
+        sim.configure();
+        Ok(sim)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+
+    /// The options of the run.
+    pub fn options(&self) -> &SimOptions {
+        &self.options
+    }
+
+    /// Replaces the options (checked first). A change of method restarts the integrator's
+    /// history, as a change of topology does.
+    pub fn set_options(&mut self, options: SimOptions) -> Result<(), CoreError> {
+        options.validate()?;
+        if options.method != self.options.method {
+            self.state.history.clear();
+        }
+        self.options = options;
+        self.configure();
+        Ok(())
+    }
+
+    /// The main system.
+    pub fn main(&self) -> &MainSystem {
+        &self.main
+    }
+
+    /// The extra subsystems, in order, as trait objects (for loops over all of them; a caller
+    /// that knows a subsystem's type uses [`Simulation::get`]).
+    pub fn subsystems(&self) -> &[Box<dyn Subsystem>] {
+        &self.subsystems
+    }
+
+    /// The current state (subsystem snapshots are not filled; see [`Simulation::snapshot`]).
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Time (s).
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+
+    /// Global range of subsystem `i` (0 is the main system).
+    pub fn range(&self, i: usize) -> std::ops::Range<usize> {
+        let o = self.ws.offsets[i];
+        o..o + self.ws.layout[i]
+    }
+
+    /// The coordinates of subsystem `i` (0 is the main system).
+    pub fn coords(&self, i: usize) -> Coords<'_> {
+        let r = self.range(i);
+        Coords {
+            q: &self.state.q[r.clone()],
+            v: &self.state.v[r],
+        }
+    }
+
+    /// A complete copy of the state, with every subsystem's snapshot.
+    pub fn snapshot(&self) -> State {
+        let mut s = self.state.clone();
+        s.subsystems = std::iter::once(self.main.save())
+            .chain(self.subsystems.iter().map(|x| x.save()))
+            .collect();
+        s
+    }
+
+    /// Writes the bytes of `self.snapshot().to_bytes()` into `w` as they are produced: the
+    /// subsystems stream their snapshots, so a checkpoint of a large medium never holds its
+    /// payload whole.
+    pub fn write_state(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        self.state
+            .write_with_snapshots(w, 1 + self.subsystems.len(), |out| {
+                self.main.stream_snapshot(out)?;
+                self.subsystems
+                    .iter()
+                    .try_for_each(|s| s.stream_snapshot(out))
+            })
+    }
+
+    /// The hash of the state, `self.snapshot().hash()`, without building the snapshot.
+    pub fn state_hash(&self) -> u64 {
+        crate::state::fnv1a_of(|w| self.write_state(w))
+    }
+
+    /// The hash of the motion alone: the time, the coordinates and the velocities, bit for
+    /// bit. Unlike [`Simulation::state_hash`] it does not change when the state's format
+    /// gains or loses a record, so it compares trajectories across such changes.
+    pub fn motion_hash(&self) -> u64 {
+        crate::state::fnv1a_of(|w| {
+            w.write_all(&self.state.t.to_le_bytes())?;
+            for x in self.state.q.iter().chain(&self.state.v) {
+                w.write_all(&x.to_le_bytes())?;
+            }
+            Ok(())
+        })
+    }
+
+    /// The step size the options ask for (s): fixed, or from the stiffest subsystem element.
+    pub fn nominal_step(&self) -> f64 {
+        let o = &self.options;
+        if let Some(safety) = o.auto_step {
+            let w = self
+                .subsystems
+                .iter()
+                .filter_map(|s| s.max_frequency())
+                .fold(0.0, f64::max);
+            if w > 0.0 {
+                return safety * 2.0 / w;
+            }
+        }
+        o.step
+    }
+
+    // the dofs of every subsystem now, main system first
+    pub(crate) fn current_layout(&self) -> Vec<usize> {
+        std::iter::once(self.main.ndof())
+            .chain(self.subsystems.iter().map(|s| s.ndof()))
+            .collect()
+    }
+
+    // the topology versions of every subsystem now, main system first
+    pub(crate) fn current_versions(&self) -> Vec<u64> {
+        std::iter::once(self.main.topology_version())
+            .chain(self.subsystems.iter().map(|s| s.topology_version()))
+            .collect()
+    }
+}

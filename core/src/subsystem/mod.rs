@@ -1,0 +1,150 @@
+//! Subsystems: owners of contiguous ranges of the global coordinate vectors.
+//!
+//! The main system (the joint tree, [`crate::MainSystem`]) is the first subsystem and always
+//! owns the first `nq` coordinates. Other subsystems (the Ballast DEM) own the ranges after it,
+//! may create or remove bodies at run time (their topology version then changes), and see the
+//! main system's bodies only through the read-only [`Contactable`] view, handing reactions back
+//! as wrenches in [`BodyLoads`].
+//!
+//! Sign and scale conventions are written once here: forces are *added* (`f +=`), Jacobian
+//! blocks are *added* as `c_m M + c_r R + c_k K` with `K = -df/dq` and `R = -df/dv`.
+
+mod contact;
+mod context;
+mod snapshot;
+
+pub use contact::{BodyLoads, ContactBody, Contactable};
+pub use context::{Coords, StepContext};
+pub use snapshot::{PayloadWriter, SnapshotStream, SubsystemSnapshot};
+
+use crate::assembly::{JacobianSink, KrmCoeffs};
+use crate::error::CoreError;
+use std::any::Any;
+
+/// What one subsystem does in a step. See the crate docs for the order of the calls.
+///
+/// `Any` is a supertrait so that [`crate::Simulation::get`] hands a subsystem back as its
+/// concrete type through a typed [`crate::Handle`]; no caller downcasts.
+pub trait Subsystem: Any + Send {
+    /// Name, used in messages.
+    fn name(&self) -> &str;
+
+    /// Number of degrees of freedom now.
+    fn ndof(&self) -> usize;
+
+    /// A number that changes whenever the dofs or their coupling pattern change.
+    fn topology_version(&self) -> u64;
+
+    /// Writes the subsystem's own coordinates (after a topology change or at the start).
+    fn write_coordinates(&self, q: &mut [f64], v: &mut [f64]);
+
+    /// A characteristic size of each dof for convergence tests: m for lengths; for angles, the
+    /// length an angle is multiplied by (a particle's radius) or 1.
+    fn dof_scales(&self, scales: &mut [f64]);
+
+    /// Sizes of the diagonal blocks of the Newton matrix, in dof order (they sum to `ndof`).
+    fn diagonal_blocks(&self, sizes: &mut Vec<usize>);
+
+    /// A description of dof `i` for messages, e.g. `particle 12 (id 40) angle`.
+    fn dof_name(&self, i: usize) -> String;
+
+    /// Position-level preparation at the start of each evaluation (kinematics).
+    fn prepare(&mut self, _ctx: &StepContext, _x: Coords<'_>) -> Result<(), CoreError> {
+        Ok(())
+    }
+
+    /// Once per step, at the predicted configuration: broad and narrow phase. The contact set
+    /// is then frozen for the step.
+    fn detect(
+        &mut self,
+        _ctx: &StepContext,
+        _x: Coords<'_>,
+        _env: &dyn Contactable,
+    ) -> Result<(), CoreError> {
+        Ok(())
+    }
+
+    /// `f +=` generalized forces on own dofs; reactions on main-system bodies go to `loads`.
+    fn load_forces(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        f: &mut [f64],
+        loads: &mut BodyLoads,
+    ) -> Result<(), CoreError>;
+
+    /// Adds `c_m M + c_r R + c_k K` into `sink`; `offset` is the first global index of the
+    /// subsystem's dofs. Called after [`Subsystem::load_forces`] at the same configuration.
+    fn load_jacobian(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        c: KrmCoeffs,
+        offset: usize,
+        sink: &mut JacobianSink,
+    ) -> Result<(), CoreError>;
+
+    /// `out = M a` on own dofs.
+    fn mass_times(&self, x: Coords<'_>, a: &[f64], out: &mut [f64]);
+
+    /// `out = M^-1 f` on own dofs.
+    fn apply_inverse_mass(
+        &self,
+        x: Coords<'_>,
+        f: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), CoreError>;
+
+    /// `a = M^-1 f`, with `f` the forces that [`Subsystem::load_forces`] adds to a zero
+    /// vector, for the explicit methods; the reactions go to `loads` as there. `f` is scratch
+    /// of the own length, whose contents are unspecified after the call. A subsystem with a
+    /// diagonal mass matrix overrides this to compute each body's sum and acceleration in one
+    /// pass, which must give the bits of the default.
+    fn accelerations(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+        f: &mut [f64],
+        a: &mut [f64],
+        loads: &mut BodyLoads,
+    ) -> Result<(), CoreError> {
+        f.fill(0.0);
+        self.load_forces(ctx, x, env, f, loads)?;
+        self.apply_inverse_mass(x, f, a)
+    }
+
+    /// After an accepted step ending at `x`: commit histories, create or remove bodies. When
+    /// the topology changes, [`Subsystem::write_coordinates`] is asked for the new ones.
+    fn end_step(
+        &mut self,
+        ctx: &StepContext,
+        x: Coords<'_>,
+        env: &dyn Contactable,
+    ) -> Result<(), CoreError>;
+
+    /// The largest natural frequency of the subsystem's stiffest element (rad/s), used to pick
+    /// a stable explicit step.
+    fn max_frequency(&self) -> Option<f64> {
+        None
+    }
+
+    /// Kinetic energy of the subsystem (J, per unit thickness where that applies).
+    fn kinetic_energy(&self, x: Coords<'_>) -> f64;
+
+    /// Saves everything needed to continue bit for bit (besides the global coordinates).
+    fn save(&self) -> SubsystemSnapshot;
+
+    /// Writes the snapshot of [`Subsystem::save`] into `out` without holding its payload
+    /// whole: a large subsystem overrides this to serialize straight into the checkpoint file
+    /// (or the state hash). The bytes must be those of `save`.
+    fn stream_snapshot(&self, out: &mut SnapshotStream<'_>) -> std::io::Result<()> {
+        let s = self.save();
+        out.write(&s.kind, s.version, &|w| w.write_all(&s.payload))
+    }
+
+    /// Restores a snapshot made by [`Subsystem::save`] of the same model.
+    fn restore(&mut self, snapshot: &SubsystemSnapshot) -> Result<(), CoreError>;
+}
