@@ -1,0 +1,54 @@
+//! Errors of reading and writing results, each naming its file.
+
+use std::path::PathBuf;
+
+/// What went wrong with a file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum IoError {
+    /// Reading, writing or creating a file or directory failed.
+    #[error("{action} {}", path.display())]
+    File {
+        /// What was being done: "writing", "reading", "creating".
+        action: &'static str,
+        /// The file or directory.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A checkpoint file is not one, or is damaged.
+    #[error("{}: {message}", path.display())]
+    Checkpoint {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A JSON document could not be made.
+    #[error("encoding {} as JSON", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A picture could not be made.
+    #[error("{message}")]
+    Picture {
+        /// What failed.
+        message: String,
+    },
+}
+
+impl IoError {
+    /// An error of `action` on `path`.
+    pub fn file(action: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        IoError::File {
+            action,
+            path: path.into(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,21 @@
+//! `mbs-io`: results on disk. Every file is written atomically (a temporary file in the same
+//! directory, synced, then renamed), so that a crash never leaves a half-written file under
+//! its final name.
+//!
+//! * [`atomic`]: atomic writes, streamed or whole, and JSON documents;
+//! * [`series`]: CSV time series that a resumed run continues without duplicates;
+//! * [`checkpoint`]: checkpoints, the simulation state with the record of the stage that was
+//!   running;
+//! * [`picture`]: PNG pictures of a world window (polygons, disks, colour ramps).
+
+pub mod atomic;
+pub mod checkpoint;
+pub mod error;
+pub mod picture;
+pub mod series;
+
+pub use atomic::{write_atomic, write_atomic_with, write_json};
+pub use checkpoint::{Checkpoint, StageRecord};
+pub use error::IoError;
+pub use picture::{Canvas, Rgb};
+pub use series::Series;

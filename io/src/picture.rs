@@ -1,0 +1,146 @@
+//! PNG pictures of a world window: filled polygons and disks with outlines, colour ramps
+//! and palettes (tiny-skia). What to draw is the caller's: the Ballast subsystem draws its
+//! medium and its sample sheets with these.
+
+use mbs_core::{Pose2, Vec2};
+use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
+
+/// A colour as RGB bytes.
+pub type Rgb = [u8; 3];
+
+/// A picture of a world window `[lo, hi]` (m), `width` pixels wide.
+pub struct Canvas {
+    pixmap: Pixmap,
+    transform: Transform,
+    scale: f32,
+}
+
+impl Canvas {
+    /// A white canvas for the world window `[lo, hi]` (m).
+    pub fn new(lo: Vec2, hi: Vec2, width: u32) -> Option<Canvas> {
+        let span = hi - lo;
+        if !(span.x > 0.0 && span.y > 0.0) {
+            return None;
+        }
+        let scale = width as f64 / span.x;
+        let height = ((span.y * scale).ceil() as u32).clamp(16, 8192);
+        let mut pixmap = Pixmap::new(width, height)?;
+        pixmap.fill(Color::WHITE);
+        // y up: pixel = (x - lo.x) s, H - (y - lo.y) s
+        let transform = Transform::from_row(
+            scale as f32,
+            0.0,
+            0.0,
+            -scale as f32,
+            (-lo.x * scale) as f32,
+            (height as f64 + lo.y * scale) as f32,
+        );
+        Some(Canvas {
+            pixmap,
+            transform,
+            scale: scale as f32,
+        })
+    }
+
+    /// Fills a world polygon with an outline.
+    pub fn polygon(&mut self, pts: &[Vec2], fill: Rgb, edge: Rgb) {
+        let mut pb = PathBuilder::new();
+        for (i, p) in pts.iter().enumerate() {
+            if i == 0 {
+                pb.move_to(p.x as f32, p.y as f32);
+            } else {
+                pb.line_to(p.x as f32, p.y as f32);
+            }
+        }
+        pb.close();
+        if let Some(path) = pb.finish() {
+            self.draw(&path, fill, edge);
+        }
+    }
+
+    /// Fills a world disk with an outline and a radius mark (to see the rotation).
+    pub fn disk(&mut self, pose: Pose2, r: f64, fill: Rgb, edge: Rgb) {
+        if let Some(path) = PathBuilder::from_circle(pose.pos.x as f32, pose.pos.y as f32, r as f32)
+        {
+            self.draw(&path, fill, edge);
+        }
+        let tip = pose.transform_point(Vec2::new(r, 0.0));
+        let mut pb = PathBuilder::new();
+        pb.move_to(pose.pos.x as f32, pose.pos.y as f32);
+        pb.line_to(tip.x as f32, tip.y as f32);
+        if let Some(path) = pb.finish() {
+            let mut paint = Paint {
+                anti_alias: true,
+                ..Default::default()
+            };
+            paint.set_color_rgba8(edge[0], edge[1], edge[2], 255);
+            let stroke = Stroke {
+                width: 0.7 / self.scale,
+                ..Default::default()
+            };
+            self.pixmap
+                .stroke_path(&path, &paint, &stroke, self.transform, None);
+        }
+    }
+
+    fn draw(&mut self, path: &tiny_skia::Path, fill: Rgb, edge: Rgb) {
+        let mut paint = Paint {
+            anti_alias: true,
+            ..Default::default()
+        };
+        paint.set_color_rgba8(fill[0], fill[1], fill[2], 255);
+        self.pixmap
+            .fill_path(path, &paint, FillRule::Winding, self.transform, None);
+        paint.set_color_rgba8(edge[0], edge[1], edge[2], 255);
+        let stroke = Stroke {
+            width: 0.8 / self.scale,
+            ..Default::default()
+        };
+        self.pixmap
+            .stroke_path(path, &paint, &stroke, self.transform, None);
+    }
+
+    /// PNG bytes.
+    pub fn png(&self) -> Result<Vec<u8>, crate::IoError> {
+        self.pixmap
+            .encode_png()
+            .map_err(|e| crate::IoError::Picture {
+                message: format!("encoding the picture: {e}"),
+            })
+    }
+}
+
+/// A colour ramp from pale blue (0) through yellow to dark red (1).
+pub fn ramp(x: f64) -> Rgb {
+    let x = x.clamp(0.0, 1.0);
+    let stops: [(f64, Rgb); 4] = [
+        (0.0, [198, 219, 239]),
+        (0.4, [120, 170, 210]),
+        (0.7, [250, 200, 80]),
+        (1.0, [170, 30, 30]),
+    ];
+    for w in stops.windows(2) {
+        let ((a, ca), (b, cb)) = (w[0], w[1]);
+        if x <= b {
+            let t = (x - a) / (b - a);
+            let mix = |i: usize| (ca[i] as f64 + t * (cb[i] as f64 - ca[i] as f64)).round() as u8;
+            return [mix(0), mix(1), mix(2)];
+        }
+    }
+    stops[3].1
+}
+
+/// Distinct colours for fractions.
+pub fn fraction_color(f: usize) -> Rgb {
+    const P: [Rgb; 8] = [
+        [141, 160, 203],
+        [252, 141, 98],
+        [102, 194, 165],
+        [231, 138, 195],
+        [166, 216, 84],
+        [255, 217, 47],
+        [229, 196, 148],
+        [179, 179, 179],
+    ];
+    P[f % P.len()]
+}

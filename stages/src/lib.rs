@@ -1,0 +1,21 @@
+//! `mbs-stages`: stages of a simulation study and the runner that drives them.
+//!
+//! A [`Stage`] says what its time series records, when it is done (its end criterion, an
+//! observer of every accepted step) and what it keeps in a checkpoint. [`run_stage`] is the
+//! one place that runs a stage: it integrates with [`mbs_core::Simulation::run_until`],
+//! records the series on a fixed grid of step numbers, writes checkpoints at a cadence of
+//! model time with the stage's record in them, continues a resumed stage to the bits of an
+//! uninterrupted one, and saves the last good state when the simulation fails.
+//!
+//! The Ballast subsystem's stages (the fill) implement [`Stage`] in their own crate;
+//! [`PlainRun`] is the stage of plain integration.
+
+pub mod error;
+pub mod plain;
+pub mod runner;
+pub mod stage;
+
+pub use error::StageError;
+pub use plain::PlainRun;
+pub use runner::{StageConfig, StageRun, run_stage};
+pub use stage::Stage;

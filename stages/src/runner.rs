@@ -1,0 +1,242 @@
+//! The stage runner: one loop for every stage, with its series, checkpoints, resume and
+//! failure state.
+//!
+//! After every accepted step the stage's criterion is asked first (it may update the stage's
+//! record), then the step is recorded: a series row when the run's step number is a multiple
+//! of `series_every` (a grid that a resumed run shares), and a checkpoint, with the stage's
+//! record and the series flushed, once `checkpoint_every` of model time has passed since the
+//! last one. At the end the series gets the final state's row and a last checkpoint is
+//! written. A resumed stage keeps the rows of its series up to its checkpoint that lie on the
+//! grid, and continues to the bits of an uninterrupted run.
+
+use crate::error::StageError;
+use crate::stage::Stage;
+use mbs_core::{Flow, RunOutcome, Simulation, StepObserver, StepStats, Stop};
+use mbs_io::{IoError, Series, StageRecord, checkpoint};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+/// How a stage runs and where its files go.
+#[derive(Clone, Debug)]
+pub struct StageConfig {
+    /// Name of the stage, in its checkpoint record.
+    pub name: String,
+    /// Directory of its files (created when missing).
+    pub out_dir: PathBuf,
+    /// File name of its time series, e.g. `fill.csv`.
+    pub series_file: String,
+    /// File name of its checkpoint, e.g. `checkpoint.mbs`.
+    pub checkpoint_file: String,
+    /// Model time at which the stage ends unless its criterion ends it first (s).
+    pub end_time: f64,
+    /// A series row every this many accepted steps of the run (at least 1).
+    pub series_every: u64,
+    /// A checkpoint every this much model time (s); `None`: at the end only.
+    pub checkpoint_every: Option<f64>,
+}
+
+/// File name of the last good state saved when a simulation fails.
+pub const FAILURE_FILE: &str = "failure-state.mbs";
+
+/// What a stage run did.
+#[derive(Clone, Debug)]
+pub struct StageRun {
+    /// Steps taken and why the run ended.
+    pub outcome: RunOutcome,
+    /// Model time at which the stage started (s).
+    pub started_at: f64,
+    /// True when the stage continued from a checkpoint's record.
+    pub resumed: bool,
+    /// The time series written.
+    pub series: PathBuf,
+    /// The checkpoint written at the end.
+    pub checkpoint: PathBuf,
+}
+
+impl StageConfig {
+    /// Checks the numbers: a positive finite end time, a positive checkpoint interval.
+    pub fn validate(&self) -> Result<(), StageError> {
+        if !(self.end_time > 0.0 && self.end_time.is_finite()) {
+            return Err(StageError::Config(format!(
+                "the end time must be positive, got {} s",
+                self.end_time
+            )));
+        }
+        if let Some(c) = self.checkpoint_every
+            && !(c > 0.0 && c.is_finite())
+        {
+            return Err(StageError::Config(format!(
+                "the checkpoint interval must be positive, got {c} s"
+            )));
+        }
+        Ok(())
+    }
+
+    fn path(&self, file: &str) -> PathBuf {
+        self.out_dir.join(file)
+    }
+}
+
+/// Runs `stage` on `sim` until its end time or its criterion; `resumed` is the stage record of
+/// the checkpoint `sim` was restored from, if any; `progress` hears the model time after every
+/// step (a progress bar).
+pub fn run_stage(
+    sim: &mut Simulation,
+    stage: &mut dyn Stage,
+    cfg: &StageConfig,
+    resumed: Option<&StageRecord>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<StageRun, StageError> {
+    cfg.validate()?;
+    std::fs::create_dir_all(&cfg.out_dir)
+        .map_err(|e| IoError::file("creating", &cfg.out_dir, e))?;
+    let started_at = match resumed {
+        Some(r) => {
+            if r.kind != stage.kind() {
+                return Err(StageError::RecordKind {
+                    expected: stage.kind().into(),
+                    found: r.kind.clone(),
+                });
+            }
+            stage.restore(&r.payload)?;
+            r.started_at
+        }
+        None => sim.time(),
+    };
+    let every = cfg.series_every.max(1);
+    let series_path = cfg.path(&cfg.series_file);
+    let mut series = open_series(sim, stage, &series_path, every, resumed.is_some());
+    if series.is_empty() {
+        series.push(row(sim, stage));
+    }
+    let mut rec = Recorder {
+        stage,
+        series,
+        every,
+        cfg,
+        started_at,
+        next_checkpoint: cfg.checkpoint_every.map(|c| sim.time() + c),
+        progress,
+    };
+    let result = sim.run_until(cfg.end_time, &mut rec);
+    let outcome = match result {
+        Ok(o) => o,
+        Err(e) => {
+            let _ = rec.series.flush();
+            return Err(save_failure(sim, &rec.record(), &cfg.out_dir, e));
+        }
+    };
+    if rec.series.rows().last().map(|r| r[0]) != Some(sim.time()) {
+        rec.series.push(row(sim, rec.stage));
+    }
+    rec.series
+        .flush()
+        .map_err(|e| IoError::file("writing", &series_path, e))?;
+    let checkpoint = cfg.path(&cfg.checkpoint_file);
+    checkpoint::write(&checkpoint, sim, Some(&rec.record()))?;
+    Ok(StageRun {
+        outcome,
+        started_at,
+        resumed: resumed.is_some(),
+        series: series_path,
+        checkpoint,
+    })
+}
+
+// the series of a fresh stage, or a resumed stage's rows up to its checkpoint that lie on the
+// grid of step numbers (not a final row)
+fn open_series(
+    sim: &Simulation,
+    stage: &dyn Stage,
+    path: &Path,
+    every: u64,
+    resumed: bool,
+) -> Series {
+    let mut header = vec!["t_s".to_string(), "step".to_string()];
+    header.extend(stage.columns(sim));
+    if !resumed {
+        return Series::new(path.to_path_buf(), header);
+    }
+    let steps = sim.state().stats.steps;
+    let mut s = Series::resume(path.to_path_buf(), header, sim.time());
+    s.retain(|r| {
+        let k = r[1] as u64;
+        k <= steps && k.is_multiple_of(every)
+    });
+    s
+}
+
+// one row: time, the run's step number, the stage's columns
+fn row(sim: &Simulation, stage: &dyn Stage) -> Vec<f64> {
+    let mut r = vec![sim.time(), sim.state().stats.steps as f64];
+    stage.row(sim, &mut r);
+    r
+}
+
+// saves the last good state after a failure and says where it is
+fn save_failure(
+    sim: &Simulation,
+    record: &StageRecord,
+    out: &Path,
+    source: mbs_core::CoreError,
+) -> StageError {
+    let p = out.join(FAILURE_FILE);
+    let saved = checkpoint::write(&p, sim, Some(record))
+        .map(|()| p)
+        .map_err(|e| {
+            let mut s = e.to_string();
+            let mut src = std::error::Error::source(&e);
+            while let Some(x) = src {
+                s.push_str(&format!(": {x}"));
+                src = x.source();
+            }
+            s
+        });
+    StageError::Simulation { source, saved }
+}
+
+// the stage's criterion, then the series and the checkpoints, after every step
+struct Recorder<'a> {
+    stage: &'a mut dyn Stage,
+    series: Series,
+    every: u64,
+    cfg: &'a StageConfig,
+    started_at: f64,
+    next_checkpoint: Option<f64>,
+    progress: &'a mut dyn FnMut(f64),
+}
+
+impl Recorder<'_> {
+    fn record(&self) -> StageRecord {
+        StageRecord {
+            kind: self.stage.kind().into(),
+            name: self.cfg.name.clone(),
+            started_at: self.started_at,
+            payload: self.stage.save(),
+        }
+    }
+}
+
+impl StepObserver for Recorder<'_> {
+    fn after_step(&mut self, sim: &Simulation, stats: &StepStats) -> Flow {
+        let flow = self.stage.after_step(sim, stats);
+        if sim.state().stats.steps.is_multiple_of(self.every) {
+            self.series.push(row(sim, self.stage));
+        }
+        if let Some(next) = self.next_checkpoint
+            && sim.time() >= next
+        {
+            self.next_checkpoint = self.cfg.checkpoint_every.map(|c| sim.time() + c);
+            let path = self.cfg.path(&self.cfg.checkpoint_file);
+            if let Err(e) = checkpoint::write(&path, sim, Some(&self.record())) {
+                return ControlFlow::Break(Stop::failed(e));
+            }
+            let series = self.cfg.path(&self.cfg.series_file);
+            if let Err(e) = self.series.flush() {
+                return ControlFlow::Break(Stop::failed(IoError::file("writing", series, e)));
+            }
+        }
+        (self.progress)(sim.time());
+        flow
+    }
+}
