@@ -41,6 +41,36 @@ pub enum JacobianPolicy {
     None,
 }
 
+impl JacobianPolicy {
+    /// All policies.
+    pub const ALL: [JacobianPolicy; 3] = [
+        JacobianPolicy::BlockDiagonal,
+        JacobianPolicy::Full,
+        JacobianPolicy::None,
+    ];
+
+    /// Name as written in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            JacobianPolicy::BlockDiagonal => "block-diagonal",
+            JacobianPolicy::Full => "full",
+            JacobianPolicy::None => "none",
+        }
+    }
+}
+
+impl std::str::FromStr for JacobianPolicy {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        JacobianPolicy::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| {
+                format!("unknown Jacobian policy \"{s}\"; expected block-diagonal, full or none")
+            })
+    }
+}
+
 /// How a block of rows or columns maps to global dofs.
 #[derive(Clone, Copy, Debug)]
 pub enum DofMap<'a> {
