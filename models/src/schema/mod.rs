@@ -1,0 +1,35 @@
+//! The file format, version 1: what users write, as serde types.
+//!
+//! These types are the parsed file, before names are resolved and values checked (that is
+//! [`crate::compile`]'s job). They serialize back to TOML with [`ModelFile::to_toml_string`].
+//! Every table rejects unknown keys. Lengths are in m, angles in rad (keys ending in `_deg`
+//! take degrees), masses in kg, times in s; points and vectors are `[u, w]` pairs in the model
+//! plane.
+
+mod body;
+mod drive;
+mod file;
+mod force;
+mod help;
+mod joint;
+mod options;
+mod urdf;
+
+pub use body::BodyDef;
+pub use drive::DriveDef;
+pub use file::{ModelFile, ModelSection};
+pub use force::{Attach, ForceDef, ForceKind};
+pub(crate) use help::{expected_keys, key_hint};
+pub use joint::{Axis, ChainElement, JointDef};
+pub use options::{AdaptiveSection, IntegratorSection, OutputSection};
+pub use urdf::UrdfInclude;
+
+// the default parent of joints and URDF includes: the fixed base
+pub(super) fn base() -> String {
+    "base".to_string()
+}
+
+// the default parent is not written back
+pub(super) fn is_base(s: &String) -> bool {
+    s == "base"
+}
