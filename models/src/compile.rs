@@ -5,8 +5,8 @@ use crate::error::{Location, ModelError};
 use crate::loaded::{LoadOptions, LoadedModel, OutputOptions, RawSection};
 use crate::plugin;
 use crate::schema::{
-    Attach, Axis, BodyDef, ChainElement, ForceDef, ForceKind, IntegratorSection, JointDef,
-    ModelFile,
+    Attach, Axis, BodyDampingDef, BodyDef, BodyForceDef, ChainElement, ForceDef, ForceKind,
+    IntegratorSection, JointDef, JointSpringDamperDef, ModelFile, PluginDef, PointSpringDamperDef,
 };
 use crate::source::{ElemPath, Source};
 use crate::urdf::{self, ImportOptions, ImportedRobot};
@@ -59,8 +59,20 @@ fn parse_source(src: &Source) -> Result<ModelFile, ModelError> {
         at: src.locate(&ElemPath::root()),
         message: e.message().to_string(),
     })?;
-    serde_path_to_error::deserialize(de)
-        .map_err(|e| src.serde_error(e.path(), e.inner(), &ElemPath::root()))
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        // serde reads a force element whole: its error is located by reading it again
+        let mut segs = e.path().iter();
+        if let (
+            Some(serde_path_to_error::Segment::Map { key }),
+            Some(serde_path_to_error::Segment::Seq { index }),
+        ) = (segs.next(), segs.next())
+            && key == "forces"
+            && let Some(located) = crate::schema::located_force_error(src, *index)
+        {
+            return located;
+        }
+        src.serde_error(e.path(), e.inner(), &ElemPath::root())
+    })
 }
 
 /// Loads a model from its text; `path` names it in messages and anchors relative paths (URDF
@@ -918,13 +930,13 @@ impl Compiler<'_> {
             )
         };
         let (ports, element): (Vec<Port>, Box<dyn ForceElement>) = match &f.kind {
-            ForceKind::JointSpringDamper {
+            ForceKind::JointSpringDamper(JointSpringDamperDef {
                 dof,
                 stiffness,
                 damping,
                 free_value,
                 preload,
-            } => {
+            }) => {
                 let d = *st.dof_index.get(dof).ok_or_else(|| {
                     self.unknown(
                         &p.clone().key("dof"),
@@ -948,7 +960,7 @@ impl Compiler<'_> {
                     }),
                 )
             }
-            ForceKind::PointSpringDamper {
+            ForceKind::PointSpringDamper(PointSpringDamperDef {
                 body_a,
                 point_a,
                 body_b,
@@ -957,7 +969,7 @@ impl Compiler<'_> {
                 damping,
                 free_length,
                 preload,
-            } => {
+            }) => {
                 let (port_a, com_a) = body_ref("body_a", body_a, true)?;
                 let (port_b, com_b) = body_ref("body_b", body_b, true)?;
                 if body_a == body_b {
@@ -1003,14 +1015,14 @@ impl Compiler<'_> {
                     }),
                 )
             }
-            ForceKind::BodyForce {
+            ForceKind::BodyForce(BodyForceDef {
                 body,
                 force,
                 moment,
                 point: at,
                 frame,
                 drive,
-            } => {
+            }) => {
                 let (port, com) = body_ref("body", body, false)?;
                 let force_v = point("force", *force)?;
                 let moment = finite(*moment, "moment", "N m")?;
@@ -1051,11 +1063,11 @@ impl Compiler<'_> {
                     }),
                 )
             }
-            ForceKind::BodyDamping {
+            ForceKind::BodyDamping(BodyDampingDef {
                 body,
                 linear,
                 angular,
-            } => {
+            }) => {
                 let (port, _) = body_ref("body", body, false)?;
                 let linear = non_negative(*linear, "linear", "N s/m")?;
                 let angular = non_negative(*angular, "angular", "N m s/rad")?;
@@ -1067,12 +1079,12 @@ impl Compiler<'_> {
                 }
                 (vec![port], Box::new(BodyDamping { linear, angular }))
             }
-            ForceKind::Plugin {
+            ForceKind::Plugin(PluginDef {
                 library,
                 element,
                 attach,
                 params,
-            } => self.plugin_force(p, st, library, element, attach, params)?,
+            }) => self.plugin_force(p, st, library, element, attach, params)?,
         };
         Ok(ForceSlot {
             name: f.name.clone(),

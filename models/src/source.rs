@@ -144,6 +144,19 @@ impl ElemPath {
         self.0.push(Seg::Label(l.into()));
         self
     }
+    /// The path extended by serde's path to an error (keys and indices; enum variants are
+    /// not in the file, and the path stops at a segment serde does not know).
+    pub(crate) fn serde(mut self, path: &serde_path_to_error::Path) -> Self {
+        for seg in path.iter() {
+            match seg {
+                serde_path_to_error::Segment::Map { key } => self = self.key(key),
+                serde_path_to_error::Segment::Seq { index } => self = self.index(*index),
+                serde_path_to_error::Segment::Enum { .. } => {}
+                serde_path_to_error::Segment::Unknown => break,
+            }
+        }
+        self
+    }
 }
 
 /// Sections whose elements are shown with their name: `bodies[2] ("sleeper")`.
@@ -391,15 +404,11 @@ impl Source {
         err: &toml::de::Error,
         prefix: &ElemPath,
     ) -> ModelError {
-        let mut p = prefix.clone();
-        for seg in path.iter() {
-            match seg {
-                serde_path_to_error::Segment::Map { key } => p = p.key(key),
-                serde_path_to_error::Segment::Seq { index } => p = p.index(*index),
-                serde_path_to_error::Segment::Enum { .. } => {}
-                serde_path_to_error::Segment::Unknown => break,
-            }
-        }
+        self.serde_error_at(prefix.clone().serde(path), err)
+    }
+
+    /// Converts a serde error at the element path `p` into a located [`ModelError`].
+    pub(crate) fn serde_error_at(&self, mut p: ElemPath, err: &toml::de::Error) -> ModelError {
         let message = first_line(err.message());
         // an unknown key: serde's path already ends with it
         if let Some(rest) = message.strip_prefix("unknown field `") {

@@ -1,7 +1,7 @@
 //! Help for messages: the keys a table takes and what a missing key means.
 
+use super::ForceKind;
 use super::drive::DRIVE_KEYS;
-use super::force::FORCE_KEYS;
 use crate::source::{ElemPath, Seg, Source};
 
 // "`a`, `b` and `c`": the keys of a kind, for messages
@@ -14,8 +14,9 @@ pub(super) fn one_of(keys: &[&str]) -> String {
     }
 }
 
-/// The keys allowed in the table at `parent` when serde's list would be unhelpful (the flat
-/// tables of drives and forces list the keys of all kinds).
+/// The keys allowed in the table at `parent` when serde's list would be unhelpful: the flat
+/// table of drives lists the keys of all kinds, and a force kind's table lacks `name` and
+/// `kind`.
 pub(crate) fn expected_keys(src: &Source, parent: &ElemPath) -> Option<Vec<String>> {
     let segs = &parent.0;
     let (section, named) = match segs.as_slice() {
@@ -23,13 +24,12 @@ pub(crate) fn expected_keys(src: &Source, parent: &ElemPath) -> Option<Vec<Strin
         [.., Seg::Key(t), Seg::Index(_)] if t == "terms" => ("drives", false),
         _ => return None,
     };
-    let table: &[(&str, &[&str])] = match section {
-        "drives" => &DRIVE_KEYS,
-        "forces" => &FORCE_KEYS,
+    let kind = src.str_at(&parent.clone().key("kind"))?;
+    let keys = match section {
+        "drives" => DRIVE_KEYS.iter().find(|(k, _)| *k == kind)?.1,
+        "forces" => ForceKind::keys(kind)?,
         _ => return None,
     };
-    let kind = src.str_at(&parent.clone().key("kind"))?;
-    let (_, keys) = table.iter().find(|(k, _)| *k == kind)?;
     let mut out: Vec<String> = Vec::new();
     if named {
         out.push("name".into());

@@ -10,15 +10,21 @@ mod body;
 mod drive;
 mod file;
 mod force;
+mod force_read;
 mod help;
 mod joint;
+mod kinds;
 mod options;
 mod urdf;
 
 pub use body::BodyDef;
 pub use drive::DriveDef;
 pub use file::{ModelFile, ModelSection};
-pub use force::{Attach, ForceDef, ForceKind};
+pub use force::{
+    Attach, BodyDampingDef, BodyForceDef, ForceDef, ForceKind, JointSpringDamperDef, PluginDef,
+    PointSpringDamperDef,
+};
+pub(crate) use force_read::located_error as located_force_error;
 pub(crate) use help::{expected_keys, key_hint};
 pub use joint::{Axis, ChainElement, JointDef};
 pub use options::{AdaptiveSection, IntegratorSection, OutputSection};
