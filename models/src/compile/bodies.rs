@@ -1,0 +1,78 @@
+//! Bodies: mass, inertia and centre of mass checked, contact outlines made polygons.
+
+use super::{Compiler, Entry, finite2, vec2};
+use crate::error::ModelError;
+use crate::schema::BodyDef;
+use mbs_core::{Body, ContactSurface, Polygon};
+use std::collections::HashMap;
+
+impl Compiler<'_> {
+    // the bodies of the file and the URDF includes, with the index of each name
+    pub(super) fn bodies(&self) -> Result<(Vec<Body>, HashMap<String, usize>), ModelError> {
+        self.check_unique(
+            "body",
+            self.bodies
+                .iter()
+                .map(|e| (e.def.name.as_str(), self.name_path(&e.path, e.from_file))),
+        )?;
+        let mut body_index = HashMap::new();
+        let mut bodies = Vec::with_capacity(self.bodies.len());
+        for (i, e) in self.bodies.iter().enumerate() {
+            bodies.push(self.body(e)?);
+            body_index.insert(e.def.name.clone(), i);
+        }
+        Ok((bodies, body_index))
+    }
+
+    fn body(&self, e: &Entry<BodyDef>) -> Result<Body, ModelError> {
+        let b = &e.def;
+        if b.name == "base" {
+            return Err(self.invalid(
+                &self.name_path(&e.path, e.from_file),
+                "\"base\" is the fixed base; a body cannot be called so",
+            ));
+        }
+        for (key, value, unit) in [("mass", b.mass, "kg"), ("inertia", b.inertia, "kg m^2")] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(self.invalid(
+                    &e.path.clone().key(key),
+                    format!("{key} must be finite and non-negative, got {value} {unit}"),
+                ));
+            }
+        }
+        if !finite2(b.com) {
+            return Err(self.invalid(&e.path.clone().key("com"), "com must be finite (m)"));
+        }
+        Ok(Body {
+            name: b.name.clone(),
+            mass: b.mass,
+            inertia: b.inertia,
+            com: vec2(b.com),
+            surface: self.surface(e)?,
+        })
+    }
+
+    // the contact outline, a counter-clockwise simple polygon, and its role
+    fn surface(&self, e: &Entry<BodyDef>) -> Result<Option<ContactSurface>, ModelError> {
+        let b = &e.def;
+        let Some(outline) = &b.outline else {
+            if b.contact.is_some() {
+                return Err(self.invalid(
+                    &e.path.clone().key("contact"),
+                    "`contact` needs an `outline` to act on",
+                ));
+            }
+            return Ok(None);
+        };
+        let poly = Polygon::new(outline.iter().map(|p| vec2(*p)).collect()).map_err(|source| {
+            ModelError::Outline {
+                at: self.at(&e.path.clone().key("outline")),
+                source,
+            }
+        })?;
+        Ok(Some(ContactSurface {
+            outline: poly,
+            role: b.contact.unwrap_or_default(),
+        }))
+    }
+}
