@@ -1,4 +1,4 @@
-//! Every model in `models/library` loads and steps.
+//! Every model in `models/library` loads and steps with its subsystems.
 
 use mbs_core::Simulation;
 use mbs_models::{LoadOptions, LoadedModel, ModelError};
@@ -9,21 +9,104 @@ fn library() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("library")
 }
 
-// a few steps of the model, all finite
-fn step(m: &LoadedModel, steps: usize) {
-    let mut sim = Simulation::new(m.model.clone(), vec![])
-        .unwrap_or_else(|e| panic!("{}: {e}", m.source_path.display()));
-    for i in 0..steps {
-        sim.step()
-            .unwrap_or_else(|e| panic!("{}: step {i}: {e}", m.source_path.display()));
-    }
+/// Steps of a model without a granular medium.
+const STEPS: usize = 200;
+
+/// Time by which the particles of every library medium have met (s): they start at rest, a
+/// few centimetres apart, and the first contacts come after about 0.06 s of free fall.
+const CONTACT_BY: f64 = 0.2;
+
+/// Steps taken after the first contact, for the contacts to act on the medium.
+const AFTER_CONTACT: usize = 50;
+
+// a model with its subsystems, at t = 0
+fn simulation(m: &LoadedModel) -> Simulation {
+    m.simulation()
+        .unwrap_or_else(|e| panic!("{}: {e}", m.source_path.display()))
+}
+
+// one step; time advances by the step taken and every coordinate stays finite
+fn step_once(m: &LoadedModel, sim: &mut Simulation, i: usize) {
+    let name = m.source_path.display();
+    let t = sim.time();
+    let h = sim
+        .step()
+        .unwrap_or_else(|e| panic!("{name}: step {i}: {e}"))
+        .h;
+    assert!(
+        h > 0.0 && sim.time() == t + h,
+        "{name}: step {i} of {h} s took the time from {t} s to {} s",
+        sim.time()
+    );
     let s = sim.state();
     assert!(
         s.q.iter().chain(&s.v).all(|x| x.is_finite()),
-        "{}: non-finite state",
-        m.source_path.display()
+        "{name}: non-finite state after step {i}"
     );
+}
+
+// `steps` steps of the model with its subsystems
+fn step(m: &LoadedModel, steps: usize) -> Simulation {
+    let mut sim = simulation(m);
+    for i in 0..steps {
+        step_once(m, &mut sim, i);
+    }
     assert!(sim.time() > 0.0);
+    sim
+}
+
+// the vertical positions of the particles (m), which follow the main system's dofs in the state
+fn heights(m: &LoadedModel, sim: &Simulation) -> Vec<f64> {
+    sim.state().q[m.model.nq()..]
+        .chunks(3)
+        .map(|p| p[1])
+        .collect()
+}
+
+// a particle pushed sideways or turned: only a contact does that, since gravity is vertical
+// and the ground layer damps velocities that start at zero
+fn contact_acted(m: &LoadedModel, sim: &Simulation) -> bool {
+    sim.state().v[m.model.nq()..]
+        .chunks(3)
+        .any(|p| p[0] != 0.0 || p[2] != 0.0)
+}
+
+// a model with a [ballast] section: the whole medium is generated, falls, and its particles
+// meet and push each other before `CONTACT_BY`; the run stays finite and moving
+fn step_medium(m: &LoadedModel) {
+    let name = m.source_path.display();
+    let setup = m.ballast_setup().expect("a [ballast] section");
+    let mut sim = simulation(m);
+    let start = heights(m, &sim);
+    assert_eq!(
+        start.len(),
+        setup.params.infill.count,
+        "{name}: particles in the medium"
+    );
+    let mut i = 0;
+    while !contact_acted(m, &sim) {
+        assert!(
+            sim.time() < CONTACT_BY,
+            "{name}: no contact acted by {} s",
+            sim.time()
+        );
+        step_once(m, &mut sim, i);
+        i += 1;
+    }
+    for _ in 0..AFTER_CONTACT {
+        step_once(m, &mut sim, i);
+        i += 1;
+    }
+    let ke = sim.kinetic_energy();
+    assert!(ke.is_finite() && ke > 0.0, "{name}: kinetic energy {ke} J");
+    let mean = |h: &[f64]| h.iter().sum::<f64>() / h.len() as f64;
+    let end = heights(m, &sim);
+    assert!(
+        mean(&end) < mean(&start),
+        "{name}: the medium did not fall ({} m to {} m)",
+        mean(&start),
+        mean(&end)
+    );
 }
 
 /// Builds the `hysteretic-spring` plugin in the test binary's profile and returns the directory
@@ -105,6 +188,7 @@ fn every_library_model_loads_and_steps() {
         .collect();
     files.sort();
     assert!(files.len() >= 6);
+    let mut media = 0;
     for path in files {
         if path
             .file_name()
@@ -113,13 +197,20 @@ fn every_library_model_loads_and_steps() {
             continue; // needs the plugin library: see the next test
         }
         let m = mbs_models::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        step(&m, 20);
+        if m.ballast_setup().is_some() {
+            step_medium(&m);
+            media += 1;
+        } else {
+            step(&m, STEPS);
+        }
         // the summary lists every dof by name
         let summary = m.summary().to_string();
         for d in &m.model.dofs {
             assert!(summary.contains(&d.name), "{summary}");
         }
     }
+    // the library fills a box, a base and a tamping box with ballast
+    assert!(media >= 3, "{media} models with a medium");
 }
 
 #[test]
@@ -140,14 +231,14 @@ fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
     assert_eq!(m.model.nq(), 1);
     let spring = m.model.forces.iter().find(|f| f.name == "spring").unwrap();
     assert_eq!(spring.element.kind(), "hysteretic_spring");
-    step(&m, 50);
+    step(&m, STEPS);
     // written back, it loads again to the same file
     let text = m.file.to_toml_string().unwrap();
     let again = mbs_models::load_str(&text, &path, &options).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(again.file, m.file);
     // 300 N against a spring that yields at 100 N: the mass travels far beyond the elastic
     // limit of 100 N / 1e4 N/m = 1 cm
-    let mut sim = Simulation::new(m.model.clone(), vec![]).unwrap();
+    let mut sim = simulation(&m);
     let mut reach = 0.0f64;
     sim.run_until(1.0, &mut |s: &Simulation, _: &mbs_core::StepStats| {
         reach = reach.max(s.state().q[0].abs());
@@ -212,7 +303,7 @@ fn plugin_problems_point_at_the_key_at_fault() {
 fn the_pendulum_swings_the_right_way() {
     // released at +2 rad, gravity pulls the angle back towards zero
     let m = mbs_models::load(&library().join("pendulum.toml")).unwrap();
-    let mut sim = Simulation::new(m.model.clone(), vec![]).unwrap();
+    let mut sim = simulation(&m);
     for _ in 0..100 {
         sim.step().unwrap();
     }
@@ -223,7 +314,7 @@ fn the_pendulum_swings_the_right_way() {
 #[test]
 fn the_sleeper_settles_by_its_weight_over_the_two_springs() {
     let m = mbs_models::load(&library().join("sleeper-on-springs.toml")).unwrap();
-    let mut sim = Simulation::new(m.model.clone(), vec![]).unwrap();
+    let mut sim = simulation(&m);
     // 0.5 s is many damped periods of the 58 Hz bounce
     sim.run_until(0.5, &mut ()).unwrap();
     let z = m.model.dof_id("z").unwrap().0;
@@ -267,5 +358,5 @@ fn the_complete_example_of_the_crate_docs_loads_and_steps() {
     let m = mbs_models::load_str(&text, &path, &options).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(m.model.nq(), 2 + 2); // x and phi, and the arm's two joints
     assert!(m.ballast.is_some());
-    step(&m, 10);
+    step_medium(&m);
 }
