@@ -269,7 +269,8 @@ pub use loaded::{
     BodySummary, DofSummary, LoadOptions, LoadedModel, ModelSummary, OutputOptions, RawSection,
 };
 pub use schema::{
-    AdaptiveSection, Attach, Axis, BodyDef, ChainElement, DriveDef, ForceDef, ForceKind,
-    IntegratorSection, JointDef, ModelFile, ModelSection, OutputSection, UrdfInclude,
+    AdaptiveSection, Attach, Axis, BodyDampingDef, BodyDef, BodyForceDef, ChainElement, DriveDef,
+    ForceDef, ForceKind, IntegratorSection, JointDef, JointSpringDamperDef, ModelFile,
+    ModelSection, OutputSection, PluginDef, PointSpringDamperDef, UrdfInclude,
 };
 pub use urdf::{ImportOptions, ImportedRobot, UrdfImportError};

@@ -1,12 +1,13 @@
 //! `schema -> compile -> mbs_core::Model`: names are resolved, values checked, URDF includes
 //! imported, and every failure is located in the file.
 //!
-//! One step per file, in the order [`Compiler::compile`] takes them: the URDF includes
-//! ([`urdf_includes`]), the integrator options ([`options`]), bodies and their outlines
-//! ([`bodies`]), drives ([`drives`]), joints and their chains ([`joints`]), the box of a
-//! `[ballast]` section ([`ballast`]), force elements ([`forces`]) and the output
-//! ([`output`]). Names are checked in [`names`]; errors of the core's own checks are mapped
-//! back to the element that caused them in [`build_error`].
+//! One step per file, in the order the compiler takes them: the URDF includes
+//! (`urdf_includes.rs`), the integrator options (`options.rs`), bodies and their outlines
+//! (`bodies.rs`), drives (`drives.rs`), joints and their chains (`joints.rs`), the box of a
+//! `[ballast]` section (`ballast.rs`), force elements (`forces/`, one file per family of
+//! kinds) and the output (`output.rs`). Names are checked in `names.rs`; errors of the core's
+//! own checks are mapped back to the element that caused them in `build_error.rs`. The entry
+//! points are in `load.rs`.
 
 mod ballast;
 mod bodies;

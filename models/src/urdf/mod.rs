@@ -14,8 +14,8 @@
 //! 4. its outline is the convex hull (Andrew's monotone chain) of its projected collision
 //!    geometry, counter-clockwise.
 //!
-//! One step per file: the link tree ([`tree`]), joint chains ([`joints`]), link bodies
-//! ([`links`]) and their outlines ([`outline`]), and mesh files ([`mesh`]).
+//! One step per file: the link tree (`tree.rs`), joint chains (`joints.rs`), link bodies
+//! (`links.rs`) and their outlines (`outline.rs`), and mesh files ([`mesh`]).
 
 mod error;
 mod joints;

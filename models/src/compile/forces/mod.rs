@@ -1,6 +1,6 @@
 //! Force elements: each kind of `[[forces]]` table becomes a core [`ForceElement`] with its
 //! ports. One function per kind, in [`springs`], [`body`] and [`plugin`]; a new kind is its
-//! function and one line in [`Compiler::force`].
+//! function and one line in `ForceCx::force`.
 
 mod body;
 mod plugin;
