@@ -5,6 +5,12 @@
 //! Every table rejects unknown keys. Lengths are in m, angles in rad (keys ending in `_deg`
 //! take degrees), masses in kg, times in s; points and vectors are `[u, w]` pairs in the model
 //! plane.
+//!
+//! One file per section: `file.rs` (the file and `[model]`), `body.rs`, `joint.rs` (joints and
+//! chain elements), `drive.rs`, `force.rs`, `options.rs` (`[integrator]`, `[output]`) and
+//! `urdf.rs`. A force element's keys depend on its `kind`: each kind is a struct of its own,
+//! listed once in [`ForceKind`]; `kinds.rs` declares such enums of kinds, and `force_read.rs`
+//! reads an element by its kind and words its errors.
 
 mod body;
 mod drive;
@@ -31,11 +37,11 @@ pub use options::{AdaptiveSection, IntegratorSection, OutputSection};
 pub use urdf::UrdfInclude;
 
 // the default parent of joints and URDF includes: the fixed base
-pub(super) fn base() -> String {
+fn base() -> String {
     "base".to_string()
 }
 
 // the default parent is not written back
-pub(super) fn is_base(s: &String) -> bool {
+fn is_base(s: &String) -> bool {
     s == "base"
 }
