@@ -23,7 +23,9 @@ use std::fmt;
 /// ```
 ///
 /// The enum gets `KINDS` (the names in files), `kind()`, `keys(kind)` (the keys of a kind's
-/// table), `read(kind, table)` and `write(name, serializer)` (the element as one table).
+/// table), `read(kind, table)` and `write(name, serializer)` (the element as one table). A
+/// kind's struct lists its keys as fields: `#[serde(flatten)]` would hide them from
+/// [`fields_of`], and messages would list none.
 macro_rules! kind_enum {
     (
         $(#[$meta:meta])*
