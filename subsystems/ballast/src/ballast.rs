@@ -373,11 +373,6 @@ impl Ballast {
         })
     }
 
-    /// Replaces the contact law.
-    pub fn set_law(&mut self, law: Box<dyn ContactLaw>) {
-        self.law = law;
-    }
-
     /// Runs the loops over particles, pairs and contacts on all threads from `items` on,
     /// rather than from [`PARALLEL_MIN`], with their chunks shrunk in proportion, and the
     /// broad phase likewise: for tests that check that the parallel paths give the bits of
@@ -438,11 +433,6 @@ impl Ballast {
     /// The parameters.
     pub fn params(&self) -> &BallastParams {
         &self.params
-    }
-
-    /// The subsystem's random generator (for stages that add particles).
-    pub fn rng_mut(&mut self) -> &mut Rng {
-        &mut self.rng
     }
 
     /// Number of particles.

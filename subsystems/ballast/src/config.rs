@@ -258,15 +258,6 @@ impl PairConfig {
             friction: self.friction,
         }
     }
-
-    /// The natural frequency of a contact of this type on a body of mass `m` (rad/s).
-    pub fn frequency_for(&self, m: f64) -> f64 {
-        match (self.k_c(), self.stiffness) {
-            (Some(k), _) => k,
-            (None, Some(c)) => (c / m).sqrt(),
-            _ => 0.0,
-        }
-    }
 }
 
 /// Contact constants of the four pair types.

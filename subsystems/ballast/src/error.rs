@@ -34,9 +34,6 @@ pub enum BallastError {
         /// Index of the second particle.
         b: usize,
     },
-    /// A snapshot cannot be read.
-    #[error("ballast snapshot: {0}")]
-    Snapshot(String),
     /// A selection names a particle that does not exist.
     #[error("no particle with id {0}")]
     UnknownParticle(u64),

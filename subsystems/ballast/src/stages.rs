@@ -77,10 +77,9 @@ pub fn fill(
     end_time: f64,
     observer: &mut dyn StepObserver,
 ) -> Result<FillReport, CoreError> {
-    let (b, idx) = ballast(sim)
+    let (b, _) = ballast(sim)
         .ok_or_else(|| CoreError::Options("the model has no ballast subsystem".into()))?;
     let rest = b.params().rest.clone();
-    let _ = idx;
     let mut run = RunStats::default();
     let mut stop = FillStop::EndTime;
     let eps = 1e-12 * end_time.abs().max(1.0);

@@ -142,11 +142,6 @@ pub fn vertex_penetrations(a: &[Vec2], b: &[Vec2]) -> Vec<VertexPenetration> {
     out
 }
 
-/// [`vertex_penetrations`] of two placed polygon shapes.
-pub fn shape_penetrations(a: &Shape, pa: &Pose2, b: &Shape, pb: &Pose2) -> Vec<VertexPenetration> {
-    vertex_penetrations(&placed_vertices(a, pa), &placed_vertices(b, pb))
-}
-
 /// True when two world polygons intersect: two edges cross or touch, or one polygon holds a
 /// vertex of the other.
 pub fn polygons_overlap(a: &[Vec2], b: &[Vec2]) -> bool {
