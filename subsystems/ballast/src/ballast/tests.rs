@@ -1,8 +1,9 @@
 //! Unit tests of the medium's internals (the integration tests in `tests/` use its public
 //! interface).
 
-use super::SNAPSHOT_VERSION;
-use super::{Ballast, BodyRef, Committed, Contact, NewParticle};
+use super::Contact;
+use super::snapshot::SNAPSHOT_VERSION;
+use super::{Ballast, BodyRef, Committed, NewParticle};
 use crate::contact::ContactForces;
 use crate::shape::Shape;
 use mbs_core::{Coords, Pose2, StepContext, Subsystem, Vec2};
@@ -87,7 +88,7 @@ fn a_history_committed_on_a_neighbouring_edge_is_projected_on_the_new_tangent() 
         Committed {
             s,
             edge: old_edge,
-            stamp: b.stamp,
+            stamp: b.state.stamp,
         },
     )]);
     b.detect(&ctx, x, &()).expect("detected");

@@ -1,0 +1,83 @@
+//! The explicit stable step: the highest frequency of the medium's contacts, from the stiffest
+//! pair type on the lightest particle.
+
+use super::Ballast;
+use mbs_core::SurfaceRole;
+
+impl Ballast {
+    /// The frequency (rad/s) that sets the explicit stable step (None without particles),
+    /// derived below.
+    pub(super) fn stable_frequency(&self) -> Option<f64> {
+        // A contact at distance R from the centre of mass moves the contact point with
+        // effective mass 1 / (1/m + R^2/J): with the UM parametrization its frequency is
+        // k_c sqrt(1 + m R^2 / J). Up to Z = 6 stiff contacts (a dense 2-D packing) act in
+        // parallel: omega_max = k_c sqrt(Z (1 + m R^2 / J)).
+        //
+        // Explicit stability of a damped mode (symplectic Euler, velocity Verlet): with
+        // x = h omega, |trace| < 1 + det gives x^2 + 4 beta x - 4 < 0, i.e.
+        // x < 2 (sqrt(1 + beta^2) - beta), for the normal spring-dashpot; the sticking spring
+        // advanced by h v_t adds a damping c_t h, so 3 x^2 + 4 beta_t x - 4 < 0, i.e.
+        // x < (sqrt(16 beta_t^2 + 48) - 4 beta_t) / 6. The simulation takes
+        // h = safety * 2 / omega, so the reported omega is omega_max * 2 / x_crit.
+        const Z: f64 = 6.0;
+        let mut rot: f64 = 1.0;
+        let mut m_min = f64::INFINITY;
+        let mut damping_rate: f64 = 0.0;
+        let layer = self.model.params.ground_layer.as_ref();
+        let parts = &self.particles;
+        for i in 0..self.len() {
+            let r = parts.shapes[i].radius;
+            rot = rot.max(1.0 + parts.mass[i] * r * r / parts.inertia[i]);
+            m_min = m_min.min(parts.mass[i]);
+            if let Some(l) = layer {
+                damping_rate = damping_rate
+                    .max(l.damping / parts.mass[i])
+                    .max(l.angular_damping / parts.inertia[i]);
+            }
+        }
+        if !m_min.is_finite() {
+            return None;
+        }
+        let p = &self.model.params;
+        let mut omega: f64 = 0.0;
+        for pair in [
+            p.pair(None),
+            p.pair(Some(SurfaceRole::VerticalWall)),
+            p.pair(Some(SurfaceRole::HorizontalWall)),
+            p.pair(Some(SurfaceRole::External)),
+        ] {
+            let k = pair.constants(m_min);
+            if k.stiffness <= 0.0 {
+                continue;
+            }
+            let w = (k.stiffness / m_min).sqrt() * (Z * rot).sqrt();
+            let beta = k.damping / (2.0 * (k.stiffness * m_min).sqrt());
+            let mut x_crit = 2.0 * ((1.0 + beta * beta).sqrt() - beta);
+            if k.stick_stiffness > 0.0 && k.friction > 0.0 {
+                let bt = k.stick_damping / (2.0 * (k.stick_stiffness * m_min).sqrt());
+                let wt = (k.stick_stiffness / m_min).sqrt() * (Z * rot).sqrt();
+                let xt = ((16.0 * bt * bt + 48.0).sqrt() - 4.0 * bt) / 6.0;
+                // the tangential mode's limit expressed on the normal frequency
+                x_crit = x_crit.min(xt * w / wt);
+            }
+            omega = omega.max(2.0 * w / x_crit);
+        }
+        // an explicit step of 2 / lambda also bounds a viscous rate lambda
+        Some(omega.max(damping_rate))
+    }
+
+    /// Computes the stable frequency if the particles changed since it was last computed.
+    pub(super) fn refresh_max_frequency(&mut self) {
+        if self.max_frequency.is_none() {
+            self.max_frequency = Some(self.stable_frequency());
+        }
+    }
+
+    /// The stable frequency (rad/s): the one computed for these particles, else computed now.
+    pub(super) fn current_max_frequency(&self) -> Option<f64> {
+        match self.max_frequency {
+            Some(w) => w,
+            None => self.stable_frequency(),
+        }
+    }
+}
