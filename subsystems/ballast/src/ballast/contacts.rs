@@ -86,7 +86,7 @@ pub(super) fn body_uid(index: u32) -> u64 {
 pub(super) struct ContactSet {
     /// The contacts, in the detection's order.
     pub(super) contacts: Vec<Contact>,
-    /// Their forces at the last evaluation, in the same order.
+    /// Their forces at the last evaluation, in the same order (N, N m, per thickness).
     pub(super) results: Vec<ContactForces>,
     /// Where each particle's run of `incidence` starts (one more entry than particles).
     pub(super) incidence_start: Vec<u32>,

@@ -7,26 +7,36 @@
 //!
 //! The [`Ballast`] is built from parts grouped by lifetime, as MuJoCo keeps `mjModel` apart
 //! from `mjData`: the model (parameters and contact law, from the model file), the particle
-//! records and the medium's state (what a checkpoint holds, see [`snapshot`]), and caches
-//! and scratch rebuilt from those (poses, the frozen contact set, the detection's lists).
+//! records and the medium's state (what a checkpoint holds), and caches and scratch rebuilt
+//! from those (poses, the frozen contact set, the detection's lists). Its files:
+//!
+//! | file | what it holds |
+//! |------|---------------|
+//! | `mod.rs` | the struct, its constructor and accessors, [`medium`] |
+//! | `particles.rs` | hot and cold particle records; adding, shifting, selecting particles |
+//! | `poses.rs` | the pose cache, made once per evaluation point |
+//! | `contacts.rs` | [`Contact`], [`ContactKey`], [`Committed`], pair constants and geometry |
+//! | `detect/` | the detection's phases: `refresh`, `pairs`, `bodies`, `tracking` |
+//! | `loads.rs` | the force sums, accelerations, body reactions and contact measures |
+//! | `jacobian.rs` | the blocks of the loads' Jacobian |
+//! | `stable_step.rs` | the explicit stable frequency |
+//! | `snapshot.rs` | save, stream and restore |
+//! | `parallel.rs` | [`PARALLEL_MIN`] and the chunked loops |
+//! | `subsystem.rs` | the [`Subsystem`](mbs_core::Subsystem) implementation, which delegates |
 //!
 //! Per step (see `mbs_core::simulation`):
-//! * `detect` `(q at the predictor) => frozen contact list` ([`detect`]): circle-bounded boxes
-//!   fattened by a margin relative to each particle's radius, sweep-and-prune for particle
-//!   pairs, a box test against each main-system outline, then the narrow phase. Each contact
-//!   copies its feature data and looks up its committed tangential history (re-projected if
-//!   the penetrated edge changed).
-//! * `load_forces` `(q, v) => f` ([`loads`]): contact forces (in parallel, then summed in
-//!   contact order, so the result does not depend on the number of threads), gravity for fed
-//!   particles, the ground layer; reactions on main-system bodies go to the body loads.
-//! * `load_jacobian` ([`jacobian`]): `c_m M` plus, per contact, the exact 6x6 blocks
-//!   `c_k K + c_r R` (block-diagonal keeps the 3x3 diagonal blocks; `full` keeps the
-//!   couplings).
+//! * `detect` `(q at the predictor) => frozen contact list`: circle-bounded boxes fattened by a
+//!   margin relative to each particle's radius, sweep-and-prune for particle pairs, a box test
+//!   against each main-system outline, then the narrow phase. Each contact copies its feature
+//!   data and looks up its committed tangential history (re-projected if the penetrated edge
+//!   changed).
+//! * `load_forces` `(q, v) => f`: contact forces (in parallel, then summed in contact order, so
+//!   the result does not depend on the number of threads), gravity for fed particles, the
+//!   ground layer; reactions on main-system bodies go to the body loads.
+//! * `load_jacobian`: `c_m M` plus, per contact, the exact 6x6 blocks `c_k K + c_r R`
+//!   (block-diagonal keeps the 3x3 diagonal blocks; `full` keeps the couplings).
 //! * `end_step`: commit the tangential histories of the contacts that carry force, drop the
 //!   others, switch gravity on for particles that fell below the drop height.
-//!
-//! The [`Subsystem`](mbs_core::Subsystem) implementation in `subsystem.rs` only delegates to
-//! these modules.
 
 mod contacts;
 mod detect;
@@ -68,7 +78,7 @@ struct MediumModel {
     law: Box<dyn ContactLaw>,
 }
 
-/// What a checkpoint holds beside the particle records (see [`snapshot`]).
+/// What a checkpoint holds beside the particle records (see `snapshot.rs`).
 struct MediumState {
     /// The subsystem's seeded generator.
     rng: Rng,
@@ -85,7 +95,7 @@ struct MediumState {
 
 /// The Ballast subsystem.
 pub struct Ballast {
-    // model: from the model file
+    // model: from the model file, never changed by a run
     model: MediumModel,
     // state: what a checkpoint holds
     particles: Particles,
@@ -93,18 +103,19 @@ pub struct Ballast {
     /// Time since which the medium has been at rest by the fill criterion (s; saved, so that a
     /// resumed fill stops at the same step).
     pub rest_since: Option<f64>,
-    // the coordinates of a topology change, until the simulation takes them at its next setup
+    // the coordinates of an edit, until the simulation takes them at its next setup
     pending: Option<PendingCoords>,
-    // caches and workspace: rebuilt from the model, the state and the coordinates
+    // caches and workspace: rebuilt from the model, the state and the coordinates, never saved
     bodies: BodyOutlines,
     poses: PoseCache,
     frozen: ContactSet,
     work: DetectWorkspace,
     // the explicit stable frequency (rad/s), computed when the particles change
     max_frequency: Option<Option<f64>>,
+    // from how many items the loops run on all threads (results never depend on it)
     parallel: Parallelism,
     // diagnostics: never saved, never read by the computation
-    /// Narrow-phase calls in the last detection (particle pairs and body tests).
+    /// Particle pairs of the broad phase handed to the narrow phase in the last detection.
     pub narrow_calls: usize,
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
     /// impacts: penetrations should stay well below the particle size).

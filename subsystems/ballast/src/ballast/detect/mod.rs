@@ -31,7 +31,7 @@ use std::time::Instant;
 pub(super) struct DetectWorkspace {
     /// Whether each history entry was found again in this detection.
     claimed: Vec<bool>,
-    /// The fat boxes to refresh: (particle, new box).
+    /// The fat boxes to refresh: (particle, new box in m).
     moved: Vec<(usize, Aabb)>,
     /// The moved boxes found by each chunk of particles, when they are checked in parallel.
     moved_parts: Vec<Vec<(usize, Aabb)>>,
