@@ -85,6 +85,63 @@ enum Feature {
     Edge(usize),
 }
 
+/// The boundary feature of `poly` nearest to the point `c` (polygon frame); the first
+/// strictly nearer one wins. None when no distance is finite.
+#[inline]
+fn nearest_feature(poly: &Shape, c: Vec2) -> Option<Feature> {
+    let rho = poly.vertices();
+    let nv = rho.len();
+    let nrm = &poly.normals()[..nv];
+    let next = |i: usize| if i + 1 == nv { 0 } else { i + 1 };
+    let mut best_d2 = f64::INFINITY;
+    let mut nearest = Feature::Edge(0);
+    for i in 0..nv {
+        let d = c - rho[i];
+        let t = d.dot(&poly.edge_dir(i));
+        let (d2, f) = if t <= 0.0 {
+            (d.norm_squared(), Feature::Vertex(i))
+        } else if t >= poly.edge_length(i) {
+            let k = next(i);
+            ((c - rho[k]).norm_squared(), Feature::Vertex(k))
+        } else {
+            let s = d.dot(&nrm[i]);
+            (s * s, Feature::Edge(i))
+        };
+        if d2 < best_d2 {
+            best_d2 = d2;
+            nearest = f;
+        }
+    }
+    best_d2.is_finite().then_some(nearest)
+}
+
+/// The signed distance (m; negative inside) of the point `c` (polygon frame) from the
+/// boundary of `poly` at its `nearest` feature, the outward direction there, and the edge
+/// ([`NO_FEATURE`] at a vertex).
+#[inline]
+fn signed_distance(poly: &Shape, c: Vec2, nearest: Feature) -> (f64, Vec2, u16) {
+    let rho = poly.vertices();
+    let nv = rho.len();
+    let (nrm, bis) = (&poly.normals()[..nv], &poly.bisectors()[..nv]);
+    match nearest {
+        Feature::Edge(i) => ((c - rho[i]).dot(&nrm[i]), nrm[i], i as u16),
+        Feature::Vertex(k) => {
+            let d = c - rho[k];
+            let dist = d.norm();
+            if dist > 0.0 {
+                let outside = d.dot(&bis[k]) >= 0.0;
+                if outside {
+                    (dist, d / dist, NO_FEATURE)
+                } else {
+                    (-dist, -d / dist, NO_FEATURE)
+                }
+            } else {
+                (0.0, bis[k], NO_FEATURE)
+            }
+        }
+    }
+}
+
 /// Appends the contacts of `disk` at `pd` (on side `disk_side`) penetrating `poly` at `pp`.
 fn polygon_vs_disk(
     poly: &Shape,
@@ -111,50 +168,12 @@ fn polygon_vs_disk(
     let rho = poly.vertices();
     let nv = rho.len();
     let (nrm, bis) = (&poly.normals()[..nv], &poly.bisectors()[..nv]);
-    let next = |i: usize| if i + 1 == nv { 0 } else { i + 1 };
-
-    // nearest feature (first strictly nearer one wins)
-    let mut best_d2 = f64::INFINITY;
-    let mut nearest = Feature::Edge(0);
-    for i in 0..nv {
-        let d = c - rho[i];
-        let t = d.dot(&poly.edge_dir(i));
-        let (d2, f) = if t <= 0.0 {
-            (d.norm_squared(), Feature::Vertex(i))
-        } else if t >= poly.edge_length(i) {
-            let k = next(i);
-            ((c - rho[k]).norm_squared(), Feature::Vertex(k))
-        } else {
-            let s = d.dot(&nrm[i]);
-            (s * s, Feature::Edge(i))
-        };
-        if d2 < best_d2 {
-            best_d2 = d2;
-            nearest = f;
-        }
-    }
-    if !best_d2.is_finite() {
-        return;
-    }
 
     // signed distance and outward direction at the nearest feature
-    let (signed, out_dir, edge) = match nearest {
-        Feature::Edge(i) => ((c - rho[i]).dot(&nrm[i]), nrm[i], i as u16),
-        Feature::Vertex(k) => {
-            let d = c - rho[k];
-            let dist = d.norm();
-            if dist > 0.0 {
-                let outside = d.dot(&bis[k]) >= 0.0;
-                if outside {
-                    (dist, d / dist, NO_FEATURE)
-                } else {
-                    (-dist, -d / dist, NO_FEATURE)
-                }
-            } else {
-                (0.0, bis[k], NO_FEATURE)
-            }
-        }
+    let Some(nearest) = nearest_feature(poly, c) else {
+        return;
     };
+    let (signed, out_dir, edge) = signed_distance(poly, c, nearest);
 
     let mut push = |n_local: Vec2, depth: f64, edge: u16| {
         let normal = fp.world_vector(n_local);
