@@ -10,7 +10,7 @@
 //! `out/integrator-study.json`.
 
 use mbs_ballast::scenes::PileScene;
-use mbs_ballast::{metrics, stages};
+use mbs_ballast::{Ballast, metrics};
 use mbs_core::{JacobianPolicy, Method, SimOptions, Simulation, StepStats};
 use std::time::Instant;
 
@@ -42,7 +42,7 @@ fn run(
         jacobian,
         step: step.unwrap_or(1e-4),
         auto_step: step.is_none().then_some(safety),
-        newton: mbs_core::integrate::NewtonOptions {
+        newton: mbs_core::NewtonOptions {
             tolerance: 1e-6,
             max_iterations: 12,
             max_halvings: 12,
@@ -60,25 +60,25 @@ fn run(
                 ke.push(s.kinetic_energy());
                 next += 0.01;
             }
-            Ok(())
+            std::ops::ControlFlow::Continue(())
         })
-        .unwrap_or_else(|e| panic!("{} h = {h:.2e}: {e}", method.name()));
+        .unwrap_or_else(|e| panic!("{} h = {h:.2e}: {e}", method.name()))
+        .stats;
     let wall = start.elapsed().as_secs_f64();
-    let (b, k) = stages::ballast(&sim).unwrap();
+    let medium = sim.find::<Ballast>().expect("the scene's medium");
+    let (b, x) = sim.with_coords(medium);
     let p = b.params();
     let s = metrics::structure(
         b,
-        sim.coords(k).q,
+        x.q,
         p.box_.shift - 0.5 * p.box_.width,
         p.box_.shift + 0.5 * p.box_.width,
     );
     Row {
         method: method.name().into(),
-        jacobian: match (method.is_explicit(), jacobian) {
-            (true, _) => "-".into(),
-            (_, JacobianPolicy::BlockDiagonal) => "block-diagonal".into(),
-            (_, JacobianPolicy::Full) => "full".into(),
-            (_, JacobianPolicy::None) => "none".into(),
+        jacobian: match method.is_explicit() {
+            true => "-".into(),
+            false => jacobian.name().into(),
         },
         step: h,
         steps: run.steps,

@@ -49,7 +49,7 @@ pub enum Command {
 }
 
 /// Options shared by the integrating commands.
-#[derive(Debug, Args, Clone)]
+#[derive(Debug, Args, Clone, Default)]
 pub struct IntegratorArgs {
     /// Override the integration method: symplectic-euler, velocity-verlet, implicit-euler,
     /// bdf2 or park.

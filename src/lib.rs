@@ -4,9 +4,7 @@
 pub mod bench;
 pub mod cli;
 pub mod commands;
-pub mod output;
 pub mod progress;
-pub mod render;
 
 use clap::Parser;
 
@@ -46,39 +44,12 @@ pub fn main_with(args: Vec<String>) -> u8 {
 
 fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
     use cli::Command::*;
-    use commands::Failure;
     match &cli.command {
         Check { model, plugin_dirs } => commands::check(model, plugin_dirs),
         Run(a) => commands::run(a, cli.quiet).map(|s| s.to_string()),
         Fill(a) => commands::fill(a, cli.quiet).map(|s| s.to_string()),
         Geometry(a) => commands::geometry(a),
         Export(a) => commands::export(a),
-        Bench(a) => {
-            if a.child {
-                let name = a
-                    .scenes
-                    .first()
-                    .ok_or_else(|| Failure::Input(anyhow::anyhow!("--child needs one scene")))?;
-                let threads = cli.threads.unwrap_or_else(rayon::current_num_threads);
-                let r = bench::run_scene(name, a, threads).map_err(Failure::Simulation)?;
-                return serde_json::to_string(&r)
-                    .map(|s| s + "\n")
-                    .map_err(|e| Failure::Input(e.into()));
-            }
-            let (json, table) = if a.bandwidth {
-                let (results, table) =
-                    bench::bandwidth(&a.thread_counts).map_err(Failure::Input)?;
-                (serde_json::to_string_pretty(&results), table)
-            } else {
-                let (results, table) = bench::bench(a).map_err(Failure::Input)?;
-                (serde_json::to_string_pretty(&results), table)
-            };
-            if let Some(p) = &a.json {
-                let s = json.map_err(|e| Failure::Input(e.into()))?;
-                output::write_atomic(p, s.as_bytes())
-                    .map_err(|e| Failure::Input(anyhow::anyhow!("writing {}: {e}", p.display())))?;
-            }
-            Ok(table)
-        }
+        Bench(a) => commands::bench(a, cli.threads),
     }
 }

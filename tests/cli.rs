@@ -39,7 +39,7 @@ fn run_writes_a_series_a_summary_and_a_state() {
     let mut lines = series.lines();
     let header = lines.next().unwrap();
     assert!(
-        header.starts_with("t_s,theta_rad,theta_rate_rad_s"),
+        header.starts_with("t_s,step,theta_rad,theta_rate_rad_s"),
         "{header}"
     );
     let last: Vec<f64> = lines
@@ -50,7 +50,7 @@ fn run_writes_a_series_a_summary_and_a_state() {
         .collect();
     assert!((last[0] - 0.5).abs() < 1e-12);
     // the pendulum released from 2 rad has swung down after 0.5 s
-    assert!(last[1] < 2.0 && last[1] > -2.0);
+    assert!(last[2] < 2.0 && last[2] > -2.0);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["method"], "bdf2");

@@ -16,9 +16,6 @@ pub struct LoadOptions {
     /// Directories searched first for plugin libraries given by bare name; then come the model
     /// file's directory, `MBS_PLUGIN_PATH` and the executable's directory.
     pub plugin_dirs: Vec<PathBuf>,
-    /// Integrator options that replace the model's `[integrator]` section (command-line
-    /// overrides).
-    pub options: Option<SimOptions>,
 }
 
 /// What the time series records, resolved against the model.
@@ -98,6 +95,10 @@ impl RawSection {
 pub struct LoadedModel {
     /// The compiled model, ready for [`mbs_core::Simulation::new`].
     pub model: Arc<Model>,
+    /// The run's options: the `[integrator]` section completed with defaults. They are apart
+    /// from the model: a caller may change them (the command line does) without compiling
+    /// again.
+    pub options: SimOptions,
     /// The file as parsed (URDF includes not expanded), for write-back and summaries.
     pub file: ModelFile,
     /// What each `[[urdf]]` include imported, in include order.
@@ -135,10 +136,22 @@ impl LoadedModel {
         if let Some(b) = &self.ballast_setup {
             subs.push(Box::new(b.medium().map_err(|e| self.ballast_error(e))?));
         }
-        mbs_core::Simulation::new(self.model.clone(), subs).map_err(|e| ModelError::InvalidValue {
-            at: self.integrator_location(),
-            message: e.to_string(),
+        mbs_core::Simulation::new(self.model.clone(), self.options, subs).map_err(|e| {
+            ModelError::InvalidValue {
+                at: self.integrator_location(),
+                message: e.to_string(),
+            }
         })
+    }
+
+    /// The simulation of a checkpoint's state under this model and its options (subsystems
+    /// built empty, then restored from the state's snapshots).
+    pub fn restore(&self, state: mbs_core::State) -> Result<mbs_core::Simulation, ModelError> {
+        mbs_core::Simulation::restore(self.model.clone(), self.options, self.subsystems()?, state)
+            .map_err(|e| ModelError::InvalidValue {
+                at: self.integrator_location(),
+                message: e.to_string(),
+            })
     }
 
     fn ballast_error(&self, e: mbs_ballast::BallastError) -> ModelError {
@@ -229,7 +242,7 @@ impl LoadedModel {
                 .iter()
                 .map(|f| (f.name.clone(), f.element.kind().to_string()))
                 .collect(),
-            options: m.options,
+            options: self.options,
             ballast: self.ballast.is_some(),
         }
     }

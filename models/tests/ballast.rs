@@ -156,23 +156,20 @@ fn a_body_named_like_a_box_body_is_rejected() {
 #[test]
 fn a_granular_model_without_integrator_keys_runs_velocity_verlet_at_half_its_stable_step() {
     let m = load(&model(SECTION)).unwrap();
-    assert_eq!(m.model.options.method, mbs_core::Method::VelocityVerlet);
-    assert_eq!(m.model.options.auto_step, Some(0.5));
+    assert_eq!(m.options.method, mbs_core::Method::VelocityVerlet);
+    assert_eq!(m.options.auto_step, Some(0.5));
     // keys the file gives win, and a given step turns the automatic one off
     let given = format!("[integrator]\nmethod = \"bdf2\"\nstep = 1e-4\n{SECTION}");
     let m = load(&model(&given)).unwrap();
-    assert_eq!(m.model.options.method, mbs_core::Method::Bdf2);
-    assert_eq!(m.model.options.auto_step, None);
+    assert_eq!(m.options.method, mbs_core::Method::Bdf2);
+    assert_eq!(m.options.auto_step, None);
     let given = format!("[integrator]\nmethod = \"symplectic-euler\"\nstep = 1e-5\n{SECTION}");
-    assert_eq!(load(&model(&given)).unwrap().model.options.auto_step, None);
+    assert_eq!(load(&model(&given)).unwrap().options.auto_step, None);
 }
 
 #[test]
 fn a_model_without_ballast_keeps_the_cores_default_method() {
     let m = load("version = 1\n[model]\nname = \"empty\"\n").unwrap();
-    assert_eq!(
-        m.model.options.method,
-        mbs_core::SimOptions::default().method
-    );
-    assert_eq!(m.model.options.auto_step, None);
+    assert_eq!(m.options.method, mbs_core::SimOptions::default().method);
+    assert_eq!(m.options.auto_step, None);
 }

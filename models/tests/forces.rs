@@ -104,7 +104,7 @@ fn a_point_spring_holds_the_offset_block_where_the_loader_put_it() {
            body_a = \"base\"\npoint_a = [1.0, -1.0]\nbody_b = \"block\"\npoint_b = [1.0, 0.0]\n\
            stiffness = 1.0e4\ndamping = 100.0\n";
     let m = mbs_models::load_str(&text, Path::new("b.toml"), &LoadOptions::default()).unwrap();
-    let mut sim = mbs_core::Simulation::new(m.model.clone(), vec![]).unwrap();
+    let mut sim = mbs_core::Simulation::new(m.model.clone(), m.options, vec![]).unwrap();
     sim.run_until(2.0, &mut ()).unwrap();
     let phi = m.model.dof_id("phi").unwrap().0;
     let z = m.model.dof_id("z").unwrap().0;

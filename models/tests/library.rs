@@ -225,7 +225,6 @@ fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
     };
     let options = LoadOptions {
         plugin_dirs: vec![dir],
-        ..Default::default()
     };
     let m = mbs_models::load_with(&path, &options).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(m.model.nq(), 1);
@@ -242,7 +241,7 @@ fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
     let mut reach = 0.0f64;
     sim.run_until(1.0, &mut |s: &Simulation, _: &mbs_core::StepStats| {
         reach = reach.max(s.state().q[0].abs());
-        Ok(())
+        std::ops::ControlFlow::Continue(())
     })
     .unwrap();
     assert!(reach > 0.05, "largest excursion {reach} m");
@@ -255,7 +254,6 @@ fn plugin_problems_point_at_the_key_at_fault() {
     };
     let options = LoadOptions {
         plugin_dirs: vec![dir],
-        ..Default::default()
     };
     let path = library().join("hysteretic-plugin.toml");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -351,7 +349,6 @@ fn the_complete_example_of_the_crate_docs_loads_and_steps() {
     let options = match build_plugin() {
         Ok(dir) => LoadOptions {
             plugin_dirs: vec![dir],
-            ..Default::default()
         },
         Err(why) => panic!("the example plugin must build: {why}"),
     };

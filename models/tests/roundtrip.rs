@@ -48,7 +48,6 @@ fn assert_same_model(a: &Model, b: &Model, what: &str) {
     assert_eq!(a.joints, b.joints, "{what}: joints");
     assert_eq!(a.dofs, b.dofs, "{what}: dofs");
     assert_eq!(a.drives, b.drives, "{what}: drives");
-    assert_eq!(a.options, b.options, "{what}: options");
     assert_eq!(sample_forces(a), sample_forces(b), "{what}: forces");
 }
 
@@ -73,12 +72,14 @@ fn library_models_survive_write_and_reload() {
         // as written (URDF includes kept: the same directory resolves them)
         let second = roundtrip(&first.file, &path);
         assert_same_model(&first.model, &second.model, &path.display().to_string());
+        assert_eq!(first.options, second.options, "{}: options", path.display());
         assert_eq!(first.file, second.file);
         assert_eq!(first.output, second.output);
         // expanded: self-contained, loads from anywhere
         let elsewhere = std::env::temp_dir().join("mbs-models-roundtrip.toml");
         let third = roundtrip(&first.expanded_file(), &elsewhere);
         assert_same_model(&first.model, &third.model, &path.display().to_string());
+        assert_eq!(first.options, third.options, "{}: options", path.display());
         assert!(third.file.urdf.is_empty());
     }
 }

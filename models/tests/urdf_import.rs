@@ -302,7 +302,7 @@ fn the_library_arm_falls_clockwise_in_the_xz_view() {
     // the arm starts horizontal along +x and gravity pulls it towards -z: a negative planar
     // angle about n = -Y; the URDF axis "0 -1 0" is n itself, so the URDF angle decreases too
     let m = mbs_models::load(&manifest().join("library/planar-arm.toml")).unwrap();
-    let mut sim = mbs_core::Simulation::new(m.model.clone(), vec![]).unwrap();
+    let mut sim = mbs_core::Simulation::new(m.model.clone(), m.options, vec![]).unwrap();
     sim.run_until(0.2, &mut ()).unwrap();
     let shoulder = m.model.dof_id("arm_shoulder").unwrap().0;
     assert!(

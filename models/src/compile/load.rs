@@ -78,10 +78,11 @@ pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<Loaded
         plugins: mbs_plugin_host::PluginRegistry::new(),
         ballast: ballast_setup.as_ref().map(|b| &b.params),
     };
-    let (model, imported, output) = c.compile()?;
+    let (model, options, imported, output) = c.compile()?;
     let ballast = super::ballast::raw_section(&src, &file, path);
     Ok(LoadedModel {
         model: Arc::new(model),
+        options,
         file,
         imported,
         ballast,

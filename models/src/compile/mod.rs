@@ -100,7 +100,9 @@ impl Compiler<'_> {
         }
     }
 
-    fn compile(&mut self) -> Result<(Model, Vec<ImportedRobot>, OutputOptions), ModelError> {
+    fn compile(
+        &mut self,
+    ) -> Result<(Model, SimOptions, Vec<ImportedRobot>, OutputOptions), ModelError> {
         let root = ElemPath::root();
         let ms = &self.file.model;
         if !finite2(ms.gravity) {
@@ -131,8 +133,8 @@ impl Compiler<'_> {
         let imported = self.import_urdfs()?;
 
         let options = self.sim_options()?;
-        let structure = self.structure(options)?;
-        let frames = self.initial_frames(options)?;
+        let structure = self.structure()?;
+        let frames = self.initial_frames()?;
         let forces = self.forces(&structure, &frames)?;
         let Structure {
             mut parts,
@@ -143,11 +145,11 @@ impl Compiler<'_> {
         parts.forces = forces;
         let model = Model::build(parts).map_err(|e| self.build_error(e, &dof_path))?;
         let output = self.output(&model, &dof_index)?;
-        Ok((model, imported, output))
+        Ok((model, options, imported, output))
     }
 
     // everything but the forces: bodies, drives, joints and dofs, and the ballast box
-    fn structure(&self, options: SimOptions) -> Result<Structure, ModelError> {
+    fn structure(&self) -> Result<Structure, ModelError> {
         let (mut bodies, body_index) = self.bodies()?;
         let (mut drives, drive_index) = self.drives()?;
         let (mut joints, dofs) = self.joints(&body_index, &drive_index)?;
@@ -162,7 +164,6 @@ impl Compiler<'_> {
                 dofs: dofs.dofs,
                 drives,
                 forces: Vec::new(),
-                options,
             },
             body_index,
             dof_index: dofs.index,
@@ -173,8 +174,8 @@ impl Compiler<'_> {
 
     // the world pose of every body frame at t = 0, from a model without forces (for the
     // default free lengths of point springs)
-    fn initial_frames(&self, options: SimOptions) -> Result<HashMap<String, Pose2>, ModelError> {
-        let s = self.structure(options)?;
+    fn initial_frames(&self) -> Result<HashMap<String, Pose2>, ModelError> {
+        let s = self.structure()?;
         let prelim = Model::build(s.parts).map_err(|e| self.build_error(e, &s.dof_path))?;
         let q: Vec<f64> = prelim.dofs.iter().map(|d| d.initial_value).collect();
         let v = vec![0.0; q.len()];

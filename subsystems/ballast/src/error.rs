@@ -37,4 +37,7 @@ pub enum BallastError {
     /// A selection names a particle that does not exist.
     #[error("no particle with id {0}")]
     UnknownParticle(u64),
+    /// A stage of the Ballast subsystem was asked of a simulation without one.
+    #[error("the simulation has no Ballast subsystem: the model has no [ballast] section")]
+    NoMedium,
 }

@@ -16,6 +16,7 @@ pub mod infill;
 pub mod law;
 pub mod metrics;
 pub mod narrow;
+pub mod picture;
 pub mod scenes;
 pub mod shape;
 pub mod stages;

@@ -179,13 +179,12 @@ impl PileScene {
             bodies: bx.bodies,
             joints: bx.joints,
             drives: bx.drives,
-            options,
             ..Default::default()
         };
         let model = Arc::new(Model::build(parts).expect("the scene's model is valid"));
         let mut b = Ballast::new(params).expect("the scene's parameters are valid");
-        b.add_particles(mbs_core::Coords { q: &[], v: &[] }, grains, 0.0);
-        Simulation::new(model, vec![Box::new(b)]).expect("the scene's options are valid")
+        b.place_particles(grains);
+        Simulation::new(model, options, vec![Box::new(b)]).expect("the scene's options are valid")
     }
 }
 

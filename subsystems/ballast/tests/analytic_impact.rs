@@ -63,7 +63,7 @@ fn impact(shape: mbs_ballast::Shape, half: f64, beta: f64, method: Method, h: f6
         prev_t = t;
         prev_pen = pen;
         prev_n = if pen > 0.0 { n } else { 0.0 };
-        Ok(())
+        std::ops::ControlFlow::Continue(())
     })
     .unwrap();
     Impact {

@@ -290,7 +290,7 @@ fn free_collision_conserves_linear_momentum_to_round_off() {
     let mut touched = false;
     sim.run_until(0.08, &mut |s: &Simulation, _: &StepStats| {
         touched |= ballast(s).loaded_contacts() > 0;
-        Ok(())
+        std::ops::ControlFlow::Continue(())
     })
     .unwrap();
     assert!(touched, "the particles never met");

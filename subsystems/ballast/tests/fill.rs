@@ -43,7 +43,17 @@ fn fill_params(count: usize) -> BallastParams {
     p
 }
 
-fn build(method: Method, count: usize) -> (Arc<Model>, BallastParams) {
+// the options of these fills: explicit methods at half the stable step
+fn options(method: Method) -> SimOptions {
+    SimOptions {
+        method,
+        step: 2e-4,
+        auto_step: method.is_explicit().then_some(0.5),
+        ..Default::default()
+    }
+}
+
+fn build(method: Method, count: usize) -> (Arc<Model>, BallastParams, SimOptions) {
     let params = fill_params(count);
     let bx = hard_box(&params, 0, 0);
     let parts = ModelParts {
@@ -52,21 +62,19 @@ fn build(method: Method, count: usize) -> (Arc<Model>, BallastParams) {
         bodies: bx.bodies,
         joints: bx.joints,
         drives: bx.drives,
-        options: SimOptions {
-            method,
-            step: 2e-4,
-            auto_step: method.is_explicit().then_some(0.5),
-            ..Default::default()
-        },
         ..Default::default()
     };
-    (Arc::new(Model::build(parts).unwrap()), params)
+    (
+        Arc::new(Model::build(parts).unwrap()),
+        params,
+        options(method),
+    )
 }
 
-fn new_sim(model: &Arc<Model>, params: &BallastParams) -> Simulation {
+fn new_sim(model: &Arc<Model>, params: &BallastParams, options: SimOptions) -> Simulation {
     let stats = GeometryStats::from_toml_str(PENTAGONS).unwrap();
     let b = mbs_ballast::ballast::medium(params.clone(), &stats).unwrap();
-    Simulation::new(model.clone(), vec![Box::new(b)]).unwrap()
+    Simulation::new(model.clone(), options, vec![Box::new(b)]).unwrap()
 }
 
 fn run_hash(threads: usize, method: Method, t: f64) -> u64 {
@@ -75,8 +83,8 @@ fn run_hash(threads: usize, method: Method, t: f64) -> u64 {
         .build()
         .unwrap();
     pool.install(|| {
-        let (model, params) = build(method, 60);
-        let mut sim = new_sim(&model, &params);
+        let (model, params, options) = build(method, 60);
+        let mut sim = new_sim(&model, &params, options);
         sim.run_until(t, &mut ()).unwrap();
         sim.snapshot().hash()
     })
@@ -96,8 +104,8 @@ fn small_fill_gives_the_same_state_hash_on_one_and_two_threads_and_on_repeats() 
 
 // the 60-particle fill after `steps` steps
 fn stepped(method: Method, steps: usize) -> Simulation {
-    let (model, params) = build(method, 60);
-    let mut sim = new_sim(&model, &params);
+    let (model, params, options) = build(method, 60);
+    let mut sim = new_sim(&model, &params, options);
     for _ in 0..steps {
         sim.step().unwrap();
     }
@@ -155,20 +163,21 @@ fn a_streamed_checkpoint_on_a_full_disk_fails_with_the_disks_error() {
 #[test]
 fn fill_save_restore_continue_equals_uninterrupted() {
     for method in [Method::VelocityVerlet, Method::Park] {
-        let (model, params) = build(method, 60);
+        let (model, params, options) = build(method, 60);
         // split at a step boundary (the automatic explicit step is not a round number)
-        let mut whole = new_sim(&model, &params);
+        let mut whole = new_sim(&model, &params, options);
         for _ in 0..400 {
             whole.step().unwrap();
         }
-        let mut first = new_sim(&model, &params);
+        let mut first = new_sim(&model, &params, options);
         for _ in 0..200 {
             first.step().unwrap();
         }
         let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
         // a fresh medium of the same model; the snapshot replaces its particles
         let fresh = mbs_ballast::Ballast::new(params.clone()).unwrap();
-        let mut second = Simulation::restore(model.clone(), vec![Box::new(fresh)], state).unwrap();
+        let mut second =
+            Simulation::restore(model.clone(), options, vec![Box::new(fresh)], state).unwrap();
         for _ in 0..200 {
             second.step().unwrap();
         }
@@ -183,8 +192,8 @@ fn fill_save_restore_continue_equals_uninterrupted() {
 
 #[test]
 fn fill_comes_to_rest_and_reports_a_plausible_medium() {
-    let (model, params) = build(Method::Bdf2, 60);
-    let mut sim = new_sim(&model, &params);
+    let (model, params, options) = build(Method::Bdf2, 60);
+    let mut sim = new_sim(&model, &params, options);
     let report = stages::fill(&mut sim, 2.0, &mut ()).unwrap();
     eprintln!("{report:#?}");
     assert!(
@@ -197,8 +206,8 @@ fn fill_comes_to_rest_and_reports_a_plausible_medium() {
     assert!(report.structure.porosity > 0.05 && report.structure.porosity < 0.5);
     assert!(report.coordination > 2.0);
     // every particle is inside the box and above the bottom
-    let (b, k) = stages::ballast(&sim).unwrap();
-    let q = sim.coords(k).q;
+    let (b, x) = sim.with_coords(sim.find::<mbs_ballast::Ballast>().unwrap());
+    let q = x.q;
     for i in 0..b.len() {
         assert!(
             q[3 * i].abs() < 0.1 && q[3 * i + 1] > 0.0,

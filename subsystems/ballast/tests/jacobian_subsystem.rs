@@ -104,7 +104,7 @@ fn setup_from(params: mbs_ballast::BallastParams) -> Setup {
         Vec2::new(-0.03, -0.01),
         -0.2,
     );
-    ballast.add_particles(Coords { q: &[], v: &[] }, vec![a, b], 0.0);
+    ballast.place_particles(vec![a, b]);
     let (q0, v0) = main.initial();
     let mut qb = vec![0.0; ballast.ndof()];
     let mut vb = vec![0.0; ballast.ndof()];

@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use mbs_ballast::ballast::{Ballast, NewParticle};
 use mbs_ballast::config::*;
-use mbs_ballast::{BallastError, infill, stages};
+use mbs_ballast::{BallastError, infill};
 use mbs_core::*;
 
 const PENTAGONS: &str = r#"
@@ -148,8 +148,13 @@ fn a_particle_above_the_drop_height_falls_at_the_feed_speed_then_under_gravity()
     // of the per-step record comes back from the saved one)
     let state = State::from_bytes(&sim.snapshot().to_bytes()).unwrap();
     let fresh = Ballast::new(ballast(&sim).params().clone()).unwrap();
-    let mut restored =
-        Simulation::restore(sim.model().clone(), vec![Box::new(fresh)], state).unwrap();
+    let mut restored = Simulation::restore(
+        sim.model().clone(),
+        *sim.options(),
+        vec![Box::new(fresh)],
+        state,
+    )
+    .unwrap();
     restored.run_until(0.3, &mut ()).unwrap();
     // it crosses 0.5 m at t = 0.125 s, then accelerates for good
     sim.run_until(0.3, &mut ()).unwrap();
@@ -219,7 +224,6 @@ fn particles_added_to_a_running_medium_join_it() {
     );
     sim.run_until(0.05, &mut ()).unwrap();
     let t = sim.time();
-    let (b, q, v) = stages::ballast_mut(&mut sim).unwrap();
     let more = (0..3)
         .map(|k| {
             particle(
@@ -232,12 +236,13 @@ fn particles_added_to_a_running_medium_join_it() {
             )
         })
         .collect();
-    b.add_particles(Coords { q: &q, v: &v }, more, t);
+    let h = medium(&sim);
+    sim.edit(h, |b, c| b.add_particles(c, more, t)).unwrap();
     sim.run_until(0.4, &mut ()).unwrap();
-    let (b, k) = stages::ballast(&sim).unwrap();
+    let (b, x) = sim.with_coords(h);
     assert_eq!(b.len(), 4);
     assert_eq!(b.info()[3].birth, t);
-    let q = sim.coords(k).q;
+    let q = x.q;
     // the first particle stayed put; the new ones fell onto the floor
     assert!(
         (q[0]).abs() < 1e-3 && (q[1] - 0.0081).abs() < 3e-3,
@@ -277,18 +282,20 @@ fn selected_particles_shift_by_id_and_by_rectangle() {
         options(Method::VelocityVerlet, 1e-4),
     );
     sim.step().unwrap();
-    let (b, q, v) = stages::ballast_mut(&mut sim).unwrap();
-    let c = Coords { q: &q, v: &v };
+    let h = medium(&sim);
+    let (b, c) = sim.with_coords(h);
     let chosen = b.select_in_rectangle(c, Vec2::new(0.04, 0.4), Vec2::new(0.11, 0.6));
     assert_eq!(chosen, vec![1, 2]);
-    b.shift_particles(c, &chosen, Vec2::new(0.0, 0.1)).unwrap();
+    sim.edit(h, |b, c| b.shift_particles(c, &chosen, Vec2::new(0.0, 0.1)))
+        .unwrap()
+        .unwrap();
     assert_eq!(
-        b.shift_particles(c, &[99], Vec2::zeros()),
+        sim.edit(h, |b, c| b.shift_particles(c, &[99], Vec2::zeros()))
+            .unwrap(),
         Err(BallastError::UnknownParticle(99))
     );
     sim.step().unwrap();
-    let (_, k) = stages::ballast(&sim).unwrap();
-    let q = sim.coords(k).q;
+    let q = sim.coords(h.index()).q;
     assert!((q[4] - 0.6).abs() < 1e-9 && (q[7] - 0.6).abs() < 1e-9);
     assert!((q[1] - 0.5).abs() < 1e-9 && (q[10] - 0.5).abs() < 1e-9);
     let _ = Ballast::new(params(PairConfig::automatic(1.0, 0.0, 0.0))).unwrap();
@@ -359,7 +366,7 @@ fn the_vertical_translation_lifts_every_placed_particle_by_its_value() {
 // a medium of the given particles, and its coordinates
 fn medium_of(particles: Vec<NewParticle>) -> (Ballast, Vec<f64>) {
     let mut b = Ballast::new(params(PairConfig::automatic(100.0, 0.3, 0.5))).unwrap();
-    b.add_particles(Coords { q: &[], v: &[] }, particles, 0.0);
+    b.place_particles(particles);
     let (mut q, mut v) = (vec![0.0; b.ndof()], vec![0.0; b.ndof()]);
     b.write_coordinates(&mut q, &mut v);
     (b, q)
@@ -402,7 +409,7 @@ fn a_particle_whose_box_is_refreshed_onto_a_wall_touches_it_in_the_same_detectio
     // the bodies are tested against each particle's box as it is after the refresh: a disk
     // moved from high above the floor into it must touch it at once, although the box it
     // had does not reach the floor
-    let model = model_over(Some(floor_body(1.0)), Vec2::zeros(), SimOptions::default());
+    let model = model_over(Some(floor_body(1.0)), Vec2::zeros());
     let mut main = MainSystem::new(model);
     let mut b = Ballast::new(params(PairConfig::automatic(100.0, 0.3, 0.5))).unwrap();
     let high = particle(
@@ -413,7 +420,7 @@ fn a_particle_whose_box_is_refreshed_onto_a_wall_touches_it_in_the_same_detectio
         Vec2::zeros(),
         0.0,
     );
-    b.add_particles(Coords { q: &[], v: &[] }, vec![high], 0.0);
+    b.place_particles(vec![high]);
     let ctx = StepContext {
         t: 0.0,
         t_start: 0.0,

@@ -42,7 +42,7 @@ fn run(method: Method, steps: usize, threads: usize) -> (u64, usize) {
         for _ in 0..steps {
             sim.step().unwrap();
         }
-        let (b, _) = mbs_ballast::stages::ballast(&sim).unwrap();
+        let b = sim.get(sim.find::<Ballast>().unwrap());
         (sim.state_hash(), b.loaded_contacts())
     })
 }
@@ -80,15 +80,12 @@ fn run_small(
             ..Default::default()
         };
         let mut sim = scene.simulation_of(scene.params(), grains, options);
-        sim.subsystems_mut()[0]
-            .as_any_mut()
-            .downcast_mut::<Ballast>()
-            .unwrap()
-            .set_parallel_threshold(64);
+        let medium = sim.find::<Ballast>().unwrap();
+        sim.get_mut(medium).set_parallel_threshold(64);
         for _ in 0..steps {
             sim.step().unwrap();
         }
-        let (b, _) = mbs_ballast::stages::ballast(&sim).unwrap();
+        let b = sim.get(sim.find::<Ballast>().unwrap());
         let contacts = b
             .contacts()
             .iter()

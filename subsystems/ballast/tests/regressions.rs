@@ -7,8 +7,8 @@ use mbs_ballast::narrow::oracle;
 use mbs_core::*;
 
 fn overlap_ratio(sim: &Simulation, i: usize, j: usize) -> f64 {
-    let (b, k) = mbs_ballast::stages::ballast(sim).unwrap();
-    let q = sim.coords(k).q;
+    let (b, x) = sim.with_coords(medium(sim));
+    let q = x.q;
     let wi = mbs_ballast::metrics::world_polygon(&b.shapes()[i], q, i).unwrap();
     let wj = mbs_ballast::metrics::world_polygon(&b.shapes()[j], q, j).unwrap();
     oracle::convex_overlap_area(&wi, &wj) / b.shapes()[i].area
@@ -41,8 +41,13 @@ fn corner_impact() -> Simulation {
 fn assert_continues_to_the_same_bits(whole: &Simulation, first: &Simulation, steps: usize) {
     let state = State::from_bytes(&first.snapshot().to_bytes()).unwrap();
     let fresh = mbs_ballast::Ballast::new(ballast(first).params().clone()).unwrap();
-    let mut second =
-        Simulation::restore(first.model().clone(), vec![Box::new(fresh)], state).unwrap();
+    let mut second = Simulation::restore(
+        first.model().clone(),
+        *first.options(),
+        vec![Box::new(fresh)],
+        state,
+    )
+    .unwrap();
     for _ in 0..steps {
         second.step().unwrap();
     }
@@ -62,7 +67,7 @@ fn a_vertex_pressed_deeper_than_the_sensitivity_depth_keeps_its_contact() {
     sim.run_until(0.06, &mut |s: &Simulation, _: &StepStats| {
         let q = &s.state().q;
         deepest = deepest.max((0.02 + corner) - (q[4] - q[1]));
-        Ok(())
+        std::ops::ControlFlow::Continue(())
     })
     .unwrap();
     let v = &sim.state().v;

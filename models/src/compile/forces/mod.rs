@@ -81,7 +81,7 @@ impl ForceCx<'_, '_> {
         Ok(ForceSlot {
             name: f.name.clone(),
             ports,
-            element,
+            element: element.into(),
         })
     }
 

@@ -64,7 +64,7 @@ use crate::law::{ContactLaw, LinearViscoelasticCoulomb};
 use crate::shape::Shape;
 use contacts::ContactSet;
 use detect::{BodyOutlines, DetectWorkspace};
-use mbs_core::{Coords, Rng};
+use mbs_core::Rng;
 use parallel::Parallelism;
 use particles::{Particles, PendingCoords};
 use poses::PoseCache;
@@ -100,10 +100,8 @@ pub struct Ballast {
     // state: what a checkpoint holds
     particles: Particles,
     state: MediumState,
-    /// Time since which the medium has been at rest by the fill criterion (s; saved, so that a
-    /// resumed fill stops at the same step).
-    pub rest_since: Option<f64>,
-    // the coordinates of an edit, until the simulation takes them at its next setup
+    // the coordinates of particles placed before the medium is in a simulation, until the
+    // simulation takes them
     pending: Option<PendingCoords>,
     // caches and workspace: rebuilt from the model, the state and the coordinates, never saved
     bodies: BodyOutlines,
@@ -167,7 +165,6 @@ impl Ballast {
                 history: CommittedHistory::default(),
                 stamp: 0,
             },
-            rest_since: None,
             pending: Some(PendingCoords::default()),
             bodies: BodyOutlines::default(),
             poses: PoseCache::default(),
@@ -240,6 +237,6 @@ pub fn medium(
     let drawn = generator.generate_many(count, &mut b.state.rng);
     let placed = crate::infill::place(&b.model.params, drawn)?;
     crate::infill::check_no_overlap(&placed)?;
-    b.add_particles(Coords { q: &[], v: &[] }, placed, 0.0);
+    b.place_particles(placed);
     Ok(b)
 }

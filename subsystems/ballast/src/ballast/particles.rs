@@ -1,8 +1,10 @@
 //! The particle records: shapes, masses and cold data (saved), the hot arrays derived from
 //! them, and the edits of a running medium (adding, shifting and selecting particles).
 //!
-//! An edit changes the topology; the coordinates it makes wait in [`PendingCoords`] until the
-//! simulation takes them at its next setup ([`Subsystem::write_coordinates`]).
+//! Particles placed before the medium is in a simulation wait in [`PendingCoords`] until the
+//! simulation takes them as its initial coordinates ([`Subsystem::write_coordinates`]); a
+//! running medium is edited through [`mbs_core::Simulation::edit`], with its coordinates in
+//! hand.
 //!
 //! [`Subsystem::write_coordinates`]: mbs_core::Subsystem::write_coordinates
 
@@ -11,7 +13,7 @@ use super::parallel::Parallelism;
 use crate::broad_phase::Aabb;
 use crate::error::BallastError;
 use crate::shape::{Shape, ShapeKind};
-use mbs_core::{Coords, Pose2, Vec2};
+use mbs_core::{Coords, EditCoords, Pose2, Vec2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -211,19 +213,34 @@ pub(super) struct PendingCoords {
 }
 
 impl Ballast {
-    // the coordinates to edit: the pending ones of an earlier edit, else a copy of `current`
-    fn take_pending(&mut self, current: Coords<'_>) -> PendingCoords {
-        self.pending.take().unwrap_or_else(|| PendingCoords {
-            q: current.q.to_vec(),
-            v: current.v.to_vec(),
-        })
+    /// Places particles in a medium that is not in a simulation yet (at `t = 0`): their
+    /// coordinates wait until the simulation takes them as its initial ones.
+    pub fn place_particles(&mut self, new: Vec<NewParticle>) {
+        let PendingCoords { mut q, mut v } = self.pending.take().unwrap_or_default();
+        self.push_particles(new, 0.0, &mut q, &mut v);
+        self.pending = Some(PendingCoords { q, v });
     }
 
-    /// Adds particles; `current` are the subsystem's coordinates now (from the simulation).
-    /// The topology changes: the simulation picks the new coordinates up at its next step.
-    pub fn add_particles(&mut self, current: Coords<'_>, new: Vec<NewParticle>, t: f64) {
+    /// Adds particles to a running medium at time `t` (s), through
+    /// [`mbs_core::Simulation::edit`]: their coordinates are appended to the medium's in
+    /// place.
+    pub fn add_particles(&mut self, coords: &mut EditCoords<'_>, new: Vec<NewParticle>, t: f64) {
+        // the coordinates are the simulation's from here on
+        self.pending = None;
+        let (mut q, mut v) = (Vec::new(), Vec::new());
+        self.push_particles(new, t, &mut q, &mut v);
+        coords.append(&q, &v);
+    }
+
+    // appends the particles' records, boxes and coordinates; the topology changes
+    fn push_particles(
+        &mut self,
+        new: Vec<NewParticle>,
+        t: f64,
+        q: &mut Vec<f64>,
+        v: &mut Vec<f64>,
+    ) {
         self.poses.invalidate();
-        let PendingCoords { mut q, mut v } = self.take_pending(current);
         let thickness = self.model.params.thickness;
         let drop = self.model.params.feeding.as_ref().map(|f| f.drop_height);
         // a first batch takes exactly its size; later ones grow as usual
@@ -244,20 +261,18 @@ impl Ballast {
             self.particles.push(p.shape, m, j, p.fraction, t, fed);
         }
         self.state.broad.push_many(&boxes);
-        self.pending = Some(PendingCoords { q, v });
         self.state.version += 1;
         self.max_frequency = None;
     }
 
     /// Moves the particles with the given ids by `offset` (m) (the manual's "shift of
-    /// selected particles"); `current` are the coordinates now.
+    /// selected particles"), through [`mbs_core::Simulation::edit`].
     pub fn shift_particles(
         &mut self,
-        current: Coords<'_>,
+        coords: &mut EditCoords<'_>,
         ids: &[u64],
         offset: Vec2,
     ) -> Result<(), BallastError> {
-        self.poses.invalidate();
         let index: HashMap<u64, usize> = self
             .particles
             .info
@@ -275,7 +290,9 @@ impl Ballast {
                     .ok_or(BallastError::UnknownParticle(*id))
             })
             .collect::<Result<_, _>>()?;
-        let PendingCoords { mut q, v } = self.take_pending(current);
+        self.poses.invalidate();
+        self.pending = None;
+        let (q, _) = coords.q_v_mut();
         let shapes = &self.particles.shapes;
         for i in chosen {
             q[3 * i] += offset.x;
@@ -286,7 +303,6 @@ impl Ballast {
                 b.inflated(self.model.params.aabb_margin * shapes[i].radius),
             );
         }
-        self.pending = Some(PendingCoords { q, v });
         self.state.version += 1;
         Ok(())
     }

@@ -1,5 +1,5 @@
 //! The saved form of the medium: its particle records and its state (generator, topology
-//! version, the broad phase's fat boxes, the committed histories, the fill's rest timer), written
+//! version, the broad phase's fat boxes, the committed histories), written
 //! from borrowed arrays and read back as owned ones. Everything else is rebuilt.
 
 use super::Ballast;
@@ -16,8 +16,9 @@ use std::collections::HashMap;
 /// The layout of [`Snapshot`]: 2 since the shapes no longer store their edge directions, 3
 /// since the broad phase is saved as its boxes alone, 4 since the shapes say whether they are
 /// convex, 5 since they no longer store their edge lengths, 6 since they keep their vertices,
-/// normals and bisectors in one array.
-pub(super) const SNAPSHOT_VERSION: u32 = 6;
+/// normals and bisectors in one array, 7 since the fill's rest timer lives in the fill stage's
+/// record instead.
+pub(super) const SNAPSHOT_VERSION: u32 = 7;
 
 /// The saved medium (postcard, field by field in this order).
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -33,7 +34,6 @@ struct Snapshot<'a> {
     broad_boxes: Cow<'a, [Aabb]>,
     history: Cow<'a, [(ContactKey, Committed)]>,
     stamp: u64,
-    rest_since: Option<f64>,
 }
 
 impl Ballast {
@@ -51,7 +51,6 @@ impl Ballast {
             broad_boxes: Cow::Borrowed(self.state.broad.boxes()),
             history: Cow::Borrowed(history),
             stamp: self.state.stamp,
-            rest_since: self.rest_since,
         }
     }
 
@@ -149,7 +148,6 @@ impl Ballast {
         self.poses.forget();
         self.state.stamp = s.stamp;
         self.set_history(s.history.into_owned());
-        self.rest_since = s.rest_since;
         self.pending = None;
         self.frozen.clear();
         Ok(())

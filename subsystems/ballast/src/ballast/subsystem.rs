@@ -7,7 +7,6 @@ use mbs_core::{
     BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, SnapshotStream,
     StepContext, Subsystem, SubsystemSnapshot,
 };
-use std::any::Any;
 
 impl Subsystem for Ballast {
     fn name(&self) -> &str {
@@ -156,13 +155,5 @@ impl Subsystem for Ballast {
 
     fn restore(&mut self, snapshot: &SubsystemSnapshot) -> Result<(), CoreError> {
         self.restore_from(snapshot)
-    }
-
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

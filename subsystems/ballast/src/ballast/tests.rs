@@ -52,14 +52,10 @@ fn a_history_committed_on_a_neighbouring_edge_is_projected_on_the_new_tangent() 
         vel: Vec2::zeros(),
         omega: 0.0,
     };
-    b.add_particles(
-        Coords { q: &[], v: &[] },
-        vec![
-            new(pentagon, Vec2::zeros(), 0.05),
-            new(diamond, Vec2::new(0.0005, bottom - a + 1e-4), 0.2),
-        ],
-        0.0,
-    );
+    b.place_particles(vec![
+        new(pentagon, Vec2::zeros(), 0.05),
+        new(diamond, Vec2::new(0.0005, bottom - a + 1e-4), 0.2),
+    ]);
     let (mut q, mut v) = (vec![0.0; b.ndof()], vec![0.0; b.ndof()]);
     b.write_coordinates(&mut q, &mut v);
     let ctx = StepContext {

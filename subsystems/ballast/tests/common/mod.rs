@@ -127,11 +127,10 @@ pub fn scene(
 }
 
 /// The model of a scene: an optional fixed body (its frame at the origin).
-pub fn model_over(floor: Option<Body>, gravity: Vec2, options: SimOptions) -> Arc<Model> {
+pub fn model_over(floor: Option<Body>, gravity: Vec2) -> Arc<Model> {
     let mut parts = ModelParts {
         name: "scene".into(),
         gravity,
-        options,
         ..Default::default()
     };
     if let Some(floor) = floor {
@@ -157,24 +156,27 @@ pub fn scene_over(
     particles: Vec<NewParticle>,
     options: SimOptions,
 ) -> Simulation {
-    let model = model_over(floor, gravity, options);
+    let model = model_over(floor, gravity);
     let mut b = Ballast::new(params).unwrap();
-    b.add_particles(Coords { q: &[], v: &[] }, particles, 0.0);
-    Simulation::new(model, vec![Box::new(b)]).unwrap()
+    b.place_particles(particles);
+    Simulation::new(model, options, vec![Box::new(b)]).unwrap()
 }
 
+/// The simulation's medium.
 pub fn ballast(sim: &Simulation) -> &Ballast {
-    sim.subsystems()[0]
-        .as_any()
-        .downcast_ref::<Ballast>()
-        .unwrap()
+    sim.get(medium(sim))
+}
+
+/// The handle of the simulation's medium.
+pub fn medium(sim: &Simulation) -> Handle<Ballast> {
+    sim.find::<Ballast>().expect("a medium")
 }
 
 pub fn options(method: Method, h: f64) -> SimOptions {
     SimOptions {
         method,
         step: h,
-        newton: mbs_core::integrate::NewtonOptions {
+        newton: mbs_core::NewtonOptions {
             tolerance: 1e-9,
             max_iterations: 20,
             max_halvings: 8,

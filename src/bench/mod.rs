@@ -5,10 +5,19 @@
 
 use crate::cli::BenchArgs;
 use anyhow::{Context, Result, anyhow, bail};
+use mbs_ballast::Ballast;
 use mbs_ballast::scenes::PileScene;
 use mbs_core::{Method, SimOptions};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+mod bandwidth;
+mod memory;
+mod table;
+
+pub use bandwidth::{BANDWIDTH_SETS, BandwidthResult, bandwidth};
+pub use memory::{peak_memory, resident_memory};
+use table::{HEADER, row};
 
 /// The figures of one scene run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -79,38 +88,6 @@ fn one() -> usize {
     1
 }
 
-/// Peak resident set size of this process (bytes), from `/proc/self/status` (`VmHWM`).
-pub fn peak_memory() -> u64 {
-    process_status_bytes("VmHWM:")
-}
-
-/// Resident set size of this process now (bytes), from `/proc/self/status` (`VmRSS`).
-pub fn resident_memory() -> u64 {
-    process_status_bytes("VmRSS:")
-}
-
-// a size in kB of /proc/self/status, in bytes (0 where there is no such file)
-fn process_status_bytes(field: &str) -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with(field))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|kb| kb.parse::<u64>().ok())
-        })
-        .map_or(0, |kb| kb * 1024)
-}
-
-fn policy(s: &str) -> Result<mbs_core::JacobianPolicy> {
-    Ok(match s {
-        "block-diagonal" => mbs_core::JacobianPolicy::BlockDiagonal,
-        "full" => mbs_core::JacobianPolicy::Full,
-        "none" => mbs_core::JacobianPolicy::None,
-        o => bail!("unknown Jacobian policy \"{o}\""),
-    })
-}
-
 /// Runs one scene in this process.
 pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchResult> {
     let scene = PileScene::from_name(name).ok_or_else(|| {
@@ -119,7 +96,7 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
     let method: Method = args.integrator.parse().map_err(|e: String| anyhow!(e))?;
     let options = SimOptions {
         method,
-        jacobian: policy(&args.jacobian)?,
+        jacobian: args.jacobian.parse().map_err(|e: String| anyhow!(e))?,
         step: args.step.unwrap_or(1e-4),
         auto_step: (method.is_explicit() && args.step.is_none()).then_some(0.5),
         end_time: args.time,
@@ -132,9 +109,10 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
     pool.install(|| {
         let baseline = resident_memory();
         let mut sim = scene.simulation(options);
-        let swaps = |s: &mbs_core::Simulation| {
-            mbs_ballast::stages::ballast(s).map_or(0, |(b, _)| b.broad_phase().swaps)
-        };
+        let medium = sim
+            .find::<Ballast>()
+            .ok_or_else(|| anyhow!("{name} has no medium"))?;
+        let swaps = |s: &mbs_core::Simulation| s.get(medium).broad_phase().swaps;
         let swaps_at_start = swaps(&sim);
         let step = sim.nominal_step();
         let mut contacts = 0u64;
@@ -143,17 +121,15 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
             .run_until(
                 args.time,
                 &mut |s: &mbs_core::Simulation, _: &mbs_core::StepStats| {
-                    contacts += mbs_ballast::stages::ballast(s)
-                        .map_or(0, |(b, _)| b.loaded_contacts() as u64);
-                    Ok(())
+                    contacts += s.get(medium).loaded_contacts() as u64;
+                    std::ops::ControlFlow::Continue(())
                 },
             )
-            .map_err(|e| anyhow!("{name}: {e}"))?;
+            .with_context(|| format!("running {name}"))?
+            .stats;
         let wall = start.elapsed().as_secs_f64();
         let peak = peak_memory();
-        let phases = mbs_ballast::stages::ballast(&sim)
-            .map(|(b, _)| b.phase_times)
-            .unwrap_or_default();
+        let phases = sim.get(medium).phase_times;
         let particle_steps = (run.steps as f64 * scene.n as f64).max(1.0);
         let ns = |s: f64| s * 1e9 / particle_steps;
         Ok(BenchResult {
@@ -272,124 +248,6 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
     for r in &results {
         table.push_str(&row(r));
         table.push('\n');
-    }
-    Ok((results, table))
-}
-
-const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  swaps/p-s  broad ns  narrow ns  forces ns  other ns  runs  slowest s  hash              motion\n";
-
-fn row(r: &BenchResult) -> String {
-    format!(
-        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>10.2} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2}  {}  {}",
-        r.scene,
-        r.particles,
-        r.threads,
-        r.method,
-        r.step,
-        r.steps,
-        r.wall_seconds,
-        r.particle_steps_per_second,
-        r.model_seconds_per_second,
-        r.contacts_per_step,
-        r.newton_iterations_per_step,
-        r.bytes_per_particle,
-        r.medium_bytes_per_particle,
-        r.swaps_per_particle_step,
-        r.broad_ns_per_particle_step,
-        r.narrow_ns_per_particle_step,
-        r.forces_ns_per_particle_step,
-        r.other_ns_per_particle_step,
-        r.runs,
-        r.slowest_wall_seconds,
-        r.state_hash,
-        r.motion_hash
-    )
-}
-
-/// The memory bandwidth of one streaming loop at one working-set size and thread count.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct BandwidthResult {
-    /// Bytes the loop streams through per pass (three arrays of `f64`).
-    pub working_set_bytes: usize,
-    /// Worker threads.
-    pub threads: usize,
-    /// Bytes read and written per second, best of the passes (GB/s, 1e9 bytes).
-    pub gigabytes_per_second: f64,
-    /// This thread count's bandwidth over the first thread count's at the same size.
-    pub speedup: f64,
-}
-
-/// The working sets of the bandwidth probe: inside a core's private cache, inside the shared
-/// cache, and far beyond it (bytes).
-pub const BANDWIDTH_SETS: [usize; 3] = [1_500_000, 24_000_000, 240_000_000];
-
-/// Measures the streaming triad `a = b + s c` (McCalpin's STREAM) on each working set and
-/// thread count: the ceiling of a loop that does a few flops per value it reads, which is what
-/// most of a contact step is. Each figure is the best of passes of at least 0.1 s each.
-pub fn bandwidth(thread_counts: &[usize]) -> Result<(Vec<BandwidthResult>, String)> {
-    use rayon::prelude::*;
-    let mut results: Vec<BandwidthResult> = Vec::new();
-    for &bytes in &BANDWIDTH_SETS {
-        let n = bytes / 24;
-        let mut first = None;
-        for &threads in thread_counts {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.max(1))
-                .build()
-                .context("building a thread pool")?;
-            let best = pool.install(|| {
-                // the arrays are filled by the threads that stream them
-                const CHUNK: usize = 1 << 14;
-                let (mut a, mut b, mut c) = (vec![0.0f64; n], vec![0.0f64; n], vec![0.0f64; n]);
-                a.par_chunks_mut(CHUNK)
-                    .zip(b.par_chunks_mut(CHUNK))
-                    .zip(c.par_chunks_mut(CHUNK))
-                    .enumerate()
-                    .for_each(|(k, ((a, b), c))| {
-                        for (i, ((a, b), c)) in a.iter_mut().zip(b).zip(c).enumerate() {
-                            (*a, *b, *c) = (0.0, (k * CHUNK + i) as f64, 1.0);
-                        }
-                    });
-                let mut best = 0.0f64;
-                for _ in 0..3 {
-                    let started = Instant::now();
-                    let mut passes = 0usize;
-                    while started.elapsed().as_secs_f64() < 0.1 {
-                        a.par_chunks_mut(CHUNK)
-                            .zip(b.par_chunks(CHUNK))
-                            .zip(c.par_chunks(CHUNK))
-                            .for_each(|((a, b), c)| {
-                                for ((a, b), c) in a.iter_mut().zip(b).zip(c) {
-                                    *a = b + 0.5 * c;
-                                }
-                            });
-                        passes += 1;
-                    }
-                    let seconds = started.elapsed().as_secs_f64();
-                    best = best.max((24 * n * passes) as f64 / seconds / 1e9);
-                }
-                // the result is read, so the loop cannot be dropped
-                std::hint::black_box(a[n / 2]);
-                best
-            });
-            let reference = *first.get_or_insert(best);
-            results.push(BandwidthResult {
-                working_set_bytes: 24 * n,
-                threads,
-                gigabytes_per_second: best,
-                speedup: best / reference,
-            });
-        }
-    }
-    let mut table = String::from("working set  threads    GB/s  speedup\n");
-    for r in &results {
-        table.push_str(&format!(
-            "{:>8.1} MB {:>8} {:>7.1} {:>8.2}\n",
-            r.working_set_bytes as f64 / 1e6,
-            r.threads,
-            r.gigabytes_per_second,
-            r.speedup
-        ));
     }
     Ok((results, table))
 }

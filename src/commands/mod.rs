@@ -1,0 +1,105 @@
+//! The subcommands, one file each, thin over the library crates: a model is loaded by
+//! `mbs-models`, the command line's integrator options replace the model's (the model is not
+//! compiled again), and stages run through `mbs-stages`.
+
+mod bench;
+mod check;
+mod export;
+mod fill;
+mod geometry;
+mod run;
+
+pub use bench::bench;
+pub use check::check;
+pub use export::export;
+pub use fill::{FillSummary, fill};
+pub use geometry::geometry;
+pub use run::{RunSummary, run};
+
+use crate::cli::IntegratorArgs;
+use anyhow::{Context, Result, anyhow};
+use mbs_core::{JacobianPolicy, Method, SimOptions};
+use mbs_models::{LoadOptions, LoadedModel};
+use std::path::Path;
+
+/// How a command failed, for the exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum Failure {
+    /// Bad input: a model, file or option the user can fix (exit code 1).
+    #[error(transparent)]
+    Input(anyhow::Error),
+    /// The simulation failed; the last good state was saved (exit code 3).
+    #[error(transparent)]
+    Simulation(anyhow::Error),
+}
+
+impl Failure {
+    /// The process exit code of this failure.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Failure::Input(_) => 1,
+            Failure::Simulation(_) => 3,
+        }
+    }
+}
+
+/// Bad input, keeping the error's chain of sources.
+pub(crate) fn input<T, E: Into<anyhow::Error>>(r: Result<T, E>) -> Result<T, Failure> {
+    r.map_err(|e| Failure::Input(e.into()))
+}
+
+/// A stage's failure: the simulation's (its last good state saved), or bad input.
+pub(crate) fn stage_failure(e: mbs_stages::StageError) -> Failure {
+    match e {
+        e @ mbs_stages::StageError::Simulation { .. } => Failure::Simulation(e.into()),
+        e => Failure::Input(e.into()),
+    }
+}
+
+/// Loads a model and applies the command line's integrator options to its options.
+pub fn load(path: &Path, args: &IntegratorArgs) -> Result<LoadedModel> {
+    let options = LoadOptions {
+        plugin_dirs: args.plugin_dirs.clone(),
+    };
+    let mut loaded = mbs_models::load_with(path, &options)?;
+    loaded.options = overridden(loaded.options, args)?;
+    Ok(loaded)
+}
+
+/// `options` with the command line's method, Jacobian policy and step, checked.
+pub fn overridden(mut o: SimOptions, args: &IntegratorArgs) -> Result<SimOptions> {
+    if let Some(m) = &args.integrator {
+        o.method = m.parse::<Method>().map_err(|e| anyhow!(e))?;
+        if o.method.is_explicit() {
+            o.adaptive = None;
+        }
+    }
+    if let Some(j) = &args.jacobian {
+        o.jacobian = j.parse::<JacobianPolicy>().map_err(|e| anyhow!(e))?;
+    }
+    if let Some(h) = args.step {
+        o.step = h;
+        o.auto_step = None;
+    }
+    o.validate()
+        .context("the command line's integrator options")?;
+    Ok(o)
+}
+
+/// The end time of a run: `--until`, else the options'.
+pub(crate) fn end_time(until: Option<f64>, options: &SimOptions) -> f64 {
+    until.unwrap_or(options.end_time)
+}
+
+/// Writes a summary as `summary.json` and `summary.txt` in `out`.
+pub(crate) fn write_summary<T: serde::Serialize + std::fmt::Display>(
+    out: &Path,
+    summary: &T,
+) -> Result<(), Failure> {
+    input(mbs_io::write_json(&out.join("summary.json"), summary))?;
+    let txt = out.join("summary.txt");
+    input(
+        mbs_io::write_atomic(&txt, summary.to_string().as_bytes())
+            .map_err(|e| mbs_io::IoError::file("writing", &txt, e)),
+    )
+}
