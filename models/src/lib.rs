@@ -157,7 +157,7 @@
 //! ## Chains
 //!
 //! A joint's `chain` is an array of inline tables, one elementary transformation each, applied
-//! left to right from the parent's frame (PHYSICS.md §1). Each element has exactly one *kind*
+//! left to right from the parent's frame (docs/physics.md §1). Each element has exactly one *kind*
 //! key; for translations its value is the axis of the frame reached so far (`"u"` or `"w"`),
 //! rotations are always about the plane normal:
 //!

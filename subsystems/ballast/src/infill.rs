@@ -1,4 +1,4 @@
-//! The initial placement of the particles ("infill", PHYSICS.md §2.2).
+//! The initial placement of the particles ("infill", docs/physics.md §2.2).
 //!
 //! Particles are laid left to right, row after row, inside the infill width, each on top of
 //! what is already there: a skyline (an exact piecewise-constant height profile) keeps the top

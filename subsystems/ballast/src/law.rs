@@ -71,7 +71,7 @@ pub trait ContactLaw: Send + Sync {
 }
 
 /// Linear spring-dashpot normal force with the no-adhesion clamp, and Coulomb friction with a
-/// tangential spring-dashpot for sticking (PHYSICS.md §3.2-§3.3, Cundall & Strack 1979):
+/// tangential spring-dashpot for sticking (docs/physics.md §3.2-§3.3, Cundall & Strack 1979):
 ///
 /// ```text
 ///   N = max(c Delta + mu Delta', 0)

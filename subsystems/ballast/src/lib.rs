@@ -1,5 +1,5 @@
 //! `mbs-ballast`: the Ballast subsystem, a 2-D discrete-element model of polygon and disk
-//! particles (PHYSICS.md §2-§4, §7).
+//! particles (docs/physics.md §2-§4, §7).
 
 pub mod ballast;
 pub mod broad_phase;

@@ -1,4 +1,4 @@
-//! Results of a medium (PHYSICS.md §7): kinematics, statistics and structure.
+//! Results of a medium (docs/physics.md §7): kinematics, statistics and structure.
 //!
 //! * The **top surface** is the upper envelope of the particles, sampled at the centres of
 //!   columns half a median particle radius wide: in each column, the highest point of any

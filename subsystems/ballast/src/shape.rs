@@ -1,4 +1,4 @@
-//! Particle and outline shapes with their contact precomputation (PHYSICS.md §2.1, §3.1).
+//! Particle and outline shapes with their contact precomputation (docs/physics.md §2.1, §3.1).
 //!
 //! A [`Shape`] is immutable and shared by index. Polygon vertices are stored counter-clockwise
 //! in the shape's own frame; for generated particles that frame has its origin at the centroid.

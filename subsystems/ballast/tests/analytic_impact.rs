@@ -1,5 +1,5 @@
 //! Central normal impact on a wall: restitution and contact duration against the closed form
-//! of the clamped linear spring-dashpot (PHYSICS.md §8; validation-notes §1.1, definition B:
+//! of the clamped linear spring-dashpot (docs/physics.md §8.1, definition B:
 //! the contact ends when the force returns to zero, so it is never attractive).
 
 mod common;

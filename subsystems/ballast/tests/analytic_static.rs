@@ -1,4 +1,4 @@
-//! Static and frictional checks (PHYSICS.md §8; validation-notes §1.2, §1.4): penetration at
+//! Static and frictional checks (docs/physics.md §8.2, §8.3): penetration at
 //! rest, a stack's bottom reaction, an incline below and above the friction angle, tipping of
 //! a tall block, momentum in a free collision.
 

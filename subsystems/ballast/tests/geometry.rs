@@ -1,4 +1,4 @@
-//! Geometry statistics (`.bst`) and particle generation (PHYSICS.md §2.1): each test pins one
+//! Geometry statistics (`.bst`) and particle generation (docs/physics.md §2.1): each test pins one
 //! claim of `mbs_ballast::bst` and `mbs_ballast::generate`.
 
 use mbs_ballast::bst::{BstError, Fraction, GeometryStats};

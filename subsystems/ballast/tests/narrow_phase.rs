@@ -1,4 +1,4 @@
-//! Narrow phase: closed forms, the regressions of validation-notes §4, boundary rules, output
+//! Narrow phase: closed forms, the regressions of docs/physics.md §8.8, boundary rules, output
 //! order and dispatch. Each test pins one claim; lengths are compared relative to the size of
 //! the shapes involved.
 
@@ -81,7 +81,7 @@ fn of_vertex(contacts: &[ContactPoint], side: Side, vertex: u16) -> ContactPoint
 }
 
 // ---------------------------------------------------------------------------------------------
-// regressions from validation-notes §4
+// regressions of docs/physics.md §8.8
 
 #[test]
 fn deep_penetration_near_delta_chooses_the_penetrated_edge_not_the_opposite_one() {

@@ -15,7 +15,7 @@ fn contact_records_and_their_forces_keep_their_documented_sizes() {
     assert!(std::mem::size_of::<ContactForces>() <= 104);
 }
 
-// PHYSICS.md §3.3: the history survives a move of the vertex to a neighbouring edge of
+// docs/physics.md §3.3: the history survives a move of the vertex to a neighbouring edge of
 // the other body, re-projected on the new tangent
 #[test]
 fn a_history_committed_on_a_neighbouring_edge_is_projected_on_the_new_tangent() {

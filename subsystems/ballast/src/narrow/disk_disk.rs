@@ -1,4 +1,4 @@
-//! Disk–disk contacts, exact (PHYSICS.md §3.1, "Disks").
+//! Disk–disk contacts, exact (docs/physics.md §3.1, "Disks").
 //!
 //! ```text
 //! contact(A = (c_a, r_a), B = (c_b, r_b)):

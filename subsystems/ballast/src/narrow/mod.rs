@@ -1,4 +1,4 @@
-//! Narrow phase: contact points between two placed shapes (PHYSICS.md §3.1).
+//! Narrow phase: contact points between two placed shapes (docs/physics.md §3.1).
 //!
 //! One file per pair kind behind one dispatch table; the sensitivity-area method is the
 //! production path for polygons, exact distances for disks.
@@ -13,7 +13,7 @@
 //! * A [`ContactPoint`] describes one penetrating feature (a polygon vertex or a disk) of the
 //!   body `vertex_side` inside the other body. Its `normal` is a unit vector in the world that
 //!   points out of the penetrated body towards the penetrating one, so the normal force `N n`
-//!   acts on the `vertex_side` body and `-N n` on the other (PHYSICS.md §3.2).
+//!   acts on the `vertex_side` body and `-N n` on the other (docs/physics.md §3.2).
 //! * `depth > 0` always; touching with zero depth is no contact.
 //! * [`collide`] appends to `out` and never clears it; it allocates nothing but the growth of
 //!   `out`.

@@ -1,5 +1,5 @@
 //! Polygon–disk contacts by exact distance from the disk centre to the polygon boundary
-//! (PHYSICS.md §3.1, "Disks").
+//! (docs/physics.md §3.1, "Disks").
 //!
 //! Closest points on segments after Ericson, *Real-Time Collision Detection* (2005), §5.1.2;
 //! inside/outside from the nearest feature's outward normal (for a vertex, its bisector: the 2-D

@@ -1,4 +1,4 @@
-//! Polygon–polygon contacts by sensitivity areas (PHYSICS.md §3.1).
+//! Polygon–polygon contacts by sensitivity areas (docs/physics.md §3.1).
 //!
 //! Reference: the UM Ballast manual, chapter 14.2, "method of sensitivity area (SA)" (its
 //! Figure 14.5): two polygons are in contact when a vertex of one lies in a sensitivity area of
