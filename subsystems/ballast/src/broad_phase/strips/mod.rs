@@ -29,10 +29,14 @@
 //! workspace: it is chosen again from the boxes whenever the medium has doubled since the
 //! last choice, and after a restore.
 
-use super::{Aabb, PairHasher, SweepAndPrune};
+mod ordered;
+mod strip;
+
+pub use ordered::PairScratch;
+
+use super::Aabb;
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::hash::BuildHasherDefault;
+use strip::Strip;
 
 /// The width of a strip, in mean box widths: wide enough that few boxes lie on a boundary and
 /// that the 30-grain column is one strip (whose pairs need no merging: 24 boxes cost
@@ -46,197 +50,8 @@ const MAX_STRIPS: usize = 4096;
 /// Below this many proxies one strip does (more would only add boundaries).
 pub const SPLIT_FROM: usize = 256;
 
-type IndexMap = HashMap<u32, u32, BuildHasherDefault<PairHasher>>;
-
-/// One strip: a sweep-and-prune over its members, numbered locally.
-#[derive(Clone, Debug, Default)]
-struct Strip {
-    sap: SweepAndPrune,
-    // local -> global proxy (u32::MAX for an entry of a proxy that was removed)
-    global: Vec<u32>,
-    // local -> a member now (dead entries keep their last box in the lists)
-    alive: Vec<bool>,
-    // global -> local, for live and dead entries (empty while `identity`)
-    local_of: IndexMap,
-    dead: usize,
-    // every entry is live and local l is global l (a medium of one strip): no map is kept,
-    // and the strip's pairs are the global pairs
-    identity: bool,
-    // this update's work, by global proxy (scratch)
-    leaving: Vec<u32>,
-    entering: Vec<(u32, Aabb)>,
-    moving: Vec<(u32, Aabb)>,
-    // the same, by local proxy (scratch)
-    local_moves: Vec<(usize, Aabb)>,
-}
-
-impl Strip {
-    fn from_members(members: &[u32], boxes: &[Aabb]) -> Strip {
-        let local_boxes: Vec<Aabb> = members.iter().map(|&g| boxes[g as usize]).collect();
-        let mut sap = SweepAndPrune::new();
-        sap.rebuild(&local_boxes);
-        let mut strip = Strip {
-            sap,
-            global: members.to_vec(),
-            alive: vec![true; members.len()],
-            identity: true,
-            ..Strip::default()
-        };
-        if !members.iter().enumerate().all(|(l, &g)| g as usize == l) {
-            strip.leave_identity();
-        }
-        strip
-    }
-
-    // the local entry of global proxy `g`, live or dead
-    fn local(&self, g: u32) -> Option<u32> {
-        if self.identity {
-            ((g as usize) < self.global.len()).then_some(g)
-        } else {
-            self.local_of.get(&g).copied()
-        }
-    }
-
-    // starts keeping the map from global to local proxies
-    fn leave_identity(&mut self) {
-        if self.identity {
-            self.identity = false;
-            self.local_of = self
-                .global
-                .iter()
-                .enumerate()
-                .filter(|&(_, &g)| g != u32::MAX)
-                .map(|(l, &g)| (g, l as u32))
-                .collect();
-        }
-    }
-
-    fn has_work(&self) -> bool {
-        !(self.leaving.is_empty() && self.entering.is_empty() && self.moving.is_empty())
-    }
-
-    // applies this update's work; returns the swaps done and whether the strip's effective
-    // pair set may have changed
-    fn apply(&mut self) -> (u64, bool) {
-        let before = (self.sap.pair_changes(), self.sap.swaps);
-        let mut membership_changed = false;
-        if !self.leaving.is_empty() {
-            self.leave_identity();
-        }
-        for &g in &self.leaving {
-            let l = self.local_of[&g] as usize;
-            debug_assert!(self.alive[l], "proxy {g} left a strip twice");
-            self.alive[l] = false;
-            self.dead += 1;
-            membership_changed = true;
-        }
-        self.leaving.clear();
-        let mut moves = std::mem::take(&mut self.local_moves);
-        moves.clear();
-        for k in 0..self.moving.len() {
-            let (g, b) = self.moving[k];
-            let l = self.local(g).expect("a moving member has an entry");
-            moves.push((l as usize, b));
-        }
-        self.moving.clear();
-        // a box coming back to a strip it once left moves from where it was left
-        let mut fresh = 0;
-        for k in 0..self.entering.len() {
-            let (g, b) = self.entering[k];
-            if let Some(l) = self.local(g) {
-                self.alive[l as usize] = true;
-                self.dead -= 1;
-                moves.push((l as usize, b));
-            } else {
-                self.entering[fresh] = (g, b);
-                fresh += 1;
-            }
-            membership_changed = true;
-        }
-        self.entering.truncate(fresh);
-        // many moves: one sorting pass; a few: one proxy at a time
-        if moves.len() > self.sap.len() / 8 {
-            self.sap.update_many(&moves);
-        } else {
-            for &(l, b) in &moves {
-                self.sap.update(l, b);
-            }
-        }
-        self.local_moves = moves;
-        for k in 0..self.entering.len() {
-            let (g, b) = self.entering[k];
-            let l = self.sap.push(b) as u32;
-            self.global.push(g);
-            self.alive.push(true);
-            if l != g {
-                self.leave_identity();
-            }
-            if !self.identity {
-                self.local_of.insert(g, l);
-            }
-        }
-        self.entering.clear();
-        // judged before a compaction, whose fresh lists count their changes from scratch
-        let changed = membership_changed || self.sap.pair_changes() != before.0;
-        if self.dead > 16 + (self.global.len() - self.dead) / 4 {
-            self.compact();
-        }
-        (self.sap.swaps - before.1, changed)
-    }
-
-    // rebuilds the strip from its live entries, in their local order
-    fn compact(&mut self) {
-        let boxes = self.sap.boxes();
-        let live: Vec<(u32, Aabb)> = (0..self.global.len())
-            .filter(|&l| self.alive[l])
-            .map(|l| (self.global[l], boxes[l]))
-            .collect();
-        let local_boxes: Vec<Aabb> = live.iter().map(|&(_, b)| b).collect();
-        let swaps = self.sap.swaps;
-        self.sap = SweepAndPrune::new();
-        self.sap.rebuild(&local_boxes);
-        self.sap.swaps = swaps;
-        self.global = live.iter().map(|&(g, _)| g).collect();
-        self.alive = vec![true; live.len()];
-        self.dead = 0;
-        self.identity = true;
-        self.local_of.clear();
-        if !self
-            .global
-            .iter()
-            .enumerate()
-            .all(|(l, &g)| g as usize == l)
-        {
-            self.leave_identity();
-        }
-    }
-
-    // the strip's live pairs, in global proxies with the lower one first
-    fn live_pairs(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
-        self.sap.pairs().iter().filter_map(|&(a, b)| {
-            let (a, b) = (a as usize, b as usize);
-            (self.alive[a] && self.alive[b]).then(|| {
-                let (ga, gb) = (self.global[a], self.global[b]);
-                (ga.min(gb), ga.max(gb))
-            })
-        })
-    }
-}
-
-/// Scratch of [`StripedSweepAndPrune::ordered_pairs_into`] (workspace kept between steps).
-#[derive(Clone, Debug, Default)]
-pub struct PairScratch {
-    counts: Vec<u32>,
-    gathered: Vec<(u32, u32)>,
-    // when two threads sort: what each gathered with a first proxy in the lower and in the
-    // upper half, and the upper half's counts and sorted pairs
-    halves: [[Vec<(u32, u32)>; 2]; 2],
-    upper_counts: Vec<u32>,
-    upper_out: Vec<(u32, u32)>,
-}
-
-/// Sweep-and-prune in vertical strips: the pair set of [`SweepAndPrune`], at a cost per
-/// moving box that does not grow with the width of the medium.
+/// Sweep-and-prune in vertical strips: the pair set of [`SweepAndPrune`](super::SweepAndPrune),
+/// at a cost per moving box that does not grow with the width of the medium.
 #[derive(Clone, Debug)]
 pub struct StripedSweepAndPrune {
     boxes: Vec<Aabb>,
@@ -316,88 +131,6 @@ impl StripedSweepAndPrune {
     /// The current (fattened) boxes, one per proxy.
     pub fn boxes(&self) -> &[Aabb] {
         &self.boxes
-    }
-
-    /// The overlapping pairs `(a, b)` with `a < b`, in ascending order.
-    pub fn pairs(&self) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
-        self.ordered_pairs_into(&mut out, &mut PairScratch::default());
-        out
-    }
-
-    /// Writes the pairs into `out` in ascending order, each once.
-    ///
-    /// The strips' live pairs are gathered in global proxies, then sorted by counting on the
-    /// first index with an insertion sort of each proxy's few partners, and the pairs found in
-    /// two strips are dropped: linear in the pairs and the proxies. A large medium sorts the
-    /// pairs of the lower and the upper half of the first indices on two threads (the same
-    /// list). A medium of one strip sorts that strip's pairs directly.
-    pub fn ordered_pairs_into(&self, out: &mut Vec<(u32, u32)>, scratch: &mut PairScratch) {
-        let n = self.boxes.len();
-        let identity = matches!(self.strips.as_slice(), [strip] if strip.identity);
-        if !self.parallel_from_reached() {
-            if identity {
-                self.strips[0]
-                    .sap
-                    .ordered_pairs_into(out, &mut scratch.counts);
-            } else {
-                let gathered = &mut scratch.gathered;
-                gathered.clear();
-                for strip in &self.strips {
-                    gathered.extend(strip.live_pairs());
-                }
-                super::sort_pairs(&[gathered], 0..n, out, &mut scratch.counts);
-                // a pair found in two strips is now twice in a row
-                out.dedup();
-            }
-            return;
-        }
-        // two threads gather half of the pairs each, parted by whether their first proxy
-        // is in the lower or the upper half; then each sorts one half of the first proxies
-        let mid = n / 2;
-        let part = |pairs: &mut dyn Iterator<Item = (u32, u32)>, [lo, hi]: &mut [Vec<_>; 2]| {
-            lo.clear();
-            hi.clear();
-            for p in pairs {
-                if (p.0 as usize) < mid {
-                    lo.push(p);
-                } else {
-                    hi.push(p);
-                }
-            }
-        };
-        let PairScratch {
-            counts,
-            halves: [first, second],
-            upper_counts,
-            upper_out,
-            ..
-        } = scratch;
-        if identity {
-            let pairs = self.strips[0].sap.pairs();
-            let (a, b) = pairs.split_at(pairs.len() / 2);
-            rayon::join(
-                || part(&mut a.iter().copied(), first),
-                || part(&mut b.iter().copied(), second),
-            );
-        } else {
-            let (a, b) = self.strips.split_at(self.strips.len() / 2);
-            rayon::join(
-                || part(&mut a.iter().flat_map(Strip::live_pairs), first),
-                || part(&mut b.iter().flat_map(Strip::live_pairs), second),
-            );
-        }
-        let sorted = |parts: [&[(u32, u32)]; 2], range, out: &mut Vec<_>, counts: &mut Vec<_>| {
-            super::sort_pairs(&parts, range, out, counts);
-            if !identity {
-                out.dedup();
-            }
-        };
-        rayon::join(
-            || sorted([&first[0], &second[0]], 0..mid, out, counts),
-            || sorted([&first[1], &second[1]], mid..n, upper_out, upper_counts),
-        );
-        out.extend_from_slice(upper_out);
     }
 
     /// Replaces every proxy by `boxes` (proxy `i` is `boxes[i]`) and chooses the strips
@@ -529,8 +262,9 @@ impl StripedSweepAndPrune {
 
     /// Moves many proxies at once (each at most once): each strip the boxes leave, enter or
     /// move in is updated by itself, on several threads for large media. A strip with many
-    /// moves sorts them in one pass ([`SweepAndPrune::update_many`]), one with a few moves
-    /// them one at a time.
+    /// moves sorts them in one pass
+    /// ([`SweepAndPrune::update_many`](super::SweepAndPrune::update_many)), one with a few
+    /// moves them one at a time.
     pub fn update_many(&mut self, updates: &[(usize, Aabb)]) {
         if updates.is_empty() {
             return;
