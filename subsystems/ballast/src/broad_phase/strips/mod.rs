@@ -28,6 +28,9 @@
 //! pairs handed to the narrow phase are the same on any number of threads. The layout is
 //! workspace: it is chosen again from the boxes whenever the medium has doubled since the
 //! last choice, and after a restore.
+//!
+//! The files: `strip.rs` holds one strip with its live and dead entries, `ordered.rs` the
+//! gathering of every strip's pairs in ascending order.
 
 mod ordered;
 mod strip;
