@@ -15,12 +15,29 @@ fn help_lists_every_command() {
 #[test]
 fn check_summarizes_library_models() {
     let out = ok(&["check", &arg(&library("double-pendulum.toml"))]);
-    assert!(out.contains("double"), "{out}");
+    // the two bodies, each on its own joint, and their two rotational dofs
+    for line in [
+        "model \"double pendulum\"",
+        "bodies (2):",
+        "degrees of freedom (2):",
+        "theta1",
+        "Rotation in joint \"shoulder\"",
+    ] {
+        assert!(out.contains(line), "check lacks {line:?}:\n{out}");
+    }
     let out = ok(&["check", &arg(&library("box-test1.toml"))]);
-    assert!(
-        out.contains("box.bottom") && out.contains("ballast:") && out.contains("k_c"),
-        "{out}"
-    );
+    // the box's three bodies, the section's summary with the manual's example 1
+    for line in [
+        "box.left",
+        "box.right",
+        "box.bottom",
+        "[ballast] section",
+        "infill       Rectangle: 100 particles",
+        "integrator: velocity-verlet",
+        "(auto, safety 0.5)",
+    ] {
+        assert!(out.contains(line), "check lacks {line:?}:\n{out}");
+    }
 }
 
 #[test]
@@ -95,7 +112,22 @@ fn run_loads_the_plugin_model() {
         "--out",
         &arg(&dir),
     ]);
-    assert!(dir.join("series.csv").exists());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    // 200 steps of 1 ms: the sum of the steps is 0.2 s up to round-off
+    let t = summary["time"].as_f64().unwrap();
+    assert!((t - 0.2).abs() < 1e-12, "{t}");
+    assert_eq!(
+        summary["run"]["steps"], 200,
+        "0.2 s at the model's 1 ms step"
+    );
+    let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+    assert!(series.starts_with("t_s,step,x_m,x_rate_m_s"), "{series}");
+    assert_eq!(
+        series.lines().count(),
+        1 + 201,
+        "a row at t = 0 and after every step"
+    );
 }
 
 #[test]
@@ -157,8 +189,33 @@ fn fill_writes_checkpoint_series_summary_and_picture() {
     }
     let png = std::fs::read(dir.join("final.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let report = &summary["report"];
+    assert_eq!(report["stop"], "EndTime");
+    assert_eq!(report["time"], 0.1);
+    assert_eq!(report["particles"], 100);
+    // the manual's example 1: 100 pentagons of 5, 10 and 20 cm at 1,800 kg/m^3 (per metre)
+    let mass = report["mass"].as_f64().unwrap();
+    let area = report["area"].as_f64().unwrap();
+    assert!(
+        (mass / area - 1800.0).abs() < 1e-9 * 1800.0,
+        "{mass} kg on {area} m^2"
+    );
     let csv = std::fs::read_to_string(dir.join("fill.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().contains("box.bottom_Fw_N"));
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[..3], ["t_s", "step", "kinetic_energy_J"]);
+    assert!(header.contains(&"box.bottom_Fw_N"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows[0][0], 0.0);
+    assert_eq!(rows.last().unwrap()[0], 0.1);
+    assert!(rows.windows(2).all(|w| w[1][1] > w[0][1]), "steps increase");
+    // the grains fall: kinetic energy grows from rest
+    assert_eq!(rows[0][2], 0.0);
+    assert!(rows.last().unwrap()[2] > 0.0);
 }
 
 // the two fill directories hold the same checkpoint and the same series, byte for byte
@@ -363,8 +420,8 @@ fn export_writes_a_blt_and_a_bst_that_reproduce_the_medium() {
         "version = 1\n[model]\nname = \"again\"\n[integrator]\nmethod = \"velocity-verlet\"\nauto_step = 0.5\n[ballast]\nparameters = \"box.blt\"\n",
     )
     .unwrap();
-    let a = mbs_models::load(&library("box-test1.toml")).unwrap();
-    let b = mbs_models::load(&model).unwrap();
+    let load = |p: &std::path::Path| ballast_cli::commands::load(p, &Default::default()).unwrap();
+    let (a, b) = (load(&library("box-test1.toml")), load(&model));
     assert_eq!(
         a.simulation().unwrap().snapshot().hash(),
         b.simulation().unwrap().snapshot().hash(),

@@ -16,15 +16,20 @@ fn every_library_model_with_a_ballast_subsystem_fills_without_error_in_a_short_r
             continue;
         }
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        let out = ok(&[
-            "fill",
-            &arg(&path),
-            "--until",
-            "0.02",
-            "--out",
-            &arg(&scratch(&format!("lib-{name}"))),
-        ]);
+        let dir = scratch(&format!("lib-{name}"));
+        let out = ok(&["fill", &arg(&path), "--until", "0.02", "--out", &arg(&dir)]);
         assert!(out.contains("porosity"), "{name}: {out}");
+        // the whole medium the model asks for, at the time asked for, every grain in motion
+        let loaded = ballast_cli::commands::load(&path, &Default::default()).unwrap();
+        let setup = loaded.section::<mbs_ballast::BallastSetup>().unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        let report = &summary["report"];
+        assert_eq!(report["particles"], setup.params.infill.count, "{name}");
+        assert_eq!(report["time"], 0.02, "{name}");
+        let ke = report["kinematics"]["kinetic_energy"].as_f64().unwrap();
+        assert!(ke.is_finite() && ke > 0.0, "{name}: kinetic energy {ke} J");
         filled += 1;
     }
     assert!(filled >= 6, "only {filled} ballast models in the library");

@@ -45,7 +45,7 @@ pub use main_system::MainSystem;
 pub use math::{Mat3, Pose2, Twist2, Vec2, Vec3, Wrench2};
 pub use model::{
     Body, BodyId, ContactSurface, Dof, DofId, DofKind, DriveId, Elementary, ElementaryAxis, Joint,
-    Model, ModelBuildError, ModelParts, Motion, NamedDrive, Plane, SurfaceRole,
+    Model, ModelBuildError, ModelParts, Motion, NamedDrive, Plane, SurfaceTag,
 };
 pub use observer::{Flow, ObserverError, StepObserver, Stop};
 pub use options::{AdaptiveOptions, JacobianUpdate, NewtonOptions, OptionsError, SimOptions};

@@ -138,7 +138,8 @@
 //! offset = [0.0, 1.0]               # m, root link's frame in the parent's frame
 //! angle_deg = 0.0                   # or angle (rad)
 //!
-//! [ballast]                         # the Ballast subsystem (module `ballast`)
+//! [ballast]                         # a subsystem's section (here the Ballast subsystem's,
+//!                                   # compiled by mbs-ballast's registered section compiler)
 //! geometry_file = "test1.bst"       # geometry statistics, relative to this file
 //! seed = 3                          # particle shapes and orientations
 //! [ballast.box]
@@ -252,17 +253,16 @@
 //! parameter the element declares must be given), and the element's ports are checked against
 //! `attach`. Errors name the library path and the element, parameter or symbol at fault.
 
-pub mod ballast;
 pub mod compile;
 pub mod error;
 pub mod loaded;
 mod plugin;
 pub mod schema;
-mod source;
+pub mod section;
+pub mod source;
 pub mod urdf;
 mod writer;
 
-pub use ballast::BallastSetup;
 pub use compile::{load, load_str, load_with, parse_str};
 pub use error::{Location, ModelError};
 pub use loaded::{
@@ -273,4 +273,8 @@ pub use schema::{
     ForceDef, ForceKind, IntegratorSection, JointDef, JointSpringDamperDef, ModelFile,
     ModelSection, OutputSection, PluginDef, PointSpringDamperDef, UrdfInclude,
 };
+pub use section::{
+    CompiledSection, IntegratorDefaults, MainParts, SectionCompiler, SectionRegistry,
+};
+pub use source::{ElemPath, Source};
 pub use urdf::{ImportOptions, ImportedRobot, UrdfImportError};

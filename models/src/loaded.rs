@@ -1,8 +1,9 @@
-//! What a load returns: the compiled model with the parsed file, the raw `[ballast]` section,
-//! the output options and a summary.
+//! What a load returns: the compiled model and its options, the parsed file, the compiled
+//! sections of the subsystems, the output options and a summary.
 
 use crate::error::{Location, ModelError};
 use crate::schema::ModelFile;
+use crate::section::{CompiledSection, SectionRegistry};
 use crate::source::{ElemPath, Source};
 use crate::urdf::ImportedRobot;
 use mbs_core::{BodyId, DofId, DofKind, Drive, Model, SimOptions};
@@ -16,6 +17,8 @@ pub struct LoadOptions {
     /// Directories searched first for plugin libraries given by bare name; then come the model
     /// file's directory, `MBS_PLUGIN_PATH` and the executable's directory.
     pub plugin_dirs: Vec<PathBuf>,
+    /// The compilers of the subsystems' sections (the command registers those it ships).
+    pub sections: SectionRegistry,
 }
 
 /// What the time series records, resolved against the model.
@@ -29,50 +32,84 @@ pub struct OutputOptions {
     pub energy: bool,
 }
 
-/// The `[ballast]` section, kept raw for the Ballast subsystem, which validates it with its own
-/// types (see [`RawSection::deserialize`], which reports errors located in the model file).
+/// A subsystem's section as written, for its compiler, which reads it with its own types
+/// ([`RawSection::deserialize`]) and locates its errors in the model file
+/// ([`RawSection::locate`]).
 #[derive(Clone, Debug)]
 pub struct RawSection {
+    /// The section's key, e.g. `ballast`.
+    pub key: String,
     /// The section as a TOML table.
     pub table: toml::Table,
     /// The model file it was read from.
     pub file: PathBuf,
-    /// Line of the `[ballast]` header (1-based).
+    /// Line of the section's header (1-based).
     pub line: usize,
-    /// Column of the `[ballast]` header (1-based).
+    /// Column of the section's header (1-based).
     pub column: usize,
     /// Byte span of the section's header in the model file's text.
     pub span: std::ops::Range<usize>,
-    pub(crate) source: Arc<Source>,
+    source: Arc<Source>,
 }
 
 impl RawSection {
+    /// The section `key` of the model file `source`, read from `path`.
+    pub(crate) fn new(
+        key: &str,
+        table: toml::Table,
+        path: &std::path::Path,
+        source: Arc<Source>,
+    ) -> Self {
+        let p = ElemPath::root().key(key);
+        let at = source.locate(&p);
+        let span = source.key_span(&p).unwrap_or(0..0);
+        RawSection {
+            key: key.to_string(),
+            table,
+            file: path.to_path_buf(),
+            line: at.line,
+            column: at.column,
+            span,
+            source,
+        }
+    }
+
+    /// The model file's document, to locate errors in it.
+    pub fn source(&self) -> &Arc<Source> {
+        &self.source
+    }
+
+    /// The path of the section's header in the model file.
+    pub fn root(&self) -> ElemPath {
+        ElemPath::root().key(&self.key)
+    }
+
     /// Deserializes the section into `T` (whose types should `deny_unknown_fields`), with errors
     /// located in the model file: `model.toml:31:1: ballast.box.width: invalid type: ...`.
     pub fn deserialize<T: serde::de::DeserializeOwned>(&self) -> Result<T, ModelError> {
-        let prefix = ElemPath::root().key("ballast");
+        let prefix = self.root();
         let at = || self.source.locate(&prefix);
         let doc = toml::de::DeTable::parse(&self.source.text).map_err(|e| ModelError::Syntax {
             at: at(),
             message: e.message().to_string(),
         })?;
-        let value = doc
-            .into_inner()
-            .remove("ballast")
-            .ok_or_else(|| ModelError::MissingKey {
-                at: at(),
-                key: "ballast".into(),
-                hint: String::new(),
-            })?;
+        let value =
+            doc.into_inner()
+                .remove(self.key.as_str())
+                .ok_or_else(|| ModelError::MissingKey {
+                    at: at(),
+                    key: self.key.clone(),
+                    hint: String::new(),
+                })?;
         let de = toml::de::ValueDeserializer::from(value);
         serde_path_to_error::deserialize(de)
             .map_err(|e| self.source.serde_error(e.path(), e.inner(), &prefix))
     }
 
     /// The location of a key inside the section, written like `box.width` or
-    /// `fractions[2].ratio` (relative to `[ballast]`); for semantic errors of the subsystem.
+    /// `fractions[2].ratio` (relative to the section); for semantic errors of the subsystem.
     pub fn locate(&self, path: &str) -> Location {
-        let mut p = ElemPath::root().key("ballast");
+        let mut p = self.root();
         for part in path.split('.').filter(|s| !s.is_empty()) {
             let mut pieces = part.split('[');
             if let Some(key) = pieces.next()
@@ -103,10 +140,8 @@ pub struct LoadedModel {
     pub file: ModelFile,
     /// What each `[[urdf]]` include imported, in include order.
     pub imported: Vec<ImportedRobot>,
-    /// The raw `[ballast]` section, if any.
-    pub ballast: Option<RawSection>,
-    /// The resolved Ballast subsystem (parameters and geometry), if the model has one.
-    pub ballast_setup: Option<crate::ballast::BallastSetup>,
+    /// The compiled sections of the subsystems, in key order.
+    pub sections: Vec<Arc<dyn CompiledSection>>,
     /// What to record.
     pub output: OutputOptions,
     /// The model file.
@@ -114,28 +149,28 @@ pub struct LoadedModel {
 }
 
 impl LoadedModel {
-    /// The resolved Ballast subsystem, if any.
-    pub fn ballast_setup(&self) -> Option<&crate::ballast::BallastSetup> {
-        self.ballast_setup.as_ref()
+    /// The compiled section of type `T`, if the model has one (a subsystem crate reads its
+    /// own section back this way).
+    pub fn section<T: CompiledSection>(&self) -> Option<&T> {
+        self.sections
+            .iter()
+            .find_map(|s| (s.as_ref() as &dyn std::any::Any).downcast_ref::<T>())
     }
 
-    /// Fresh subsystems for [`mbs_core::Simulation::restore`]: an empty Ballast subsystem with
-    /// the model's parameters (the snapshot holds its particles).
+    /// Fresh, empty subsystems for [`mbs_core::Simulation::restore`], one per section (the
+    /// snapshot holds their contents).
     pub fn subsystems(&self) -> Result<Vec<Box<dyn mbs_core::Subsystem>>, ModelError> {
-        let mut out: Vec<Box<dyn mbs_core::Subsystem>> = Vec::new();
-        if let Some(b) = &self.ballast_setup {
-            out.push(Box::new(b.empty().map_err(|e| self.ballast_error(e))?));
-        }
-        Ok(out)
+        self.sections.iter().map(|s| s.empty_subsystem()).collect()
     }
 
-    /// A simulation at t = 0: the main system and, if the model has one, the Ballast
-    /// subsystem with its medium generated and placed.
+    /// A simulation at t = 0: the main system and the subsystem of every section at its
+    /// initial state (a medium generated and placed).
     pub fn simulation(&self) -> Result<mbs_core::Simulation, ModelError> {
-        let mut subs: Vec<Box<dyn mbs_core::Subsystem>> = Vec::new();
-        if let Some(b) = &self.ballast_setup {
-            subs.push(Box::new(b.medium().map_err(|e| self.ballast_error(e))?));
-        }
+        let subs = self
+            .sections
+            .iter()
+            .map(|s| s.subsystem())
+            .collect::<Result<Vec<_>, _>>()?;
         mbs_core::Simulation::new(self.model.clone(), self.options, subs).map_err(|e| {
             ModelError::InvalidValue {
                 at: self.integrator_location(),
@@ -154,18 +189,6 @@ impl LoadedModel {
             })
     }
 
-    fn ballast_error(&self, e: mbs_ballast::BallastError) -> ModelError {
-        let at = match (&self.ballast, &e) {
-            (Some(raw), mbs_ballast::BallastError::InfillTooSmall { .. }) => raw.locate("infill"),
-            (Some(raw), _) => raw.locate(""),
-            (None, _) => self.integrator_location(),
-        };
-        ModelError::InvalidValue {
-            at,
-            message: e.to_string(),
-        }
-    }
-
     fn integrator_location(&self) -> Location {
         Location {
             file: Arc::from(self.source_path.as_path()),
@@ -175,9 +198,9 @@ impl LoadedModel {
         }
     }
 
-    /// The file with every URDF include replaced by the bodies and joints it imported, and the
-    /// ballast section by its effective parameters with the geometry inline: a self-contained
-    /// model that can be written anywhere.
+    /// The file with every URDF include replaced by the bodies and joints it imported, and
+    /// each subsystem's section by its effective values with what it refers to inline: a
+    /// self-contained model that can be written anywhere.
     pub fn expanded_file(&self) -> ModelFile {
         let mut f = self.file.clone();
         for robot in &self.imported {
@@ -185,14 +208,9 @@ impl LoadedModel {
             f.joints.extend(robot.joints.iter().cloned());
         }
         f.urdf.clear();
-        // the ballast section with its effective parameters and the geometry inline
-        if let Some(b) = &self.ballast_setup {
-            let mut p = b.params.clone();
-            p.version = None;
-            p.geometry_file = None;
-            p.geometry = Some(b.stats.clone());
-            if let Ok(t) = toml::Table::try_from(&p) {
-                f.ballast = Some(t);
+        for s in &self.sections {
+            if let Some(t) = s.expanded() {
+                f.sections.insert(s.key().to_string(), t);
             }
         }
         f
@@ -243,7 +261,7 @@ impl LoadedModel {
                 .map(|f| (f.name.clone(), f.element.kind().to_string()))
                 .collect(),
             options: self.options,
-            ballast: self.ballast.is_some(),
+            sections: self.sections.iter().map(|s| s.key().to_string()).collect(),
         }
     }
 }
@@ -301,8 +319,8 @@ pub struct ModelSummary {
     pub forces: Vec<(String, String)>,
     /// Integrator options.
     pub options: SimOptions,
-    /// True when the model has a `[ballast]` section.
-    pub ballast: bool,
+    /// The keys of the subsystems' sections the model has.
+    pub sections: Vec<String>,
 }
 
 impl fmt::Display for ModelSummary {
@@ -376,11 +394,8 @@ impl fmt::Display for ModelSummary {
                 a.tolerance, a.min_step, a.max_step
             )),
         )?;
-        if self.ballast {
-            writeln!(
-                f,
-                "  [ballast] section present (checked by the ballast subsystem)"
-            )?;
+        for key in &self.sections {
+            writeln!(f, "  [{key}] section (checked by its subsystem; see below)")?;
         }
         Ok(())
     }

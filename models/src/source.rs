@@ -126,17 +126,20 @@ pub(crate) enum Seg {
 
 /// An element path such as `bodies[2].outline`, built segment by segment.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct ElemPath(pub(crate) Vec<Seg>);
+pub struct ElemPath(pub(crate) Vec<Seg>);
 
 impl ElemPath {
-    pub(crate) fn root() -> Self {
+    /// The document itself.
+    pub fn root() -> Self {
         Self(Vec::new())
     }
-    pub(crate) fn key(mut self, k: &str) -> Self {
+    /// The path to a key of this element.
+    pub fn key(mut self, k: &str) -> Self {
         self.0.push(Seg::Key(k.to_string()));
         self
     }
-    pub(crate) fn index(mut self, i: usize) -> Self {
+    /// The path to an item of this array.
+    pub fn index(mut self, i: usize) -> Self {
         self.0.push(Seg::Index(i));
         self
     }
@@ -168,9 +171,10 @@ const NAMED: [(&str, &str); 5] = [
     ("urdf", "file"),
 ];
 
-/// A model file's text, its span tree and its name for messages.
+/// A TOML document's text (a model file, or a file a section names), its span tree and its
+/// name for messages: what locates an error at its file, line, column and element.
 #[derive(Clone, Debug)]
-pub(crate) struct Source {
+pub struct Source {
     pub(crate) file: Arc<Path>,
     pub(crate) text: String,
     line_starts: Vec<usize>,
@@ -179,7 +183,7 @@ pub(crate) struct Source {
 
 impl Source {
     /// Parses `text`; a syntax error is returned located.
-    pub(crate) fn parse(text: &str, file: &Path) -> Result<Source, ModelError> {
+    pub fn parse(text: &str, file: &Path) -> Result<Source, ModelError> {
         let mut src = Source {
             file: Arc::from(file),
             text: text.to_string(),
@@ -320,7 +324,8 @@ impl Source {
 
     /// The location of the element at `path`: its value's position when it is written, else
     /// that of the deepest written ancestor (the table that lacks it).
-    pub(crate) fn locate(&self, path: &ElemPath) -> Location {
+    /// The location of an element.
+    pub fn locate(&self, path: &ElemPath) -> Location {
         self.location_of_span(self.deepest(path).span(), self.display_path(path))
     }
 
@@ -372,7 +377,7 @@ impl Source {
     }
 
     /// Checks `version = 1` before anything else is read.
-    pub(crate) fn check_version(&self) -> Result<(), ModelError> {
+    pub fn check_version(&self) -> Result<(), ModelError> {
         let path = ElemPath::root().key("version");
         match self.node(&path) {
             None => Err(ModelError::Version {
@@ -398,7 +403,7 @@ impl Source {
     }
 
     /// Converts a serde error (with its path) into a located [`ModelError`].
-    pub(crate) fn serde_error(
+    pub fn serde_error(
         &self,
         path: &serde_path_to_error::Path,
         err: &toml::de::Error,

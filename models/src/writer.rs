@@ -16,7 +16,6 @@ const KEY_ORDER: &[&str] = &[
     "integrator",
     "output",
     "urdf",
-    "ballast",
     // chain element kinds lead their inline table
     "tc",
     "rc",
@@ -163,7 +162,11 @@ fn body(out: &mut String, t: &Table, path: &str, inline_tables: bool) {
 
 /// The TOML text of a model file.
 pub(crate) fn to_toml(file: &ModelFile) -> Result<String, toml::ser::Error> {
-    let doc = Table::try_from(file)?;
+    let mut doc = Table::try_from(file)?;
+    // the subsystems' sections come after the others (their keys are not listed)
+    for (k, t) in &file.sections {
+        doc.insert(k.clone(), Value::Table(t.clone()));
+    }
     let mut out = String::new();
     // scalars first (the version), then the sections
     for (k, v) in ordered(&doc) {

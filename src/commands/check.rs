@@ -12,8 +12,8 @@ pub fn check(model: &Path, plugin_dirs: &[PathBuf]) -> Result<String, Failure> {
     };
     let loaded = input(load(model, &args))?;
     let mut s = format!("{}", loaded.summary());
-    if let Some(b) = loaded.ballast_setup() {
-        s.push_str(&b.summary());
+    for section in &loaded.sections {
+        s.push_str(&section.summary());
     }
     // a model that loads must also build: its subsystems are checked here
     input(loaded.simulation())?;

@@ -4,6 +4,7 @@
 use super::{Failure, input, load};
 use crate::cli::{ExportArgs, IntegratorArgs};
 use anyhow::anyhow;
+use mbs_ballast::BallastSetup;
 use mbs_io::IoError;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -11,7 +12,7 @@ use std::path::Path;
 /// `ballast export`: writes the `.blt` and `.bst` asked for; the text says what was written.
 pub fn export(args: &ExportArgs) -> Result<String, Failure> {
     let loaded = input(load(&args.model, &IntegratorArgs::default()))?;
-    let setup = loaded.ballast_setup().ok_or_else(|| {
+    let setup = loaded.section::<BallastSetup>().ok_or_else(|| {
         Failure::Input(anyhow!(
             "{}: the model has no [ballast] section",
             args.model.display()

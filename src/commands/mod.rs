@@ -19,7 +19,7 @@ pub use run::{RunSummary, run};
 use crate::cli::IntegratorArgs;
 use anyhow::{Context, Result, anyhow};
 use mbs_core::{JacobianPolicy, Method, SimOptions};
-use mbs_models::{LoadOptions, LoadedModel};
+use mbs_models::{LoadOptions, LoadedModel, SectionRegistry};
 use std::path::Path;
 
 /// How a command failed, for the exit code.
@@ -56,10 +56,17 @@ pub(crate) fn stage_failure(e: mbs_stages::StageError) -> Failure {
     }
 }
 
-/// Loads a model and applies the command line's integrator options to its options.
+/// The sections of model files that the subsystems this command ships compile.
+pub fn sections() -> SectionRegistry {
+    SectionRegistry::new().with(mbs_ballast::BallastSection)
+}
+
+/// Loads a model (with [`sections`]) and applies the command line's integrator options to
+/// its options.
 pub fn load(path: &Path, args: &IntegratorArgs) -> Result<LoadedModel> {
     let options = LoadOptions {
         plugin_dirs: args.plugin_dirs.clone(),
+        sections: sections(),
     };
     let mut loaded = mbs_models::load_with(path, &options)?;
     loaded.options = overridden(loaded.options, args)?;

@@ -67,12 +67,13 @@ impl MainSystem {
                 body.surface.as_ref().map(|s| ContactBody {
                     body: BodyId(b),
                     outline: s.outline.clone(),
-                    role: s.role,
+                    tag: s.tag.clone(),
                     frame: Default::default(),
                     com: Vec2::zeros(),
                     vel: Vec2::zeros(),
                     omega: 0.0,
-                    mass: (!model.is_prescribed(BodyId(b))).then_some(body.mass),
+                    mass: body.mass,
+                    prescribed: model.is_prescribed(BodyId(b)),
                     columns: Vec::new(),
                 })
             })

@@ -4,17 +4,30 @@ use crate::geometry::Polygon;
 use crate::math::Vec2;
 use serde::{Deserialize, Serialize};
 
-/// How a subsystem should treat contacts with a body's outline.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SurfaceRole {
-    /// An external object such as a sleeper or a tamping tine.
-    #[default]
-    External,
-    /// A vertical wall (side of a box).
-    VerticalWall,
-    /// A horizontal wall (bottom of a box, base).
-    HorizontalWall,
+/// What kind of surface a contact outline is, as the subsystems name it (the Ballast
+/// subsystem knows `external`, `vertical_wall` and `horizontal_wall`). The core carries the
+/// tag and never reads it: each subsystem maps the tags it knows to its own pair types, and
+/// the model loader rejects a tag that no registered subsystem knows.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct SurfaceTag(pub String);
+
+impl SurfaceTag {
+    /// A tag of this name.
+    pub fn new(name: impl Into<String>) -> Self {
+        SurfaceTag(name.into())
+    }
+
+    /// The tag's name.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for SurfaceTag {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
 }
 
 /// A contact outline attached to a body.
@@ -22,8 +35,8 @@ pub enum SurfaceRole {
 pub struct ContactSurface {
     /// Counter-clockwise outline in the body frame (m).
     pub outline: Polygon,
-    /// Pair type of contacts with this outline.
-    pub role: SurfaceRole,
+    /// What kind of surface it is, for the subsystems that touch it.
+    pub tag: SurfaceTag,
 }
 
 /// A rigid body of the main system.

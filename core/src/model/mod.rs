@@ -9,7 +9,7 @@ mod build;
 mod error;
 mod joint;
 
-pub use body::{Body, ContactSurface, SurfaceRole};
+pub use body::{Body, ContactSurface, SurfaceTag};
 pub use build::ModelParts;
 pub use error::ModelBuildError;
 pub use joint::{Dof, DofKind, Elementary, ElementaryAxis, Joint, Motion, NamedDrive};

@@ -2,7 +2,7 @@
 
 use crate::geometry::Polygon;
 use crate::math::{Pose2, Vec2, Vec3, Wrench2};
-use crate::model::{BodyId, SurfaceRole};
+use crate::model::{BodyId, SurfaceTag};
 
 /// A main-system body as another subsystem sees it.
 #[derive(Clone, Debug)]
@@ -11,8 +11,8 @@ pub struct ContactBody {
     pub body: BodyId,
     /// Its outline in the body frame (m), counter-clockwise.
     pub outline: Polygon,
-    /// Pair type of contacts with it.
-    pub role: SurfaceRole,
+    /// What kind of surface it is (the subsystem picks its contacts' constants by it).
+    pub tag: SurfaceTag,
     /// Pose of the body frame in the world.
     pub frame: Pose2,
     /// Centre of mass in the world (m).
@@ -21,9 +21,11 @@ pub struct ContactBody {
     pub vel: Vec2,
     /// Angular velocity (rad/s).
     pub omega: f64,
-    /// Mass (kg) when the body moves freely along some dof; `None` when its motion is
-    /// prescribed (fixed or driven), so that it acts like a wall of infinite mass.
-    pub mass: Option<f64>,
+    /// Mass of the body (kg).
+    pub mass: f64,
+    /// True when no degree of freedom moves the body (fixed or driven): its motion is
+    /// prescribed, so it acts like a body of infinite mass.
+    pub prescribed: bool,
     /// `(global dof, column)` pairs of the Jacobian of `(com, angle)`.
     pub columns: Vec<(usize, Vec3)>,
 }

@@ -3,7 +3,7 @@
 use super::{Compiler, Entry, finite2, vec2};
 use crate::error::ModelError;
 use crate::schema::BodyDef;
-use mbs_core::{Body, ContactSurface, Polygon};
+use mbs_core::{Body, ContactSurface, Polygon, SurfaceTag};
 use std::collections::HashMap;
 
 impl Compiler<'_> {
@@ -70,9 +70,29 @@ impl Compiler<'_> {
                 source,
             }
         })?;
+        let tag = match &b.contact {
+            None => String::new(),
+            Some(tag) => {
+                let known = self.options.sections.surface_tags();
+                if !known.contains(&tag.as_str()) {
+                    return Err(self.invalid(
+                        &e.path.clone().key("contact"),
+                        if known.is_empty() {
+                            format!("unknown surface \"{tag}\": no subsystem that knows surface tags is registered")
+                        } else {
+                            format!(
+                                "unknown surface \"{tag}\"; the registered subsystems know {}",
+                                known.join(", ")
+                            )
+                        },
+                    ));
+                }
+                tag.clone()
+            }
+        };
         Ok(Some(ContactSurface {
             outline: poly,
-            role: b.contact.unwrap_or_default(),
+            tag: SurfaceTag::new(tag),
         }))
     }
 }

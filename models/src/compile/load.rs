@@ -3,13 +3,14 @@
 
 use super::Compiler;
 use crate::error::{Location, ModelError};
-use crate::loaded::{LoadOptions, LoadedModel};
+use crate::loaded::{LoadOptions, LoadedModel, RawSection};
 use crate::schema::ModelFile;
+use crate::section::{CompiledSection, SectionRegistry};
 use crate::source::{ElemPath, Source};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Reads and loads a model file with default options.
+/// Reads and loads a model file with default options (no subsystem sections registered).
 pub fn load(path: &Path) -> Result<LoadedModel, ModelError> {
     load_with(path, &LoadOptions::default())
 }
@@ -29,19 +30,37 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<LoadedModel, Mode
     load_str(&text, path, options)
 }
 
-/// Parses the text of a model file, without compiling it.
-pub fn parse_str(text: &str, path: &Path) -> Result<ModelFile, ModelError> {
+/// Parses the text of a model file, without compiling it; the sections of `registry` are
+/// kept raw in [`ModelFile::sections`].
+pub fn parse_str(
+    text: &str,
+    path: &Path,
+    registry: &SectionRegistry,
+) -> Result<ModelFile, ModelError> {
     let src = Source::parse(text, path)?;
-    parse_source(&src)
+    parse_source(&src, registry)
 }
 
-fn parse_source(src: &Source) -> Result<ModelFile, ModelError> {
+fn parse_source(src: &Source, registry: &SectionRegistry) -> Result<ModelFile, ModelError> {
     src.check_version()?;
-    let de = toml::Deserializer::parse(&src.text).map_err(|e| ModelError::Syntax {
+    let syntax = |e: toml::de::Error| ModelError::Syntax {
         at: src.locate(&ElemPath::root()),
         message: e.message().to_string(),
-    })?;
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    };
+    // the registered sections are set aside raw; the rest is the schema's
+    let doc = toml::de::DeTable::parse(&src.text).map_err(syntax)?;
+    let span = doc.span();
+    let mut rest = doc.into_inner();
+    let mut raw: toml::Table = toml::from_str(&src.text).map_err(syntax)?;
+    let mut sections = std::collections::BTreeMap::new();
+    for key in registry.keys() {
+        rest.remove(key);
+        if let Some(toml::Value::Table(t)) = raw.remove(key) {
+            sections.insert(key.to_string(), t);
+        }
+    }
+    let de = toml::de::Deserializer::from(toml::Spanned::new(span, rest));
+    let mut file: ModelFile = serde_path_to_error::deserialize(de).map_err(|e| {
         // serde reads a force element whole: its error is located by reading it again
         let mut segs = e.path().iter();
         if let (
@@ -54,20 +73,41 @@ fn parse_source(src: &Source) -> Result<ModelFile, ModelError> {
             return located;
         }
         src.serde_error(e.path(), e.inner(), &ElemPath::root())
-    })
+    })?;
+    file.sections = sections;
+    Ok(file)
+}
+
+// the file's sections, each compiled by its registered compiler
+fn compile_sections(
+    src: &Arc<Source>,
+    file: &ModelFile,
+    path: &Path,
+    dir: &Path,
+    registry: &SectionRegistry,
+) -> Result<Vec<Arc<dyn CompiledSection>>, ModelError> {
+    let mut out = Vec::new();
+    for (key, table) in &file.sections {
+        let Some(compiler) = registry.get(key) else {
+            continue;
+        };
+        let raw = RawSection::new(key, table.clone(), path, src.clone());
+        out.push(compiler.compile(raw, dir)?);
+    }
+    Ok(out)
 }
 
 /// Loads a model from its text; `path` names it in messages and anchors relative paths (URDF
-/// files, plugin libraries).
+/// files, plugin libraries, the files a section names).
 pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<LoadedModel, ModelError> {
     let src = Arc::new(Source::parse(text, path)?);
-    let file = parse_source(&src)?;
+    let file = parse_source(&src, &options.sections)?;
     let dir = path
         .parent()
         .map(Path::to_path_buf)
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or_else(|| PathBuf::from("."));
-    let ballast_setup = super::ballast::resolve(&src, &file, &dir)?;
+    let sections = compile_sections(&src, &file, path, &dir, &options.sections)?;
     let mut c = Compiler {
         src: &src,
         file: &file,
@@ -76,17 +116,15 @@ pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<Loaded
         bodies: Vec::new(),
         joints: Vec::new(),
         plugins: mbs_plugin_host::PluginRegistry::new(),
-        ballast: ballast_setup.as_ref().map(|b| &b.params),
+        sections: &sections,
     };
-    let (model, options, imported, output) = c.compile()?;
-    let ballast = super::ballast::raw_section(&src, &file, path);
+    let (model, sim_options, imported, output) = c.compile()?;
     Ok(LoadedModel {
         model: Arc::new(model),
-        options,
+        options: sim_options,
         file,
         imported,
-        ballast,
-        ballast_setup,
+        sections,
         output,
         source_path: path.to_path_buf(),
     })

@@ -3,13 +3,12 @@
 //!
 //! One step per file, in the order the compiler takes them: the URDF includes
 //! (`urdf_includes.rs`), the integrator options (`options.rs`), bodies and their outlines
-//! (`bodies.rs`), drives (`drives.rs`), joints and their chains (`joints.rs`), the box of a
-//! `[ballast]` section (`ballast.rs`), force elements (`forces/`, one file per family of
+//! (`bodies.rs`), drives (`drives.rs`), joints and their chains (`joints.rs`), the parts the
+//! subsystems' sections add (`sections.rs`), force elements (`forces/`, one file per family of
 //! kinds) and the output (`output.rs`). Names are checked in `names.rs`; errors of the core's
 //! own checks are mapped back to the element that caused them in `build_error.rs`. The entry
 //! points are in `load.rs`.
 
-mod ballast;
 mod bodies;
 mod build_error;
 mod drives;
@@ -19,9 +18,9 @@ mod load;
 mod names;
 mod options;
 mod output;
+mod sections;
 mod urdf_includes;
 
-pub use ballast::GRANULAR_AUTO_STEP;
 pub use load::{load, load_str, load_with, parse_str};
 
 use crate::error::{Location, ModelError};
@@ -51,8 +50,8 @@ struct Compiler<'a> {
     joints: Vec<Entry<JointDef>>,
     // plugin libraries loaded for this model (elements keep their own library alive)
     plugins: mbs_plugin_host::PluginRegistry,
-    // the ballast parameters, whose box joins the main system
-    ballast: Option<&'a mbs_ballast::BallastParams>,
+    // the compiled sections of the subsystems, whose parts join the main system
+    sections: &'a [std::sync::Arc<dyn crate::section::CompiledSection>],
 }
 
 // the structure of the model (everything but forces), with name tables
@@ -148,12 +147,12 @@ impl Compiler<'_> {
         Ok((model, options, imported, output))
     }
 
-    // everything but the forces: bodies, drives, joints and dofs, and the ballast box
+    // everything but the forces: bodies, drives, joints and dofs, and the sections' parts
     fn structure(&self) -> Result<Structure, ModelError> {
         let (mut bodies, body_index) = self.bodies()?;
         let (mut drives, drive_index) = self.drives()?;
         let (mut joints, dofs) = self.joints(&body_index, &drive_index)?;
-        self.add_ballast_box(&mut bodies, &mut joints, &mut drives)?;
+        self.add_section_parts(&mut bodies, &mut joints, &mut drives)?;
         Ok(Structure {
             parts: ModelParts {
                 name: self.file.model.name.clone(),

@@ -1,30 +1,24 @@
 //! `[integrator]`: method, step, Newton and adaptive-step options completed with the core's
-//! defaults (or those of a granular medium, see [`super::ballast`]) and checked by the core's
+//! defaults (or those a subsystem's section proposes, see [`super::sections`]) and checked by the core's
 //! one validator ([`mbs_core::SimOptions::validate`]), whose error is located at the key.
 
 use super::Compiler;
-use super::ballast::GRANULAR_AUTO_STEP;
 use crate::error::ModelError;
 use crate::schema::IntegratorSection;
 use crate::source::ElemPath;
-use mbs_core::{AdaptiveOptions, Method, NewtonOptions, SimOptions};
+use mbs_core::{AdaptiveOptions, NewtonOptions, SimOptions};
 
 impl Compiler<'_> {
     // the file's options, completed and checked
     pub(super) fn sim_options(&self) -> Result<SimOptions, ModelError> {
         let d = SimOptions::default();
         let s: &IntegratorSection = &self.file.integrator;
-        let granular = self.granular();
-        let method = s.method.unwrap_or(if granular {
-            Method::VelocityVerlet
-        } else {
-            d.method
-        });
-        let auto_step = match s.auto_step {
-            None if granular && method.is_explicit() && s.step.is_none() => {
-                Some(GRANULAR_AUTO_STEP)
-            }
-            other => other,
+        // a section's defaults (a granular medium runs explicit at half its stable step)
+        let proposed = self.integrator_defaults();
+        let method = s.method.unwrap_or(proposed.map_or(d.method, |p| p.method));
+        let auto_step = match (s.auto_step, proposed) {
+            (None, Some(p)) if method.is_explicit() && s.step.is_none() => p.auto_step,
+            (given, _) => given,
         };
         let options = SimOptions {
             method,

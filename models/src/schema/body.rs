@@ -1,6 +1,5 @@
 //! `[[bodies]]`: the rigid bodies of the main system.
 
-use mbs_core::SurfaceRole;
 use serde::{Deserialize, Serialize};
 
 /// `[[bodies]]`: a rigid body of the main system.
@@ -19,8 +18,9 @@ pub struct BodyDef {
     /// Contact outline in the body frame: vertices `[u, w]` (m), counter-clockwise, simple.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outline: Option<Vec<[f64; 2]>>,
-    /// How a subsystem treats contacts with the outline: `"external"` (default),
-    /// `"vertical_wall"` or `"horizontal_wall"`. Needs an `outline`.
+    /// What kind of surface the outline is, by a tag that a registered subsystem knows (the
+    /// Ballast subsystem's: `"external"`, its default, `"vertical_wall"` or
+    /// `"horizontal_wall"`). Needs an `outline`; without it the subsystems take their default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub contact: Option<SurfaceRole>,
+    pub contact: Option<String>,
 }

@@ -33,10 +33,11 @@ pub struct ModelFile {
     /// URDF files whose links and joints become bodies and joints of this model.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub urdf: Vec<UrdfInclude>,
-    /// The Ballast subsystem's section, kept raw: it is validated by the ballast subsystem, not
-    /// here (see [`crate::RawSection`]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ballast: Option<toml::Table>,
+    /// The sections that subsystems own (`[ballast]`), by key, kept raw: each is compiled by
+    /// its subsystem's registered [`crate::SectionCompiler`], not here. Read from the file
+    /// for the keys the load's registry knows, written back after the other sections.
+    #[serde(skip)]
+    pub sections: std::collections::BTreeMap<String, toml::Table>,
 }
 
 /// `[model]`: name, plane and gravity.

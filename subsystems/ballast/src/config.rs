@@ -7,7 +7,59 @@
 //! at `w = 0`. The infill is centred at `u = 0`.
 
 use crate::law::{PairConstants, automatic_constants};
+use mbs_core::SurfaceTag;
 use serde::{Deserialize, Serialize};
+
+/// The kinds of main-system surface the medium touches, each with its own contact constants
+/// (the `[ballast.contact]` tables); a body's outline names its kind by the surface tag of
+/// the model file's `contact` key.
+///
+/// Serialized as the core's former enum was (variant index in this order), so contact
+/// records keep their bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceRole {
+    /// An external object such as a sleeper or a tamping tine (`contact = "external"`).
+    #[default]
+    External,
+    /// A vertical wall, the side of a box (`"vertical_wall"`).
+    VerticalWall,
+    /// A horizontal wall, the bottom of a box or a base (`"horizontal_wall"`).
+    HorizontalWall,
+}
+
+impl SurfaceRole {
+    /// Every role, with its tag.
+    pub const ALL: [(SurfaceRole, &'static str); 3] = [
+        (SurfaceRole::External, "external"),
+        (SurfaceRole::VerticalWall, "vertical_wall"),
+        (SurfaceRole::HorizontalWall, "horizontal_wall"),
+    ];
+
+    /// The tags the Ballast subsystem knows, in the order of [`SurfaceRole::ALL`].
+    pub const TAGS: [&'static str; 3] = ["external", "vertical_wall", "horizontal_wall"];
+
+    /// The role a surface tag names, if the medium knows it; an empty tag (a model file's
+    /// outline without `contact`) is the default, external.
+    pub fn from_tag(tag: &SurfaceTag) -> Option<SurfaceRole> {
+        if tag.as_str().is_empty() {
+            return Some(SurfaceRole::External);
+        }
+        Self::ALL
+            .iter()
+            .find(|(_, name)| *name == tag.as_str())
+            .map(|(role, _)| *role)
+    }
+
+    /// The surface tag of this role.
+    pub fn tag(self) -> SurfaceTag {
+        let name = Self::ALL
+            .iter()
+            .find(|(role, _)| *role == self)
+            .map_or("external", |(_, name)| name);
+        SurfaceTag::new(name)
+    }
+}
 
 /// Why ballast parameters are invalid; each variant names the parameter.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -448,8 +500,8 @@ impl BallastParams {
     }
 
     /// The constants of a pair type (walls and external bodies default to particle–particle).
-    pub fn pair(&self, role: Option<mbs_core::SurfaceRole>) -> &PairConfig {
-        use mbs_core::SurfaceRole::*;
+    pub fn pair(&self, role: Option<SurfaceRole>) -> &PairConfig {
+        use SurfaceRole::*;
         let c = &self.contact;
         match role {
             None => &c.particle,

@@ -6,9 +6,10 @@
 //! prescribed, so the Ballast subsystem treats them as walls of infinite mass.
 
 use crate::config::BallastParams;
+use crate::config::SurfaceRole;
 use mbs_core::{
     Body, BodyId, ContactSurface, Drive, DriveId, Elementary, ElementaryAxis, Joint, Motion,
-    NamedDrive, Polygon, SurfaceRole, Vec2,
+    NamedDrive, Polygon, Vec2,
 };
 
 /// Names of the three box bodies.
@@ -93,7 +94,10 @@ pub fn hard_box(params: &BallastParams, first_body: usize, first_drive: usize) -
             mass: 0.0,
             inertia: 0.0,
             com: Vec2::zeros(),
-            surface: Some(ContactSurface { outline, role }),
+            surface: Some(ContactSurface {
+                outline,
+                tag: role.tag(),
+            }),
         });
         joints.push(Joint {
             name: format!("{}.joint", BOX_BODIES[k]),

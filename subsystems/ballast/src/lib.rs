@@ -18,10 +18,12 @@ pub mod metrics;
 pub mod narrow;
 pub mod picture;
 pub mod scenes;
+pub mod section;
 pub mod shape;
 pub mod stages;
 
 pub use ballast::{Ballast, PhaseTimes};
 pub use config::BallastParams;
 pub use error::BallastError;
+pub use section::{BallastSection, BallastSetup};
 pub use shape::{Shape, ShapeKind};

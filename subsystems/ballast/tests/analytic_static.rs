@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use mbs_ballast::config::PairConfig;
+use mbs_ballast::config::{PairConfig, SurfaceRole};
 use mbs_core::*;
 
 const G: f64 = 9.81;
@@ -120,7 +120,7 @@ fn each_surface_role_carries_a_disk_with_its_own_contact_constants() {
             SurfaceRole::External => p.contact.external = own,
         }
         let mut floor = floor_body(1.0);
-        floor.surface.as_mut().unwrap().role = role;
+        floor.surface.as_mut().unwrap().tag = role.tag();
         let disk = disk_above_the_floor();
         let mut sim = scene_over(
             Some(floor),

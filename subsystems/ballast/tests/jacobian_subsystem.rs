@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use mbs_ballast::ballast::Ballast;
-use mbs_ballast::config::PairConfig;
+use mbs_ballast::config::{PairConfig, SurfaceRole};
 use mbs_core::*;
 use std::sync::Arc;
 
@@ -40,7 +40,7 @@ fn slab_model() -> Arc<Model> {
                 com: Vec2::zeros(),
                 surface: Some(ContactSurface {
                     outline,
-                    role: SurfaceRole::External,
+                    tag: SurfaceRole::External.tag(),
                 }),
             }],
             joints: vec![Joint {

@@ -327,7 +327,7 @@ fn the_box_walls_follow_width_height_thickness_and_shift() {
     for (body, (name, role, lo, hi)) in parts.bodies.iter().zip(expected) {
         assert_eq!(body.name, name);
         let surface = body.surface.as_ref().unwrap();
-        assert_eq!(surface.role, role, "{name}");
+        assert_eq!(surface.tag, role.tag(), "{name}");
         let v = surface.outline.vertices();
         assert_eq!(v.len(), 4, "{name}");
         assert!(

@@ -3,11 +3,12 @@
 
 use super::Ballast;
 use crate::buffers::clear_with_room;
+use crate::config::SurfaceRole;
 use crate::contact::{ContactForces, Geometry};
 use crate::law::PairConstants;
 use crate::narrow::{ContactPoint, NO_FEATURE};
 use crate::shape::{Shape, ShapeKind};
-use mbs_core::{Pose2, SurfaceRole};
+use mbs_core::Pose2;
 use serde::{Deserialize, Serialize};
 
 /// What a contact's second body is.

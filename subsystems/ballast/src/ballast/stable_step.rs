@@ -2,7 +2,7 @@
 //! pair type on the lightest particle.
 
 use super::Ballast;
-use mbs_core::SurfaceRole;
+use crate::config::SurfaceRole;
 
 impl Ballast {
     /// The frequency (rad/s) that sets the explicit stable step (None without particles),

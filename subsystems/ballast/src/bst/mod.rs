@@ -1,4 +1,4 @@
-//! Geometry statistics of particles: the `.bst` file (PHYSICS.md §2.1; the manual's "Geometry of
+//! Geometry statistics of particles: the `.bst` file (docs/physics.md §2.1; the manual's "Geometry of
 //! particles" dialog, §14.3.2.2.1).
 //!
 //! A `.bst` file is a TOML document. It lists **fractions** by vertex count, each with a relative

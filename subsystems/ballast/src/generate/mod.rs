@@ -1,5 +1,5 @@
 //! Particles drawn from geometry statistics, and the report of what was realized
-//! (PHYSICS.md §2.1).
+//! (docs/physics.md §2.1).
 //!
 //! # What the statistics mean
 //!
@@ -14,7 +14,7 @@
 //!   horizontal and vertical sizes differ (a disk's bounding box is square), so the diameter is
 //!   never a silent compromise.
 //!
-//! # How one polygon is drawn (the **(choice)** of PHYSICS.md §2.1, refined)
+//! # How one polygon is drawn (the **(choice)** of docs/physics.md §2.1, refined)
 //!
 //! 1. **Star polygon.** With `n` vertices, strength `s = irregularity / (1 + irregularity)`
 //!    (so `s` is in `[0, 1)` for any irregularity `>= 0`; irregularity 1 gives `s = 1/2`) and

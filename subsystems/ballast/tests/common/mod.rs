@@ -109,7 +109,7 @@ pub fn floor_body(half: f64) -> Body {
                 Vec2::new(-half, 0.0),
             ])
             .unwrap(),
-            role: SurfaceRole::HorizontalWall,
+            tag: SurfaceRole::HorizontalWall.tag(),
         }),
     }
 }

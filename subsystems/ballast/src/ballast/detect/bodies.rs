@@ -7,9 +7,10 @@ use crate::ballast::contacts::{self, BodyRef, Contact, ContactKey, PairType, bod
 use crate::ballast::particles::pose_of;
 use crate::broad_phase::Aabb;
 use crate::buffers::push_with_room;
+use crate::config::SurfaceRole;
 use crate::narrow::{self, ContactPoint, Side};
 use crate::shape::Shape;
-use mbs_core::{Contactable, CoreError, Pose2, SurfaceRole, Vec2};
+use mbs_core::{Contactable, CoreError, Pose2, Vec2};
 
 /// The outlines of the main-system bodies in their centre-of-mass frames, with their roles and
 /// masses: built once from the view (workspace).
@@ -60,9 +61,18 @@ impl BodyOutlines {
                 subsystem: "ballast".into(),
                 message: format!("outline of main-system body {}: {e}", b.body.0),
             })?;
+            let role = SurfaceRole::from_tag(&b.tag).ok_or_else(|| CoreError::Subsystem {
+                subsystem: "ballast".into(),
+                message: format!(
+                    "main-system body {} has a \"{}\" surface, which the medium does not know (known: {})",
+                    b.body.0,
+                    b.tag,
+                    SurfaceRole::TAGS.join(", ")
+                ),
+            })?;
             self.shapes.push(shape);
-            self.roles.push(b.role);
-            self.mass.push(b.mass);
+            self.roles.push(role);
+            self.mass.push((!b.prescribed).then_some(b.mass));
         }
         Ok(())
     }

@@ -1,6 +1,7 @@
-//! The `[ballast]` section: the Ballast subsystem's parameters (a `.blt` document) and its
-//! geometry statistics (a `.bst` document), with errors located in whichever file holds the
-//! key.
+//! The `[ballast]` section of a model file, compiled by the Ballast subsystem's own
+//! [`BallastSection`] (registered with the model loader, which knows no subsystem): the
+//! subsystem's parameters (a `.blt` document) and its geometry statistics (a `.bst`
+//! document), with errors located in whichever file holds the key.
 //!
 //! ```toml
 //! [ballast]
@@ -12,15 +13,93 @@
 //! ```
 //!
 //! Without `parameters` every key is inline. The box (three bodies `box.left`, `box.right`,
-//! `box.bottom`, moved by the compaction drives) is added to the main system.
+//! `box.bottom`, moved by the compaction drives) is added to the main system. A model with a
+//! `[ballast]` section runs velocity Verlet at half its stable step unless its
+//! `[integrator]` section says otherwise (the implicit methods reject many steps at impacts
+//! and were two to three times slower at the same accuracy: docs/integrator-study.md).
 
-use crate::error::ModelError;
-use crate::source::{ElemPath, Source};
-use mbs_ballast::bst::GeometryStats;
-use mbs_ballast::config::ConfigError;
-use mbs_ballast::{Ballast, BallastError, BallastParams};
+use crate::bst::GeometryStats;
+use crate::config::{ConfigError, SurfaceRole};
+use crate::hard_box::{BOX_BODIES, hard_box};
+use crate::{Ballast, BallastError, BallastParams};
+use mbs_core::{Method, Subsystem};
+use mbs_models::{
+    CompiledSection, ElemPath, IntegratorDefaults, MainParts, ModelError, RawSection,
+    SectionCompiler, Source,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// Safety factor of the automatic explicit step of a model with a `[ballast]` section that
+/// gives neither `step` nor `auto_step` (dimensionless; docs/integrator-study.md).
+pub const GRANULAR_AUTO_STEP: f64 = 0.5;
+
+/// The compiler of the `[ballast]` section, to register with the model loader
+/// ([`mbs_models::SectionRegistry::with`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BallastSection;
+
+impl SectionCompiler for BallastSection {
+    fn key(&self) -> &'static str {
+        "ballast"
+    }
+
+    fn surface_tags(&self) -> &'static [&'static str] {
+        &SurfaceRole::TAGS
+    }
+
+    fn compile(&self, raw: RawSection, dir: &Path) -> Result<Arc<dyn CompiledSection>, ModelError> {
+        let mut setup = resolve(raw.source(), &raw.table, dir)?;
+        setup.raw = Some(raw);
+        Ok(Arc::new(setup))
+    }
+}
+
+impl CompiledSection for BallastSetup {
+    fn key(&self) -> &'static str {
+        "ballast"
+    }
+
+    fn reserved_bodies(&self) -> &'static [&'static str] {
+        &BOX_BODIES
+    }
+
+    fn main_parts(&self, nbody: usize, ndrive: usize) -> MainParts {
+        let bx = hard_box(&self.params, nbody, ndrive);
+        MainParts {
+            bodies: bx.bodies,
+            joints: bx.joints,
+            drives: bx.drives,
+        }
+    }
+
+    fn integrator_defaults(&self) -> Option<IntegratorDefaults> {
+        Some(IntegratorDefaults {
+            method: Method::VelocityVerlet,
+            auto_step: Some(GRANULAR_AUTO_STEP),
+        })
+    }
+
+    fn subsystem(&self) -> Result<Box<dyn Subsystem>, ModelError> {
+        Ok(Box::new(self.medium().map_err(|e| self.located(e))?))
+    }
+
+    fn empty_subsystem(&self) -> Result<Box<dyn Subsystem>, ModelError> {
+        Ok(Box::new(self.empty().map_err(|e| self.located(e))?))
+    }
+
+    fn summary(&self) -> String {
+        BallastSetup::summary(self)
+    }
+
+    fn expanded(&self) -> Option<toml::Table> {
+        let mut p = self.params.clone();
+        p.version = None;
+        p.geometry_file = None;
+        p.geometry = Some(self.stats.clone());
+        toml::Table::try_from(&p).ok()
+    }
+}
 
 /// The Ballast subsystem of a model, resolved and validated.
 #[derive(Clone, Debug)]
@@ -33,12 +112,33 @@ pub struct BallastSetup {
     pub parameters_file: Option<PathBuf>,
     /// The `.bst` file the statistics came from, if any.
     pub geometry_file: Option<PathBuf>,
+    // the section as written, to locate the errors of building the medium
+    raw: Option<RawSection>,
 }
 
 impl BallastSetup {
+    // an error of building the medium, located at the section (the infill's when too many
+    // particles are asked for)
+    fn located(&self, e: BallastError) -> ModelError {
+        let at = match (&self.raw, &e) {
+            (Some(raw), BallastError::InfillTooSmall { .. }) => raw.locate("infill"),
+            (Some(raw), _) => raw.locate(""),
+            (None, _) => mbs_models::Location {
+                file: Arc::from(Path::new("")),
+                line: 1,
+                column: 1,
+                path: "ballast".into(),
+            },
+        };
+        ModelError::InvalidValue {
+            at,
+            message: e.to_string(),
+        }
+    }
+
     /// A medium generated and placed from the parameters (the state at t = 0).
     pub fn medium(&self) -> Result<Ballast, BallastError> {
-        mbs_ballast::ballast::medium(self.params.clone(), &self.stats)
+        crate::ballast::medium(self.params.clone(), &self.stats)
     }
 
     /// An empty subsystem with these parameters, to restore a snapshot into.
@@ -93,9 +193,9 @@ impl BallastSetup {
         }
         for (name, role) in [
             ("particle", None),
-            ("vertical wall", Some(mbs_core::SurfaceRole::VerticalWall)),
-            ("bottom", Some(mbs_core::SurfaceRole::HorizontalWall)),
-            ("external", Some(mbs_core::SurfaceRole::External)),
+            ("vertical wall", Some(SurfaceRole::VerticalWall)),
+            ("bottom", Some(SurfaceRole::HorizontalWall)),
+            ("external", Some(SurfaceRole::External)),
         ] {
             let c = p.pair(role);
             let law = match (c.k_c(), c.stiffness) {
@@ -208,7 +308,7 @@ fn merge(base: &mut toml::Table, overlay: &toml::Table) {
 
 /// Resolves the `[ballast]` section of a model (`section`), whose file is `model` in
 /// directory `dir`.
-pub(crate) fn resolve(
+pub fn resolve(
     model: &Arc<Source>,
     section: &toml::Table,
     dir: &Path,
@@ -267,12 +367,7 @@ pub(crate) fn resolve(
             src.serde_error(e.path(), e.inner(), &prefix)
         })?;
     params.validate().map_err(|e| {
-        let ConfigError::Invalid { path, message } = &e else {
-            return ModelError::InvalidValue {
-                at: model.locate(&root),
-                message: e.to_string(),
-            };
-        };
+        let ConfigError::Invalid { path, message } = &e;
         let keys = split_path(path);
         let (src, p) = origin.locate(&keys);
         ModelError::InvalidValue {
@@ -322,5 +417,6 @@ pub(crate) fn resolve(
         stats,
         parameters_file: blt.map(|(_, _, f)| f),
         geometry_file,
+        raw: None,
     })
 }

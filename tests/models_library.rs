@@ -1,12 +1,27 @@
-//! Every model in `models/library` loads and steps with its subsystems.
+//! Every model in `models/library` loads and steps with its subsystems (the sections the
+//! command registers), and the model-file crate's complete example does too.
 
-use mbs_core::Simulation;
-use mbs_models::{LoadOptions, LoadedModel, ModelError};
+use mbs_ballast::BallastSetup;
+use mbs_core::{ForceInput, Model, Port, Simulation};
+use mbs_models::{LoadOptions, LoadedModel, ModelError, ModelFile};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn library() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("library")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/library")
+}
+
+// the loader's options with the sections the command registers
+fn options() -> LoadOptions {
+    LoadOptions {
+        sections: ballast_cli::commands::sections(),
+        ..Default::default()
+    }
+}
+
+// loads a library model as the command does
+fn load(path: &Path) -> Result<LoadedModel, ModelError> {
+    mbs_models::load_with(path, &options())
 }
 
 /// Steps of a model without a granular medium.
@@ -75,7 +90,7 @@ fn contact_acted(m: &LoadedModel, sim: &Simulation) -> bool {
 // meet and push each other before `CONTACT_BY`; the run stays finite and moving
 fn step_medium(m: &LoadedModel) {
     let name = m.source_path.display();
-    let setup = m.ballast_setup().expect("a [ballast] section");
+    let setup = m.section::<BallastSetup>().expect("a [ballast] section");
     let mut sim = simulation(m);
     let start = heights(m, &sim);
     assert_eq!(
@@ -127,7 +142,7 @@ fn build_plugin() -> Result<PathBuf, String> {
     let target = profile_dir.parent().ok_or("no target directory")?;
     let nested = target.join("nested-plugins");
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
     let mut cmd = Command::new(cargo);
     cmd.args([
         "build",
@@ -196,8 +211,8 @@ fn every_library_model_loads_and_steps() {
         {
             continue; // needs the plugin library: see the next test
         }
-        let m = mbs_models::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        if m.ballast_setup().is_some() {
+        let m = load(&path).unwrap_or_else(|e| panic!("{e}"));
+        if m.section::<BallastSetup>().is_some() {
             step_medium(&m);
             media += 1;
         } else {
@@ -225,6 +240,7 @@ fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
     };
     let options = LoadOptions {
         plugin_dirs: vec![dir],
+        ..options()
     };
     let m = mbs_models::load_with(&path, &options).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(m.model.nq(), 1);
@@ -254,6 +270,7 @@ fn plugin_problems_point_at_the_key_at_fault() {
     };
     let options = LoadOptions {
         plugin_dirs: vec![dir],
+        ..options()
     };
     let path = library().join("hysteretic-plugin.toml");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -300,7 +317,7 @@ fn plugin_problems_point_at_the_key_at_fault() {
 #[test]
 fn the_pendulum_swings_the_right_way() {
     // released at +2 rad, gravity pulls the angle back towards zero
-    let m = mbs_models::load(&library().join("pendulum.toml")).unwrap();
+    let m = load(&library().join("pendulum.toml")).unwrap();
     let mut sim = simulation(&m);
     for _ in 0..100 {
         sim.step().unwrap();
@@ -311,7 +328,7 @@ fn the_pendulum_swings_the_right_way() {
 
 #[test]
 fn the_sleeper_settles_by_its_weight_over_the_two_springs() {
-    let m = mbs_models::load(&library().join("sleeper-on-springs.toml")).unwrap();
+    let m = load(&library().join("sleeper-on-springs.toml")).unwrap();
     let mut sim = simulation(&m);
     // 0.5 s is many damped periods of the 58 Hz bounce
     sim.run_until(0.5, &mut ()).unwrap();
@@ -326,10 +343,11 @@ fn the_sleeper_settles_by_its_weight_over_the_two_springs() {
 
 #[test]
 fn the_complete_example_of_the_crate_docs_loads_and_steps() {
-    // the example between the first "```toml" and "```" of src/lib.rs, read as a model file
+    // the example between the first "```toml" and "```" of models/src/lib.rs, read as a model file
     // next to planar-arm.urdf
     let docs =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/src/lib.rs"))
+            .unwrap();
     let mut text = String::new();
     let mut inside = false;
     for line in docs.lines() {
@@ -349,11 +367,87 @@ fn the_complete_example_of_the_crate_docs_loads_and_steps() {
     let options = match build_plugin() {
         Ok(dir) => LoadOptions {
             plugin_dirs: vec![dir],
+            ..options()
         },
         Err(why) => panic!("the example plugin must build: {why}"),
     };
     let m = mbs_models::load_str(&text, &path, &options).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(m.model.nq(), 2 + 2); // x and phi, and the arm's two joints
-    assert!(m.ballast.is_some());
+    assert!(m.section::<BallastSetup>().is_some());
     step_medium(&m);
+}
+
+// the forces of an element at a sample configuration: elements are compared by what they do
+fn sample_forces(m: &Model) -> Vec<(String, String, Vec<Port>, Vec<f64>)> {
+    m.forces
+        .iter()
+        .map(|slot| {
+            let n: usize = slot.ports.iter().map(Port::size).sum();
+            let x: Vec<f64> = (0..n).map(|i| 0.1 + 0.37 * i as f64).collect();
+            let xd: Vec<f64> = (0..n).map(|i| -0.2 + 0.11 * i as f64).collect();
+            let state = vec![0.0; slot.element.n_state()];
+            let mut f = vec![0.0; n];
+            slot.element
+                .eval(
+                    &ForceInput {
+                        t: 0.3,
+                        x: &x,
+                        xd: &xd,
+                        state: &state,
+                    },
+                    &mut f,
+                )
+                .unwrap();
+            (
+                slot.name.clone(),
+                slot.element.kind().to_string(),
+                slot.ports.clone(),
+                f,
+            )
+        })
+        .collect()
+}
+
+fn assert_same_model(a: &Model, b: &Model, what: &str) {
+    assert_eq!(a.name, b.name, "{what}: name");
+    assert_eq!(a.plane, b.plane, "{what}: plane");
+    assert_eq!(a.gravity, b.gravity, "{what}: gravity");
+    assert_eq!(a.bodies, b.bodies, "{what}: bodies");
+    assert_eq!(a.joints, b.joints, "{what}: joints");
+    assert_eq!(a.dofs, b.dofs, "{what}: dofs");
+    assert_eq!(a.drives, b.drives, "{what}: drives");
+    assert_eq!(sample_forces(a), sample_forces(b), "{what}: forces");
+}
+
+fn roundtrip(file: &ModelFile, path: &Path) -> mbs_models::LoadedModel {
+    let text = file.to_toml_string().expect("the file serializes");
+    mbs_models::load_str(&text, path, &options())
+        .unwrap_or_else(|e| panic!("{e}\n--- written:\n{text}"))
+}
+
+#[test]
+fn library_models_survive_write_and_reload() {
+    for entry in std::fs::read_dir(library()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml")
+            || path
+                .file_name()
+                .is_some_and(|n| n == "hysteretic-plugin.toml")
+        {
+            continue;
+        }
+        let first = load(&path).unwrap();
+        // as written (URDF includes kept: the same directory resolves them)
+        let second = roundtrip(&first.file, &path);
+        assert_same_model(&first.model, &second.model, &path.display().to_string());
+        assert_eq!(first.options, second.options, "{}: options", path.display());
+        assert_eq!(first.file, second.file);
+        assert_eq!(first.output, second.output);
+        // expanded: self-contained, loads from anywhere
+        let elsewhere = std::env::temp_dir().join("mbs-models-roundtrip.toml");
+        let third = roundtrip(&first.expanded_file(), &elsewhere);
+        assert_same_model(&first.model, &third.model, &path.display().to_string());
+        assert_eq!(first.options, third.options, "{}: options", path.display());
+        assert!(third.file.urdf.is_empty());
+    }
 }

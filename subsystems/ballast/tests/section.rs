@@ -1,12 +1,14 @@
-//! The `[ballast]` section: resolution of `.blt` and `.bst` files, located errors, the box
-//! bodies, and the write-back of effective parameters.
+//! The `[ballast]` section, compiled by the Ballast subsystem's registered section compiler:
+//! resolution of `.blt` and `.bst` files, located errors, the box bodies, the integrator
+//! defaults of a granular medium, and the write-back of effective parameters.
 
-use mbs_models::LoadOptions;
+use mbs_ballast::{BallastSection, BallastSetup};
+use mbs_models::{LoadOptions, SectionRegistry};
 use std::path::{Path, PathBuf};
 
 const SECTION: &str = r#"
 [ballast]
-geometry_file = "../../../library/test1.bst"
+geometry_file = "../../../../../models/library/test1.bst"
 seed = 7
 [ballast.box]
 width = 1.0
@@ -22,7 +24,7 @@ friction = 0.5
 "#;
 
 fn dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ballast")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/section")
 }
 
 fn model(section: &str) -> String {
@@ -30,7 +32,11 @@ fn model(section: &str) -> String {
 }
 
 fn load(text: &str) -> Result<mbs_models::LoadedModel, mbs_models::ModelError> {
-    mbs_models::load_str(text, &dir().join("box.toml"), &LoadOptions::default())
+    let options = LoadOptions {
+        sections: SectionRegistry::new().with(BallastSection),
+        ..Default::default()
+    };
+    mbs_models::load_str(text, &dir().join("box.toml"), &options)
 }
 
 #[test]
@@ -38,16 +44,18 @@ fn inline_section_adds_the_three_box_bodies_and_builds_a_medium() {
     let m = load(&model(SECTION)).unwrap();
     let names: Vec<&str> = m.model.bodies.iter().map(|b| b.name.as_str()).collect();
     assert_eq!(names, ["box.left", "box.right", "box.bottom"]);
-    let setup = m.ballast_setup().unwrap();
+    let setup = m.section::<BallastSetup>().unwrap();
     assert_eq!(setup.params.infill.count, 12);
     assert_eq!(setup.stats.fractions[0].vertices, 5);
     let sim = m.simulation().unwrap();
     assert_eq!(sim.state().q.len(), 3 * 12);
     // the raw section is kept and written back
     let text = m.file.to_toml_string().unwrap();
-    let again =
-        mbs_models::load_str(&text, &dir().join("box.toml"), &LoadOptions::default()).unwrap();
-    assert_eq!(again.ballast_setup().unwrap().params, setup.params);
+    let again = load(&text).unwrap();
+    assert_eq!(
+        again.section::<BallastSetup>().unwrap().params,
+        setup.params
+    );
 }
 
 #[test]
@@ -79,7 +87,10 @@ fn invalid_value_is_located_at_its_key() {
 
 #[test]
 fn missing_geometry_is_an_error_at_the_section() {
-    let text = model(&SECTION.replace("geometry_file = \"../../../library/test1.bst\"\n", ""));
+    let text = model(&SECTION.replace(
+        "geometry_file = \"../../../../../models/library/test1.bst\"\n",
+        "",
+    ));
     let e = load(&text).unwrap_err().to_string();
     assert!(
         e.contains("box.toml:5:1: ballast") && e.contains("geometry_file"),
@@ -115,7 +126,7 @@ fn parameters_from_a_blt_file_are_overridden_by_the_model_and_errors_name_their_
         "[ballast]\nparameters = \"params.blt\"\nseed = 9\n[ballast.infill]\ncount = 5\nwidth = 0.9\n",
     );
     let m = load(&text).unwrap();
-    let p = &m.ballast_setup().unwrap().params;
+    let p = &m.section::<BallastSetup>().unwrap().params;
     assert_eq!((p.seed, p.infill.count, p.box_.width), (9, 5, 1.0));
     // an error in a key that only the .blt file holds names that file and line
     std::fs::write(&blt, blt_text.replace("height = 1.0", "height = -1.0")).unwrap();
@@ -127,14 +138,14 @@ fn parameters_from_a_blt_file_are_overridden_by_the_model_and_errors_name_their_
 #[test]
 fn exported_blt_loads_back_to_the_same_medium() {
     let m = load(&model(SECTION)).unwrap();
-    let blt = m.ballast_setup().unwrap().blt_string().unwrap();
+    let blt = m.section::<BallastSetup>().unwrap().blt_string().unwrap();
     let path = dir().join("exported.blt");
     std::fs::write(&path, &blt).unwrap();
     let m2 = load(&model("[ballast]\nparameters = \"exported.blt\"\n")).unwrap();
     std::fs::remove_file(&path).ok();
     assert_eq!(
-        m.ballast_setup().unwrap().params.infill,
-        m2.ballast_setup().unwrap().params.infill
+        m.section::<BallastSetup>().unwrap().params.infill,
+        m2.section::<BallastSetup>().unwrap().params.infill
     );
     let (a, b) = (m.simulation().unwrap(), m2.simulation().unwrap());
     assert_eq!(
@@ -150,7 +161,11 @@ fn a_body_named_like_a_box_body_is_rejected() {
         "version = 1\n[model]\nname = \"b\"\n[[bodies]]\nname = \"box.left\"\nmass = 1.0\ninertia = 1.0\n[[joints]]\nname = \"j\"\nbody = \"box.left\"\nchain = [{{ tc = \"u\", value = 0.0 }}]\n{SECTION}"
     );
     let e = load(&text).unwrap_err().to_string();
-    assert!(e.contains(":5:") && e.contains("box body"), "{e}");
+    assert!(
+        e.contains(":5:")
+            && e.contains("\"box.left\" is the name of a body of the [ballast] section"),
+        "{e}"
+    );
 }
 
 #[test]
