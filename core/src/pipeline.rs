@@ -4,7 +4,7 @@
 //! | stage | `(inputs) => (outputs)` |
 //! |---|---|
 //! | `prepare_all` | `(q, v) =>` kinematics of every subsystem |
-//! | `detect_all` | `(q, v) =>` the frozen contact set (once per step) |
+//! | `detect_all` | `(q, v) =>` the frozen contact set (once per attempt at a step) |
 //! | `forces` | `(q, v) => f`, reactions into the body loads, main system last |
 //! | `accelerations` | `(q, v) => a = M^-1 f` (explicit methods, one pass where possible) |
 //! | `jacobian` | `(q, v) =>` the factorized `c_m M + c_r R + c_k K` |

@@ -88,9 +88,9 @@ impl Simulation {
         }
     }
 
-    /// The subsystem of a handle, mutably, for changes that keep its coordinates (parameters,
-    /// selections). Changes of its dofs go through [`Simulation::edit`]; a changed topology
-    /// version is picked up at the next step.
+    /// The subsystem of a handle, mutably, for changes that keep its coordinates and its
+    /// topology (parameters, selections, diagnostics). A change of its dofs or topology goes
+    /// through [`Simulation::edit`], which keeps the state and the subsystem in step.
     ///
     /// # Panics
     /// As [`Simulation::get`].

@@ -10,7 +10,7 @@
 //!    Jacobian c_m M + c_r R + c_k K => solve => (q, v)` until the correction is below the
 //!    tolerance; on failure the step is halved and retried.
 //! 5. `accept`: `(q, v) => state`, history shift, subsystem `end_step` (contact histories,
-//!    particle creation), non-finite check before anything is committed.
+//!    feeding), non-finite check before anything is committed.
 //! 6. `observe`: observers read the state and may stop the run ([`Simulation::run_until`]).
 //!
 //! Explicit methods reuse 3, the force part of 4, and 5-6.

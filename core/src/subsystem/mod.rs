@@ -53,8 +53,10 @@ pub trait Subsystem: Any + Send {
         Ok(())
     }
 
-    /// Once per step, at the predicted configuration: broad and narrow phase. The contact set
-    /// is then frozen for the step.
+    /// Once per attempt at a step, at the configuration the method evaluates first (the
+    /// predictor of the implicit methods, the current state of symplectic Euler, the drift of
+    /// velocity Verlet, which also detects at the start of its first step): broad and narrow
+    /// phase. The contact set is then frozen for the attempt; a halved step detects again.
     fn detect(
         &mut self,
         _ctx: &StepContext,

@@ -1,6 +1,6 @@
 //! Particle and outline shapes with their contact precomputation (docs/physics.md §2.1, §3.1).
 //!
-//! A [`Shape`] is immutable and shared by index. Polygon vertices are stored counter-clockwise
+//! A [`Shape`] is immutable once made; each particle has its own. Polygon vertices are stored counter-clockwise
 //! in the shape's own frame; for generated particles that frame has its origin at the centroid.
 //! Per vertex `i` it keeps the data of the sensitivity-area method: `rho_i` (vertex), `n_i`
 //! (outward unit normal of edge `i`) and `b_i` (unit outward bisector of the corner at `i`),

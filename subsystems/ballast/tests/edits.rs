@@ -14,19 +14,6 @@ use mbs_ballast::metrics;
 use mbs_core::*;
 use std::sync::Arc;
 
-const PENTAGONS: &str = r#"
-version = 1
-convex = true
-irregularity = 0.3
-[[fractions]]
-vertices = 5
-ratio = 1.0
-density = 2600.0
-horizontal_sizes = [0.012, 0.018]
-vertical_sizes = [0.012, 0.018]
-rates = [[1.0, 0.0], [0.0, 1.0]]
-"#;
-
 // a box 0.2 m wide with 50 pentagons falling into it
 fn box_params() -> BallastParams {
     let mut p = params(PairConfig::automatic(200.0, 0.4, 0.5));

@@ -10,19 +10,6 @@ use mbs_ballast::stages;
 use mbs_core::*;
 use std::sync::Arc;
 
-const PENTAGONS: &str = r#"
-version = 1
-convex = true
-irregularity = 0.3
-[[fractions]]
-vertices = 5
-ratio = 1.0
-density = 2600.0
-horizontal_sizes = [0.012, 0.018]
-vertical_sizes = [0.012, 0.018]
-rates = [[1.0, 0.0], [0.0, 1.0]]
-"#;
-
 fn fill_params(count: usize) -> BallastParams {
     let mut p = params(PairConfig::automatic(200.0, 0.4, 0.5));
     p.box_ = BoxConfig {

@@ -77,6 +77,7 @@ pub struct Contact {
 }
 
 /// The stable id of main-system body `index` in contact keys.
+#[inline]
 pub(super) fn body_uid(index: u32) -> u64 {
     u64::MAX - index as u64
 }
@@ -147,6 +148,7 @@ impl ContactSet {
 impl Ballast {
     // the constants of a pair type for bodies of masses m_v and m_e (kg; None: a main-system
     // body of unknown mass)
+    #[inline]
     fn constants(&self, pair: PairType, m_v: Option<f64>, m_e: Option<f64>) -> PairConstants {
         let m_eff = match (m_v, m_e) {
             (Some(a), Some(b)) => a * b / (a + b),
@@ -161,6 +163,7 @@ impl Ballast {
     }
 
     // the stable id of a body of a contact
+    #[inline]
     fn uid(&self, b: BodyRef) -> u64 {
         match b {
             BodyRef::Particle(i) => self.particles.info[i as usize].id,
@@ -169,6 +172,7 @@ impl Ballast {
     }
 
     // the mass of a body of a contact (None: a main-system body of unknown mass)
+    #[inline]
     fn mass_of(&self, b: BodyRef) -> Option<f64> {
         match b {
             BodyRef::Particle(i) => Some(self.particles.mass[i as usize]),
@@ -177,6 +181,7 @@ impl Ballast {
     }
 
     /// The persistent identity of a contact of this medium (its history's key).
+    #[inline]
     pub fn contact_key(&self, c: &Contact) -> ContactKey {
         ContactKey {
             vertex_body: self.uid(c.v),
@@ -195,6 +200,7 @@ impl Ballast {
 
 /// The feature data of a narrow-phase point between the vertex body of shape `vs` and the
 /// edge body of shape `es` (at `e_pose`), in the two bodies' frames.
+#[inline]
 pub(super) fn geometry(vs: &Shape, es: &Shape, cp: &ContactPoint, e_pose: &Pose2) -> Geometry {
     match (vs.kind, es.kind) {
         (ShapeKind::Polygon, ShapeKind::Polygon) => {

@@ -1,8 +1,9 @@
 //! The Ballast subsystem: particles as free bodies, their contacts with each other and with
 //! main-system bodies, gravity, feeding and the ground layer.
 //!
-//! Data per particle is split as in Box2D: hot arrays read by every evaluation (shape index,
-//! mass, inertia), and cold data (stable id, fraction, birth time). The particle coordinates
+//! Data per particle is split as in Box2D: a 16-byte hot record read by every pass (bounding
+//! radius, whether it is a disk, whether it feels gravity) beside the shapes, masses and
+//! inertias, and cold data (stable id, fraction, birth time). The particle coordinates
 //! `(u, w, phi)` live in the global state vector, 3 per particle, in particle order.
 //!
 //! The [`Ballast`] is built from parts grouped by lifetime, as MuJoCo keeps `mjModel` apart

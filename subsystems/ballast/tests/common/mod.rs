@@ -184,3 +184,17 @@ pub fn options(method: Method, h: f64) -> SimOptions {
         ..Default::default()
     }
 }
+
+/// Geometry statistics of convex pentagons of 12 and 18 mm (2,600 kg/m^3), for small fills.
+pub const PENTAGONS: &str = r#"
+version = 1
+convex = true
+irregularity = 0.3
+[[fractions]]
+vertices = 5
+ratio = 1.0
+density = 2600.0
+horizontal_sizes = [0.012, 0.018]
+vertical_sizes = [0.012, 0.018]
+rates = [[1.0, 0.0], [0.0, 1.0]]
+"#;
