@@ -24,51 +24,66 @@ pub(crate) fn zero(x: &mut [f64]) {
 // and the loop ran at half the serial speed per element).
 const CHUNK: usize = PARALLEL_MIN / 4;
 
+// x[i] = f(start + i) over a chunk; true when every x[i] is finite (always inlined: the loop
+// is the caller's, with `f` inlined into it)
+#[inline(always)]
+fn map_chunk(f: &impl Fn(usize) -> f64, start: usize, x: &mut [f64]) -> bool {
+    let mut finite = true;
+    for (k, x) in x.iter_mut().enumerate() {
+        *x = f(start + k);
+        finite &= x.is_finite();
+    }
+    finite
+}
+
 // x[i] = f(i), elementwise, on all threads for long vectors; true when every x[i] is finite
 // (checked in the same pass, which spares the step another read of the vector)
+#[inline]
 pub(crate) fn par_map(x: &mut [f64], f: impl Fn(usize) -> f64 + Sync) -> bool {
     use rayon::prelude::*;
-    let chunk = |start: usize, x: &mut [f64]| {
-        let mut finite = true;
-        for (k, x) in x.iter_mut().enumerate() {
-            *x = f(start + k);
-            finite &= x.is_finite();
-        }
-        finite
-    };
     if x.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
         x.par_chunks_mut(CHUNK)
             .enumerate()
-            .map(|(k, x)| chunk(k * CHUNK, x))
+            .map(|(k, x)| map_chunk(&f, k * CHUNK, x))
             .reduce(|| true, |a, b| a & b)
     } else {
-        chunk(0, x)
+        map_chunk(&f, 0, x)
     }
+}
+
+// (vn[i], qn[i]) = f(start + i) over a chunk; true when every value is finite (always
+// inlined, as `map_chunk`)
+#[inline(always)]
+fn update_chunk(
+    f: &impl Fn(usize, &mut f64, &mut f64),
+    start: usize,
+    vn: &mut [f64],
+    qn: &mut [f64],
+) -> bool {
+    let mut finite = true;
+    for (k, (v, q)) in vn.iter_mut().zip(qn.iter_mut()).enumerate() {
+        f(start + k, v, q);
+        finite &= v.is_finite() & q.is_finite();
+    }
+    finite
 }
 
 // (vn[i], qn[i]) = f(i), elementwise, on all threads for long vectors; true when every
 // vn[i] and qn[i] is finite
+#[inline]
 pub(crate) fn par_update(
     vn: &mut [f64],
     qn: &mut [f64],
     f: impl Fn(usize, &mut f64, &mut f64) + Sync,
 ) -> bool {
     use rayon::prelude::*;
-    let chunk = |start: usize, vn: &mut [f64], qn: &mut [f64]| {
-        let mut finite = true;
-        for (k, (v, q)) in vn.iter_mut().zip(qn.iter_mut()).enumerate() {
-            f(start + k, v, q);
-            finite &= v.is_finite() & q.is_finite();
-        }
-        finite
-    };
     if vn.len() >= PARALLEL_MIN && rayon::current_num_threads() > 1 {
         vn.par_chunks_mut(CHUNK)
             .zip(qn.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(k, (vn, qn))| chunk(k * CHUNK, vn, qn))
+            .map(|(k, (vn, qn))| update_chunk(&f, k * CHUNK, vn, qn))
             .reduce(|| true, |a, b| a & b)
     } else {
-        chunk(0, vn, qn)
+        update_chunk(&f, 0, vn, qn)
     }
 }
