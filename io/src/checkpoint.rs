@@ -71,6 +71,13 @@ pub fn read_if_present(path: &Path) -> Result<Option<Checkpoint>, IoError> {
 
 /// Decodes the bytes of a checkpoint; the error says what is wrong with them.
 pub fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, String> {
+    if bytes.starts_with(mbs_core::state::STATE_MAGIC) {
+        return Err(
+            "a checkpoint of an earlier version of this program (a bare state, without the \
+             running stage's record): run the stage again"
+                .into(),
+        );
+    }
     if bytes.len() < 12 || &bytes[..8] != CHECKPOINT_MAGIC {
         return Err("not a checkpoint (bad magic bytes)".into());
     }
@@ -84,4 +91,21 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, String> {
         .map_err(|e| format!("corrupt stage record: {e}"))?;
     let state = State::from_bytes(rest).map_err(|e| e.to_string())?;
     Ok(Checkpoint { state, stage })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bare_state_of_an_earlier_version_is_refused_saying_so() {
+        let mut old = mbs_core::state::STATE_MAGIC.to_vec();
+        old.extend_from_slice(&1u32.to_le_bytes());
+        let e = from_bytes(&old).unwrap_err();
+        assert!(e.contains("earlier version of this program"), "{e}");
+        assert_eq!(
+            from_bytes(b"not a file at all").unwrap_err(),
+            "not a checkpoint (bad magic bytes)"
+        );
+    }
 }
