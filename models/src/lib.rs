@@ -267,6 +267,7 @@ pub use compile::{load, load_str, load_with, parse_str};
 pub use error::{Location, ModelError};
 pub use loaded::{
     BodySummary, DofSummary, LoadOptions, LoadedModel, ModelSummary, OutputOptions, RawSection,
+    RestoreError,
 };
 pub use schema::{
     AdaptiveSection, Attach, Axis, BodyDampingDef, BodyDef, BodyForceDef, ChainElement, DriveDef,

@@ -21,6 +21,25 @@ pub struct LoadOptions {
     pub sections: SectionRegistry,
 }
 
+/// Why a saved state cannot continue under a loaded model.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RestoreError {
+    /// The model's subsystems cannot be built.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The state is not one of this model (another layout, another subsystem, another
+    /// format).
+    #[error("the state does not fit the model {}", model.display())]
+    State {
+        /// The model file.
+        model: PathBuf,
+        /// What does not fit.
+        #[source]
+        source: mbs_core::CoreError,
+    },
+}
+
 /// What the time series records, resolved against the model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputOptions {
@@ -181,11 +200,11 @@ impl LoadedModel {
 
     /// The simulation of a checkpoint's state under this model and its options (subsystems
     /// built empty, then restored from the state's snapshots).
-    pub fn restore(&self, state: mbs_core::State) -> Result<mbs_core::Simulation, ModelError> {
+    pub fn restore(&self, state: mbs_core::State) -> Result<mbs_core::Simulation, RestoreError> {
         mbs_core::Simulation::restore(self.model.clone(), self.options, self.subsystems()?, state)
-            .map_err(|e| ModelError::InvalidValue {
-                at: self.integrator_location(),
-                message: e.to_string(),
+            .map_err(|source| RestoreError::State {
+                model: self.source_path.clone(),
+                source,
             })
     }
 

@@ -3,6 +3,7 @@
 use super::{Failure, end_time, input, load, stage_failure, write_summary};
 use crate::cli::FillArgs;
 use crate::progress::Progress;
+use anyhow::Context;
 use mbs_ballast::picture::medium_picture;
 use mbs_ballast::stages::{Fill, FillReport};
 use mbs_io::checkpoint;
@@ -72,7 +73,11 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         false => None,
     };
     let mut sim = match &resumed {
-        Some(c) => input(loaded.restore(c.state.clone()))?,
+        Some(c) => input(
+            loaded
+                .restore(c.state.clone())
+                .with_context(|| format!("resuming from {}", checkpoint_path.display())),
+        )?,
         None => input(loaded.simulation())?,
     };
     let mut stage =

@@ -23,9 +23,14 @@ impl Simulation {
     /// The step the next attempt will try (s): the current one, bounded by the nominal step
     /// or by the adaptive step's largest.
     pub fn planned_step(&self) -> f64 {
+        self.planned_from(self.nominal_step())
+    }
+
+    // the planned step for a nominal step already known
+    fn planned_from(&self, nominal: f64) -> f64 {
         match self.options.adaptive {
             Some(ad) => self.state.h.min(ad.max_step),
-            None => self.state.h.min(self.nominal_step()),
+            None => self.state.h.min(nominal),
         }
     }
 
@@ -34,7 +39,7 @@ impl Simulation {
         self.setup();
         let method = self.options.method;
         let nominal = self.nominal_step();
-        let planned = self.planned_step();
+        let planned = self.planned_from(nominal);
         let limited = h_max < planned;
         let mut h = planned.min(h_max);
         if !(h > 0.0) {

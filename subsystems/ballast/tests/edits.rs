@@ -145,7 +145,7 @@ fn restored(model: Arc<Model>, bytes: &[u8]) -> Simulation {
 
 #[test]
 fn a_sleeper_placed_on_a_filling_medium_settles_on_it_and_checkpoints_around_the_edit_agree() {
-    let (t_edit, t_end) = (0.2, 0.35);
+    let (t_edit, t_end) = (0.2, 0.5);
     // uninterrupted: fill, edit, go on
     let mut whole = filling();
     whole.run_until(t_edit, &mut ()).unwrap();
@@ -162,18 +162,26 @@ fn a_sleeper_placed_on_a_filling_medium_settles_on_it_and_checkpoints_around_the
     let sleeper = whole.model().body_id("sleeper").unwrap();
     let w = whole.state().q[1];
     let top = metrics::structure(b, whole.coords(1).q, -0.1, 0.1).top_level;
-    eprintln!("sleeper centre at {w} m over a medium whose top is at {top} m");
+    eprintln!(
+        "sleeper centre at {w} m over a medium whose top is at {top} m, moving at {} m/s",
+        whole.state().v[1]
+    );
     // its centre is 15 mm above its bottom: it rests on the grains, within a grain of the top
     assert!(
         w - 0.015 > top - 0.02,
         "the sleeper sank into the medium: w = {w} m"
     );
     let reaction = b.body_reactions(whole.model().bodies.len())[sleeper.0];
+    eprintln!("the medium pushes it up with {:?} N", reaction.force);
+    // 0.3 s after it was placed it has come to rest on the grains, which carry its weight
+    let weight = 9.0 * 9.81;
     assert!(
-        reaction.force.y > 0.3 * 9.0 * 9.81,
-        "the medium carries the sleeper: {:?}",
+        (reaction.force.y - weight).abs() < 0.05 * weight,
+        "the medium carries the sleeper's {weight} N: {:?}",
         reaction.force
     );
+    let speed = whole.state().v[1].abs();
+    assert!(speed < 2e-3, "the sleeper still moves at {speed} m/s");
 
     // a checkpoint before the edit, restored under the box alone and edited the same way
     let mut from_before = restored(small_model, &before);
