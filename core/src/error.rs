@@ -81,6 +81,10 @@ pub enum CoreError {
     /// Bad options.
     #[error("invalid option `{}`", .0.option())]
     Options(#[from] OptionsError),
+    /// A schedule edit names a drive or force element the model does not have, or a
+    /// schedule does not fit the model.
+    #[error("schedule: {0}")]
+    Schedule(String),
     /// A handle of another simulation.
     #[error("the handle names subsystem {index}, which is not a {type_name} in this simulation")]
     Handle {

@@ -15,6 +15,7 @@
 //! dof `k` at a point `p` is `(a_k, 0)` for a translation and `(perp(p - o_k), 1)` for a rotation
 //! about the origin `o_k` it acts at: the serial-chain formulas of robotics, in the plane.
 
+use crate::drive::DriveValue;
 use crate::math::{Vec2, Vec3, cross_sv, perp, rotate};
 use crate::model::{BodyId, ElementaryAxis, Model, ModelBuildError, Motion};
 
@@ -75,12 +76,24 @@ pub struct BodyKinematics {
     pub columns: Vec<(usize, Vec3)>,
 }
 
-/// Computes the kinematics of every body (tree order) at `(q, v, t)`; `out` is resized.
+/// Computes the kinematics of every body (tree order) at `(q, v, t)`, every drive evaluated
+/// at the model time `t`; `out` is resized.
 pub fn compute(model: &Model, q: &[f64], v: &[f64], t: f64, out: &mut Vec<BodyKinematics>) {
+    let drives: Vec<DriveValue> = model.drives.iter().map(|d| d.drive.eval(t)).collect();
+    compute_with_drives(model, q, v, &drives, out);
+}
+
+/// Computes the kinematics of every body (tree order) at `(q, v)` with the drives at the
+/// values `drives` (one per [`Model::drives`], e.g. from a [`crate::schedule::Schedule`]);
+/// `out` is resized.
+pub fn compute_with_drives(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+    drives: &[DriveValue],
+    out: &mut Vec<BodyKinematics>,
+) {
     out.resize_with(model.bodies.len(), Default::default);
-    // drive values are evaluated once per call
-    let drives: Vec<crate::drive::DriveValue> =
-        model.drives.iter().map(|d| d.drive.eval(t)).collect();
     for (bi, joint) in model.joints.iter().enumerate() {
         // start from the parent's frame (or the base)
         let (mut o, mut theta, mut vo, mut omega, mut ao, mut alpha, mut path) = match joint.parent

@@ -30,6 +30,7 @@ pub mod options;
 mod parallel;
 pub mod pipeline;
 pub mod rng;
+pub mod schedule;
 pub mod simulation;
 pub mod state;
 pub mod subsystem;
@@ -50,6 +51,7 @@ pub use model::{
 pub use observer::{Flow, ObserverError, StepObserver, Stop};
 pub use options::{AdaptiveOptions, JacobianUpdate, NewtonOptions, OptionsError, SimOptions};
 pub use rng::Rng;
+pub use schedule::{DriveClock, ForceSwitch, Schedule};
 pub use simulation::{EditCoords, Ending, Handle, RunOutcome, Simulation};
 pub use state::State;
 pub use subsystem::{

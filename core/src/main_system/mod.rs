@@ -16,6 +16,7 @@ use crate::force::{ForceInput, Port};
 use crate::kinematics::{self, BodyKinematics};
 use crate::math::{Vec2, Wrench2};
 use crate::model::{BodyId, Model};
+use crate::schedule::{ForceSwitch, Schedule};
 use crate::subsystem::ContactBody;
 
 mod subsystem;
@@ -42,6 +43,8 @@ pub struct MainSystem {
     rbuf: Vec<f64>,
     dense: Vec<f64>,
     t: f64,
+    /// the clock of each drive and the switch of each force element
+    schedule: Schedule,
 }
 
 impl MainSystem {
@@ -97,7 +100,9 @@ impl MainSystem {
             rbuf: Vec::new(),
             dense: Vec::new(),
             t: 0.0,
+            schedule: Schedule::default(),
         };
+        sys.schedule = Schedule::plain(&sys.model);
         let (q, v) = sys.initial();
         sys.update_kinematics(&q, &v, 0.0);
         sys
@@ -114,7 +119,36 @@ impl MainSystem {
             )));
         }
         self.force_state[..n].copy_from_slice(&old.force_state);
+        self.schedule = old.schedule.extended(&old.model, &self.model);
         Ok(())
+    }
+
+    /// The clock of every drive and the switch of every force element.
+    pub fn schedule(&self) -> &Schedule {
+        &self.schedule
+    }
+
+    /// Replaces the schedule (one entry per drive and per force element of the model).
+    pub fn set_schedule(&mut self, schedule: Schedule) -> Result<(), CoreError> {
+        if !schedule.fits(&self.model) {
+            return Err(CoreError::Schedule(format!(
+                "a schedule of {} drives and {} force elements does not fit the model's {} and {}",
+                schedule.drives.len(),
+                schedule.forces.len(),
+                self.model.drives.len(),
+                self.model.forces.len()
+            )));
+        }
+        self.schedule = schedule;
+        Ok(())
+    }
+
+    // the time force element `i` sees at model time `t`, or `None` when it is switched off
+    pub(crate) fn element_time(&self, i: usize, t: f64) -> Option<f64> {
+        match self.schedule.forces[i] {
+            ForceSwitch::On { origin } => Some(t - origin),
+            ForceSwitch::Off => None,
+        }
     }
 
     /// The model.
@@ -159,7 +193,8 @@ impl MainSystem {
     /// `(q, v, t) => (poses, twists, Jacobians, M)`.
     pub fn update_kinematics(&mut self, q: &[f64], v: &[f64], t: f64) {
         self.t = t;
-        kinematics::compute(&self.model, q, v, t, &mut self.kin);
+        let drives = self.schedule.drive_values(&self.model, t);
+        kinematics::compute_with_drives(&self.model, q, v, &drives, &mut self.kin);
         for c in &mut self.contact {
             let k = &self.kin[c.body.0];
             c.frame = k.frame;
@@ -198,11 +233,14 @@ impl MainSystem {
         let (mut x, mut xd) = (Vec::new(), Vec::new());
         let mut e = 0.0;
         for (i, slot) in self.model.forces.iter().enumerate() {
+            let Some(t) = self.element_time(i, self.t) else {
+                continue;
+            };
             ports_into(&self.kin, &slot.ports, q, v, &mut x, &mut xd);
             let s0 = self.state_offset[i];
             let ns = slot.element.n_state();
             let inp = ForceInput {
-                t: self.t,
+                t,
                 x: &x,
                 xd: &xd,
                 state: &self.force_state[s0..s0 + ns],

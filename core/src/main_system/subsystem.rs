@@ -8,6 +8,7 @@ use crate::force::{ForceInput, Port};
 use crate::kinematics;
 use crate::math::{Vec2, Vec3, Wrench2};
 use crate::model::DofKind;
+use crate::schedule::Schedule;
 use crate::subsystem::{
     BodyLoads, ContactBody, Contactable, Coords, StepContext, Subsystem, SubsystemSnapshot,
 };
@@ -88,13 +89,16 @@ impl Subsystem for MainSystem {
         self.element_wrench.resize(nb, Wrench2::ZERO);
         let model = self.model.clone();
         for (i, slot) in model.forces.iter().enumerate() {
+            let Some(t) = self.element_time(i, ctx.t) else {
+                continue;
+            };
             self.gather_ports(i, x.q, x.v);
             self.fbuf.clear();
             self.fbuf.resize(self.xbuf.len(), 0.0);
             let s0 = self.state_offset[i];
             let ns = slot.element.n_state();
             let inp = ForceInput {
-                t: ctx.t,
+                t,
                 x: &self.xbuf,
                 xd: &self.xdbuf,
                 state: &self.force_state[s0..s0 + ns],
@@ -161,6 +165,9 @@ impl Subsystem for MainSystem {
         }
         let model = self.model.clone();
         for (i, slot) in model.forces.iter().enumerate() {
+            let Some(t) = self.element_time(i, ctx.t) else {
+                continue;
+            };
             self.gather_ports(i, x.q, x.v);
             let n = self.xbuf.len();
             self.kbuf.clear();
@@ -170,7 +177,7 @@ impl Subsystem for MainSystem {
             let s0 = self.state_offset[i];
             let ns = slot.element.n_state();
             let inp = ForceInput {
-                t: ctx.t,
+                t,
                 x: &self.xbuf,
                 xd: &self.xdbuf,
                 state: &self.force_state[s0..s0 + ns],
@@ -273,11 +280,14 @@ impl Subsystem for MainSystem {
             if ns == 0 {
                 continue;
             }
+            let Some(t) = self.element_time(i, ctx.t) else {
+                continue;
+            };
             self.gather_ports(i, x.q, x.v);
             let s0 = self.state_offset[i];
             let old = self.force_state[s0..s0 + ns].to_vec();
             let inp = ForceInput {
-                t: ctx.t,
+                t,
                 x: &self.xbuf,
                 xd: &self.xdbuf,
                 state: &old,
@@ -300,23 +310,32 @@ impl Subsystem for MainSystem {
             .sum()
     }
 
+    // v2: the force-element states and the schedule; v1 (before schedules): the states alone,
+    // with every clock running from zero
     fn save(&self) -> SubsystemSnapshot {
         SubsystemSnapshot {
             kind: "main".into(),
-            version: 1,
-            payload: postcard::to_stdvec(&self.force_state).expect("serializing f64s"),
+            version: 2,
+            payload: postcard::to_stdvec(&(&self.force_state, &self.schedule))
+                .expect("serializing f64s and a schedule"),
         }
     }
 
     fn restore(&mut self, snap: &SubsystemSnapshot) -> Result<(), CoreError> {
-        if snap.kind != "main" || snap.version != 1 {
-            return Err(CoreError::Restore(format!(
-                "expected a main-system snapshot v1, found \"{}\" v{}",
-                snap.kind, snap.version
-            )));
-        }
-        let s: Vec<f64> = postcard::from_bytes(&snap.payload)
-            .map_err(|e| CoreError::Restore(format!("main-system payload: {e}")))?;
+        let corrupt = |e: postcard::Error| CoreError::Restore(format!("main-system payload: {e}"));
+        let (s, schedule): (Vec<f64>, Schedule) = match (snap.kind.as_str(), snap.version) {
+            ("main", 1) => (
+                postcard::from_bytes(&snap.payload).map_err(corrupt)?,
+                Schedule::plain(&self.model),
+            ),
+            ("main", 2) => postcard::from_bytes(&snap.payload).map_err(corrupt)?,
+            _ => {
+                return Err(CoreError::Restore(format!(
+                    "expected a main-system snapshot v1 or v2, found \"{}\" v{}",
+                    snap.kind, snap.version
+                )));
+            }
+        };
         if s.len() != self.force_state.len() {
             return Err(CoreError::Restore(format!(
                 "the model's force elements have {} state values, the snapshot {}",
@@ -325,6 +344,6 @@ impl Subsystem for MainSystem {
             )));
         }
         self.force_state = s;
-        Ok(())
+        self.set_schedule(schedule)
     }
 }

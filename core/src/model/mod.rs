@@ -100,6 +100,16 @@ impl Model {
         self.dofs.iter().position(|d| d.name == name).map(DofId)
     }
 
+    /// Looks a drive up by name.
+    pub fn drive_id(&self, name: &str) -> Option<DriveId> {
+        self.drives.iter().position(|d| d.name == name).map(DriveId)
+    }
+
+    /// Looks a force element up by name: its index in [`Model::forces`].
+    pub fn force_index(&self, name: &str) -> Option<usize> {
+        self.forces.iter().position(|f| f.name == name)
+    }
+
     /// True when the body's motion has no degree of freedom (fixed or fully driven).
     pub fn is_prescribed(&self, body: BodyId) -> bool {
         let mut b = Some(body);

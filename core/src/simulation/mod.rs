@@ -22,6 +22,7 @@
 mod edit;
 mod handles;
 mod run;
+mod schedule;
 
 pub use edit::EditCoords;
 pub use handles::Handle;
