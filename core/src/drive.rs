@@ -61,6 +61,26 @@ pub enum Drive {
         /// Value after `end`.
         to: f64,
     },
+    /// A vibration switched on at `t = 0`: `amplitude e(t) sin(2 pi frequency t + phase)` on
+    /// `[0, stop]`, where the envelope `e` rises from 0 to 1 over the first `ramp` seconds
+    /// and falls back to 0 over the last `ramp` seconds by the quintic smoothstep (`e = 1`
+    /// without a ramp). Before 0 and after `stop` the drive holds its value there, with zero
+    /// rate: without a ramp the rate jumps by `amplitude 2 pi frequency` at 0.
+    Vibration {
+        /// Amplitude (unit).
+        amplitude: f64,
+        /// Frequency (Hz), positive.
+        frequency: f64,
+        /// Phase (rad).
+        #[serde(default)]
+        phase: f64,
+        /// Duration of the ramp-in and of the ramp-out (s); 0: none.
+        #[serde(default)]
+        ramp: f64,
+        /// End of the vibration (s); none: it never ends.
+        #[serde(default)]
+        stop: Option<f64>,
+    },
     /// Piecewise-linear interpolation of `(t, value)` points with increasing `t`; constant
     /// beyond the first and last point.
     Table {
@@ -172,6 +192,37 @@ impl Drive {
                 }
                 Ok(())
             }
+            Drive::Vibration {
+                amplitude,
+                frequency,
+                phase,
+                ramp,
+                stop,
+            } => {
+                finite(*amplitude, "amplitude")?;
+                finite(*frequency, "frequency")?;
+                finite(*phase, "phase")?;
+                finite(*ramp, "ramp")?;
+                if !(*frequency > 0.0) {
+                    return Err(DriveError::NegativeFrequency(*frequency));
+                }
+                if *ramp < 0.0 {
+                    return Err(DriveError::EmptyInterval {
+                        start: 0.0,
+                        end: *ramp,
+                    });
+                }
+                if let Some(stop) = stop {
+                    finite(*stop, "stop")?;
+                    if !(*stop > 0.0) {
+                        return Err(DriveError::EmptyInterval {
+                            start: 0.0,
+                            end: *stop,
+                        });
+                    }
+                }
+                Ok(())
+            }
             Drive::Table { points } => {
                 if points.is_empty() {
                     return Err(DriveError::EmptyTable);
@@ -271,6 +322,13 @@ impl Drive {
                     accel: a * ddh / (d * d),
                 }
             }
+            Drive::Vibration {
+                amplitude,
+                frequency,
+                phase,
+                ramp,
+                stop,
+            } => vibration(*amplitude, *frequency, *phase, *ramp, *stop, t),
             Drive::Table { points } => {
                 let n = points.len();
                 if t < points[0][0] || n == 1 {
@@ -306,6 +364,58 @@ impl Drive {
                 acc
             }
         }
+    }
+}
+
+// the quintic smoothstep and its first two derivatives at `s` in [0, 1]
+fn smoothstep(s: f64) -> (f64, f64, f64) {
+    let (s2, s3) = (s * s, s * s * s);
+    (
+        s3 * (10.0 - 15.0 * s + 6.0 * s2),
+        30.0 * s2 * (1.0 - s) * (1.0 - s),
+        60.0 * s * (1.0 - s) * (1.0 - 2.0 * s),
+    )
+}
+
+// `Drive::Vibration` at `t`: the sine times the envelope, by the product rule; held outside
+// [0, stop]
+fn vibration(
+    amplitude: f64,
+    frequency: f64,
+    phase: f64,
+    ramp: f64,
+    stop: Option<f64>,
+    t: f64,
+) -> DriveValue {
+    let end = stop.unwrap_or(f64::INFINITY);
+    let held = |at: f64| DriveValue {
+        value: vibration(amplitude, frequency, phase, ramp, stop, at).value,
+        rate: 0.0,
+        accel: 0.0,
+    };
+    if t < 0.0 {
+        return held(0.0);
+    }
+    if t > end {
+        return held(end);
+    }
+    // envelope: rise over [0, ramp], fall over [end - ramp, end]
+    let (mut e, mut de, mut dde) = (1.0, 0.0, 0.0);
+    if ramp > 0.0 && t < ramp {
+        let (h, dh, ddh) = smoothstep(t / ramp);
+        (e, de, dde) = (h, dh / ramp, ddh / (ramp * ramp));
+    }
+    if ramp > 0.0 && t > end - ramp {
+        let (h, dh, ddh) = smoothstep((end - t) / ramp);
+        let (f, df, ddf) = (h, -dh / ramp, ddh / (ramp * ramp));
+        (e, de, dde) = (e * f, de * f + e * df, dde * f + 2.0 * de * df + e * ddf);
+    }
+    let w = 2.0 * std::f64::consts::PI * frequency;
+    let (s, c) = (w * t + phase).sin_cos();
+    DriveValue {
+        value: amplitude * e * s,
+        rate: amplitude * (de * s + e * w * c),
+        accel: amplitude * (dde * s + 2.0 * de * w * c - e * w * w * s),
     }
 }
 
@@ -365,6 +475,42 @@ mod tests {
                 check_derivatives(d, t);
             }
         }
+    }
+
+    #[test]
+    fn a_ramped_vibration_has_analytic_derivatives_and_starts_and_ends_at_rest() {
+        let d = Drive::Vibration {
+            amplitude: 0.002,
+            frequency: 20.0,
+            phase: 0.0,
+            ramp: 0.15,
+            stop: Some(1.0),
+        };
+        d.validate().unwrap();
+        // in the ramp-in, the plateau, the ramp-out
+        for t in [0.03, 0.11, 0.5, 0.77, 0.9, 0.97] {
+            check_derivatives(&d, t);
+        }
+        for t in [0.0, 1.0, 1.5] {
+            let v = d.eval(t);
+            assert!(v.value.abs() < 1e-15 && v.rate.abs() < 1e-12, "{t}: {v:?}");
+        }
+        assert_relative_eq!(d.eval(0.5125).value, 0.002, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn an_unramped_vibration_starts_with_the_velocity_jump_a_omega() {
+        let d = Drive::Vibration {
+            amplitude: 0.002,
+            frequency: 20.0,
+            phase: 0.0,
+            ramp: 0.0,
+            stop: None,
+        };
+        assert_eq!(d.eval(-0.1).rate, 0.0);
+        let jump = d.eval(0.0).rate;
+        assert_relative_eq!(jump, 0.002 * 2.0 * std::f64::consts::PI * 20.0);
+        check_derivatives(&d, 0.3);
     }
 
     #[test]

@@ -429,5 +429,6 @@ fn drive_kind(d: &Drive) -> &'static str {
         Drive::SmoothStep { .. } => "smooth_step",
         Drive::Table { .. } => "table",
         Drive::Sum { .. } => "sum",
+        Drive::Vibration { .. } => "vibration",
     }
 }

@@ -26,10 +26,11 @@ enum DriveTag {
     SmoothStep,
     Table,
     Sum,
+    Vibration,
 }
 
 /// The keys each drive kind takes, besides `name` and `kind`.
-pub(crate) const DRIVE_KEYS: [(&str, &[&str]); 7] = [
+pub(crate) const DRIVE_KEYS: [(&str, &[&str]); 8] = [
     ("constant", &["value"]),
     ("linear", &["offset", "rate"]),
     ("ramp", &["start", "end", "from", "to"]),
@@ -37,6 +38,10 @@ pub(crate) const DRIVE_KEYS: [(&str, &[&str]); 7] = [
     ("smooth_step", &["start", "end", "from", "to"]),
     ("table", &["points"]),
     ("sum", &["terms"]),
+    (
+        "vibration",
+        &["amplitude", "frequency", "phase", "ramp", "stop"],
+    ),
 ];
 
 #[derive(Clone, Serialize, Deserialize)]
@@ -65,6 +70,10 @@ struct FlatDrive {
     frequency: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     phase: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ramp: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stop: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     points: Option<Vec<[f64; 2]>>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -104,6 +113,7 @@ fn drive_from_flat(f: FlatDrive) -> Result<Drive, String> {
         DriveTag::SmoothStep => "smooth_step",
         DriveTag::Table => "table",
         DriveTag::Sum => "sum",
+        DriveTag::Vibration => "vibration",
     };
     let present: Vec<&str> = [
         ("value", f.value.is_some()),
@@ -116,6 +126,8 @@ fn drive_from_flat(f: FlatDrive) -> Result<Drive, String> {
         ("amplitude", f.amplitude.is_some()),
         ("frequency", f.frequency.is_some()),
         ("phase", f.phase.is_some()),
+        ("ramp", f.ramp.is_some()),
+        ("stop", f.stop.is_some()),
         ("points", f.points.is_some()),
         ("terms", f.terms.is_some()),
     ]
@@ -162,6 +174,13 @@ fn drive_from_flat(f: FlatDrive) -> Result<Drive, String> {
             phase: f.phase.unwrap_or(0.0),
             offset: f.offset.unwrap_or(0.0),
         },
+        DriveTag::Vibration => Drive::Vibration {
+            amplitude: need(f.amplitude, "amplitude", "units of the driven value")?,
+            frequency: need(f.frequency, "frequency", "Hz")?,
+            phase: f.phase.unwrap_or(0.0),
+            ramp: f.ramp.unwrap_or(0.0),
+            stop: f.stop,
+        },
         DriveTag::Table => Drive::Table {
             points: f
                 .points
@@ -192,6 +211,8 @@ fn flat_drive(name: Option<String>, d: &Drive) -> FlatDrive {
         amplitude: None,
         frequency: None,
         phase: None,
+        ramp: None,
+        stop: None,
         points: None,
         terms: None,
     };
@@ -235,6 +256,20 @@ fn flat_drive(name: Option<String>, d: &Drive) -> FlatDrive {
             f.frequency = Some(*frequency);
             f.phase = Some(*phase);
             f.offset = Some(*offset);
+        }
+        Drive::Vibration {
+            amplitude,
+            frequency,
+            phase,
+            ramp,
+            stop,
+        } => {
+            f.kind = DriveTag::Vibration;
+            f.amplitude = Some(*amplitude);
+            f.frequency = Some(*frequency);
+            f.phase = Some(*phase);
+            f.ramp = Some(*ramp);
+            f.stop = *stop;
         }
         Drive::Table { points } => {
             f.kind = DriveTag::Table;
