@@ -34,6 +34,23 @@ pub enum IoError {
         #[source]
         source: serde_json::Error,
     },
+    /// A series file is not a CSV series (a header line, then rows of numbers).
+    #[error("{}: {message}", path.display())]
+    Series {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A plot could not be made: nothing to plot, a column that is not there, or drawing or
+    /// encoding failed.
+    #[error("plotting {}: {message}", path.display())]
+    Plot {
+        /// The file: the plot being written, or the series that lacks a column.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
     /// A picture could not be made.
     #[error("{message}")]
     Picture {

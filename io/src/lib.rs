@@ -3,19 +3,24 @@
 //! its final name.
 //!
 //! * [`atomic`]: atomic writes, streamed or whole, and JSON documents;
-//! * [`series`]: CSV time series that a resumed run continues without duplicates;
+//! * [`series`]: CSV time series that a resumed run continues without duplicates, read back
+//!   for plots;
 //! * [`checkpoint`]: checkpoints, the simulation state with the record of the stage that was
 //!   running;
-//! * [`picture`]: PNG pictures of a world window (polygons, disks, colour ramps).
+//! * [`picture`]: PNG pictures of a world window (polygons, disks, colour ramps);
+//! * [`plot`]: PNG line plots of time series (a plot per column of a series, or columns
+//!   against another).
 
 pub mod atomic;
 pub mod checkpoint;
 pub mod error;
 pub mod picture;
+pub mod plot;
 pub mod series;
 
 pub use atomic::{write_atomic, write_atomic_with, write_json};
 pub use checkpoint::{Checkpoint, StageRecord};
 pub use error::IoError;
 pub use picture::{Canvas, Rgb};
+pub use plot::{Curve, PlotSpec, column_label, line_plot_png, plot_series, plot_xy};
 pub use series::Series;

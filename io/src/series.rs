@@ -1,8 +1,10 @@
-//! CSV time series: kept in memory, written atomically, and continued by a resumed run.
+//! CSV time series: kept in memory, written atomically, continued by a resumed run, and read
+//! back (for plots).
 
+use crate::IoError;
 use crate::atomic::write_atomic;
 use std::fs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A CSV time series kept in memory and written atomically on [`Series::flush`].
 #[derive(Debug, Clone)]
@@ -38,6 +40,60 @@ impl Series {
             }
         }
         s
+    }
+
+    /// Reads a series written by this type, strictly: the first line names the columns and
+    /// every further line holds one number per column. A file that cannot be read, or a line
+    /// that is not such a row, is an error naming the file (and the line).
+    pub fn read(path: PathBuf) -> Result<Self, IoError> {
+        let text = fs::read_to_string(&path).map_err(|e| IoError::file("reading", &path, e))?;
+        let mut lines = text.lines();
+        let header: Vec<String> = match lines.next() {
+            Some(h) if !h.trim().is_empty() => h.split(',').map(|c| c.trim().to_string()).collect(),
+            _ => {
+                return Err(IoError::Series {
+                    path,
+                    message: "has no header line naming the columns".into(),
+                });
+            }
+        };
+        let mut s = Self::new(path, header);
+        for (i, line) in lines.enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let bad = |message: String| IoError::Series {
+                path: s.path.clone(),
+                message: format!("line {}: {message}", i + 2),
+            };
+            let row = line
+                .split(',')
+                .map(|x| {
+                    x.trim()
+                        .parse::<f64>()
+                        .map_err(|_| bad(format!("{x:?} is not a number")))
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            if row.len() != s.header.len() {
+                return Err(bad(format!(
+                    "{} values for {} columns",
+                    row.len(),
+                    s.header.len()
+                )));
+            }
+            s.rows.push(row);
+        }
+        Ok(s)
+    }
+
+    /// The column names.
+    pub fn header(&self) -> &[String] {
+        &self.header
+    }
+
+    /// The file the series is written to.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// Keeps the rows for which `keep` is true.
