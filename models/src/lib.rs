@@ -138,6 +138,12 @@
 //! offset = [0.0, 1.0]               # m, root link's frame in the parent's frame
 //! angle_deg = 0.0                   # or angle (rad)
 //!
+//! [[stages]]                        # the stages a run chains, in order (see "Stages")
+//! name = "press"                    # unique; ASCII letters, digits, `-` and `_`
+//! kind = "load"                     # compiled by the registry of stage kinds, not here
+//! # bodies = ["tine"]               # [[bodies]] this stage adds to the main system
+//! duration = 0.5                    # any other key is the kind's
+//!
 //! [ballast]                         # a subsystem's section (here the Ballast subsystem's,
 //!                                   # compiled by mbs-ballast's registered section compiler)
 //! geometry_file = "test1.bst"       # geometry statistics, relative to this file
@@ -196,6 +202,23 @@
 //! in the **body frame** (the frame the joint chain reaches), like `com`. The core's elements
 //! take points relative to the centre of mass; the loader converts (`point - com`). Points on
 //! the base are absolute.
+//!
+//! ## Stages
+//!
+//! `[[stages]]` lists the stages a run chains (a fill, then a compaction, then a sleeper
+//! placed on the settled medium, then a load, ...). This crate reads them generically: each
+//! entry's `name`, `kind` and `bodies`, and every other key kept raw for the compiler of the
+//! stage's kind ([`RawStage`], with [`RawStage::deserialize`] and [`RawStage::locate`] for
+//! located errors); it knows no stage kind.
+//!
+//! A body listed in a stage's `bodies` is held out of the base model ([`LoadedModel::model`],
+//! where a simulation starts) together with its joint and every force element that names it,
+//! directly or through one of its dofs; such an element enters with the latest stage among
+//! the bodies it names. Drives and the parts of the subsystems' sections are in every model.
+//! [`LoadedModel::model_at`] is the model in force during a stage: the base model with the
+//! bodies of that stage and the ones before it, numbered so that it extends the model of the
+//! stage before ([`mbs_core::Model::extends`]). A body joins with its parent or after it, and
+//! is added by one stage only. `[output] dofs` may name dofs of the base model only.
 //!
 //! ## Thickness
 //!
@@ -260,6 +283,7 @@ mod plugin;
 pub mod schema;
 pub mod section;
 pub mod source;
+pub mod stage;
 pub mod urdf;
 mod writer;
 
@@ -267,15 +291,16 @@ pub use compile::{load, load_str, load_with, parse_str};
 pub use error::{Location, ModelError};
 pub use loaded::{
     BodySummary, DofSummary, LoadOptions, LoadedModel, ModelSummary, OutputOptions, RawSection,
-    RestoreError,
+    RestoreError, StageSummary,
 };
 pub use schema::{
     AdaptiveSection, Attach, Axis, BodyDampingDef, BodyDef, BodyForceDef, ChainElement, DriveDef,
     ForceDef, ForceKind, IntegratorSection, JointDef, JointSpringDamperDef, ModelFile,
-    ModelSection, OutputSection, PluginDef, PointSpringDamperDef, UrdfInclude,
+    ModelSection, OutputSection, PluginDef, PointSpringDamperDef, StageDef, UrdfInclude,
 };
 pub use section::{
     CompiledSection, IntegratorDefaults, MainParts, SectionCompiler, SectionRegistry,
 };
 pub use source::{ElemPath, Source};
+pub use stage::RawStage;
 pub use urdf::{ImportOptions, ImportedRobot, UrdfImportError};

@@ -1,10 +1,12 @@
 //! What a load returns: the compiled model and its options, the parsed file, the compiled
-//! sections of the subsystems, the output options and a summary.
+//! sections of the subsystems, the stages and the model in force during each, the output
+//! options and a summary.
 
 use crate::error::{Location, ModelError};
 use crate::schema::ModelFile;
 use crate::section::{CompiledSection, SectionRegistry};
 use crate::source::{ElemPath, Source};
+use crate::stage::RawStage;
 use crate::urdf::ImportedRobot;
 use mbs_core::{BodyId, DofId, DofKind, Drive, Model, SimOptions};
 use std::fmt;
@@ -128,21 +130,7 @@ impl RawSection {
     /// The location of a key inside the section, written like `box.width` or
     /// `fractions[2].ratio` (relative to the section); for semantic errors of the subsystem.
     pub fn locate(&self, path: &str) -> Location {
-        let mut p = self.root();
-        for part in path.split('.').filter(|s| !s.is_empty()) {
-            let mut pieces = part.split('[');
-            if let Some(key) = pieces.next()
-                && !key.is_empty()
-            {
-                p = p.key(key);
-            }
-            for ix in pieces {
-                if let Ok(i) = ix.trim_end_matches(']').parse::<usize>() {
-                    p = p.index(i);
-                }
-            }
-        }
-        self.source.locate(&p)
+        self.source.locate(&self.root().relative(path))
     }
 }
 
@@ -165,6 +153,10 @@ pub struct LoadedModel {
     pub output: OutputOptions,
     /// The model file.
     pub source_path: PathBuf,
+    /// The `[[stages]]` entries, in run order, for the compiler of stage kinds.
+    pub stages: Vec<RawStage>,
+    // the model in force during each stage
+    pub(crate) stage_models: Vec<Arc<Model>>,
 }
 
 impl LoadedModel {
@@ -208,6 +200,44 @@ impl LoadedModel {
             })
     }
 
+    /// The main-system model in force during stage `stage` (an index into
+    /// [`LoadedModel::stages`]): the base model [`LoadedModel::model`] with the bodies of the
+    /// stages `0..=stage`, their joints and the force elements that name them. Each stage's
+    /// model extends the one before it ([`mbs_core::Model::extends`]), so a running
+    /// simulation grows into it ([`mbs_core::Simulation::extend_model`]); a stage that adds no
+    /// bodies shares the model before it.
+    ///
+    /// # Panics
+    ///
+    /// When `stage` is not an index of [`LoadedModel::stages`].
+    pub fn model_at(&self, stage: usize) -> Arc<Model> {
+        self.stage_models[stage].clone()
+    }
+
+    /// The simulation of a checkpoint's state written during stage `stage`, under that stage's
+    /// model ([`LoadedModel::model_at`]) and this model's options; subsystems built empty,
+    /// then restored from the state's snapshots.
+    ///
+    /// # Panics
+    ///
+    /// When `stage` is not an index of [`LoadedModel::stages`].
+    pub fn restore_at(
+        &self,
+        stage: usize,
+        state: mbs_core::State,
+    ) -> Result<mbs_core::Simulation, RestoreError> {
+        mbs_core::Simulation::restore(
+            self.model_at(stage),
+            self.options,
+            self.subsystems()?,
+            state,
+        )
+        .map_err(|source| RestoreError::State {
+            model: self.source_path.clone(),
+            source,
+        })
+    }
+
     fn integrator_location(&self) -> Location {
         Location {
             file: Arc::from(self.source_path.as_path()),
@@ -235,7 +265,8 @@ impl LoadedModel {
         f
     }
 
-    /// A listing of bodies, dofs, drives, forces and options (what `ballast check` prints).
+    /// A listing of the base model's bodies, dofs, drives and forces, the options and the
+    /// stages (what `ballast check` prints).
     pub fn summary(&self) -> ModelSummary {
         let m = &self.model;
         ModelSummary {
@@ -281,6 +312,15 @@ impl LoadedModel {
                 .collect(),
             options: self.options,
             sections: self.sections.iter().map(|s| s.key().to_string()).collect(),
+            stages: self
+                .stages
+                .iter()
+                .map(|s| StageSummary {
+                    name: s.name.clone(),
+                    kind: s.kind.clone(),
+                    bodies: s.bodies.clone(),
+                })
+                .collect(),
         }
     }
 }
@@ -317,6 +357,17 @@ pub struct DofSummary {
     pub initial_rate: f64,
 }
 
+/// One stage in a [`ModelSummary`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageSummary {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: String,
+    /// The bodies it adds to the main system.
+    pub bodies: Vec<String>,
+}
+
 /// What a model contains, for `ballast check`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelSummary {
@@ -340,6 +391,8 @@ pub struct ModelSummary {
     pub options: SimOptions,
     /// The keys of the subsystems' sections the model has.
     pub sections: Vec<String>,
+    /// The stages, in run order (the bodies they add are not among `bodies`).
+    pub stages: Vec<StageSummary>,
 }
 
 impl fmt::Display for ModelSummary {
@@ -413,6 +466,17 @@ impl fmt::Display for ModelSummary {
                 a.tolerance, a.min_step, a.max_step
             )),
         )?;
+        if !self.stages.is_empty() {
+            writeln!(f, "  stages ({}):", self.stages.len())?;
+        }
+        for s in &self.stages {
+            let adds = if s.bodies.is_empty() {
+                String::new()
+            } else {
+                format!(", adds {}", s.bodies.join(", "))
+            };
+            writeln!(f, "    {:<20} {}{adds}", s.name, s.kind)?;
+        }
         for key in &self.sections {
             writeln!(f, "  [{key}] section (checked by its subsystem; see below)")?;
         }

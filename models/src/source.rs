@@ -147,6 +147,24 @@ impl ElemPath {
         self.0.push(Seg::Label(l.into()));
         self
     }
+    /// The path extended by a path written relative to it, like `box.width` or
+    /// `fractions[2].ratio` (an empty path is this one).
+    pub(crate) fn relative(mut self, path: &str) -> Self {
+        for part in path.split('.').filter(|s| !s.is_empty()) {
+            let mut pieces = part.split('[');
+            if let Some(key) = pieces.next()
+                && !key.is_empty()
+            {
+                self = self.key(key);
+            }
+            for ix in pieces {
+                if let Ok(i) = ix.trim_end_matches(']').parse::<usize>() {
+                    self = self.index(i);
+                }
+            }
+        }
+        self
+    }
     /// The path extended by serde's path to an error (keys and indices; enum variants are
     /// not in the file, and the path stops at a segment serde does not know).
     pub(crate) fn serde(mut self, path: &serde_path_to_error::Path) -> Self {
@@ -163,12 +181,13 @@ impl ElemPath {
 }
 
 /// Sections whose elements are shown with their name: `bodies[2] ("sleeper")`.
-const NAMED: [(&str, &str); 5] = [
+const NAMED: [(&str, &str); 6] = [
     ("bodies", "name"),
     ("joints", "name"),
     ("drives", "name"),
     ("forces", "name"),
     ("urdf", "file"),
+    ("stages", "name"),
 ];
 
 /// A TOML document's text (a model file, or a file a section names), its span tree and its

@@ -1,12 +1,16 @@
 //! Writes a [`ModelFile`] as TOML that reads like the hand-written files: sections in the
-//! schema's order, keys in a fixed, natural order (`name` and `kind` first), arrays and chain
-//! elements inline, one chain element per line.
+//! schema's order (the stages after the URDF includes, the subsystems' sections last), keys
+//! in a fixed, natural order (`name` and `kind` first), arrays and chain elements inline, one
+//! chain element per line.
 
 use crate::schema::ModelFile;
 use toml::{Table, Value};
 
 // the order keys are written in; keys not listed follow alphabetically
 const KEY_ORDER: &[&str] = &[
+    // a named element's name and kind lead its table (a stage's before its `bodies`)
+    "name",
+    "kind",
     "version",
     "model",
     "bodies",
@@ -16,6 +20,7 @@ const KEY_ORDER: &[&str] = &[
     "integrator",
     "output",
     "urdf",
+    "stages",
     // chain element kinds lead their inline table
     "tc",
     "rc",
@@ -24,8 +29,6 @@ const KEY_ORDER: &[&str] = &[
     "rv",
     "tt",
     "rt",
-    "name",
-    "kind",
     "file",
     "description",
     "plane",

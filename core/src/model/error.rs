@@ -92,6 +92,26 @@ pub enum ModelBuildError {
         /// Number given.
         found: usize,
     },
+    /// An element of a model has no namesake in the model that should extend it
+    /// ([`super::Model::extended_to`]).
+    #[error("{what} \"{name}\" of the model is missing in the model that should extend it")]
+    MissingInExtension {
+        /// "body", "joint", "dof", "drive" or "force element".
+        what: &'static str,
+        /// Its name.
+        name: String,
+    },
+    /// An element of a model differs from its namesake in the model that should extend it
+    /// ([`super::Model::extended_to`]).
+    #[error("{what} \"{name}\" differs in the model that should extend it: its {field}")]
+    DiffersInExtension {
+        /// "model", "body", "joint", "dof", "drive" or "force element".
+        what: &'static str,
+        /// Its name.
+        name: String,
+        /// What differs, e.g. "mass", "parent", "chain" or "ports".
+        field: &'static str,
+    },
     /// A port is of the wrong kind (a body where a dof is needed, or the reverse).
     #[error(
         "force element \"{element}\": attachment {port} is of the wrong kind (body vs degree of freedom)"

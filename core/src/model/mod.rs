@@ -8,6 +8,7 @@ mod body;
 mod build;
 mod error;
 mod joint;
+mod rebase;
 
 pub use body::{Body, ContactSurface, SurfaceTag};
 pub use build::ModelParts;

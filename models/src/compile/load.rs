@@ -2,11 +2,13 @@
 //! compiled into a [`LoadedModel`] ([`load`], [`load_with`], [`load_str`]).
 
 use super::Compiler;
+use super::stages::{StageCut, dof_bodies, stage_of_bodies};
 use crate::error::{Location, ModelError};
 use crate::loaded::{LoadOptions, LoadedModel, RawSection};
 use crate::schema::ModelFile;
 use crate::section::{CompiledSection, SectionRegistry};
 use crate::source::{ElemPath, Source};
+use crate::stage::RawStage;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -52,6 +54,12 @@ fn parse_source(src: &Source, registry: &SectionRegistry) -> Result<ModelFile, M
     let span = doc.span();
     let mut rest = doc.into_inner();
     let mut raw: toml::Table = toml::from_str(&src.text).map_err(syntax)?;
+    // the stages are read generically, their kinds' keys kept raw
+    rest.remove("stages");
+    let stages = match raw.remove("stages") {
+        Some(v) => crate::schema::read_stages(src, v)?,
+        None => Vec::new(),
+    };
     let mut sections = std::collections::BTreeMap::new();
     for key in registry.keys() {
         rest.remove(key);
@@ -75,6 +83,7 @@ fn parse_source(src: &Source, registry: &SectionRegistry) -> Result<ModelFile, M
         src.serde_error(e.path(), e.inner(), &ElemPath::root())
     })?;
     file.sections = sections;
+    file.stages = stages;
     Ok(file)
 }
 
@@ -99,6 +108,11 @@ fn compile_sections(
 
 /// Loads a model from its text; `path` names it in messages and anchors relative paths (URDF
 /// files, plugin libraries, the files a section names).
+///
+/// A file whose `[[stages]]` add bodies is compiled whole first (its errors are those of the
+/// file without stages), then without them (the base model) and for each other such stage,
+/// with the bodies of the stages up to it; each stage's model is renumbered to extend the one
+/// before it ([`mbs_core::Model::extended_to`]).
 pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<LoadedModel, ModelError> {
     let src = Arc::new(Source::parse(text, path)?);
     let file = parse_source(&src, &options.sections)?;
@@ -108,24 +122,79 @@ pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<Loaded
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or_else(|| PathBuf::from("."));
     let sections = compile_sections(&src, &file, path, &dir, &options.sections)?;
-    let mut c = Compiler {
-        src: &src,
-        file: &file,
-        dir,
-        options,
-        bodies: Vec::new(),
-        joints: Vec::new(),
-        plugins: mbs_plugin_host::PluginRegistry::new(),
-        sections: &sections,
+    let stage_of = stage_of_bodies(&src, &file)?;
+    let dof_body = if stage_of.is_empty() {
+        Default::default()
+    } else {
+        dof_bodies(&file)
     };
-    let (model, sim_options, imported, output) = c.compile()?;
+    let plugins = mbs_plugin_host::PluginRegistry::new();
+    // the model with the bodies of the stages up to `upto` (`None`: the base model)
+    let compile = |upto: Option<usize>| {
+        Compiler {
+            src: &src,
+            file: &file,
+            dir: dir.clone(),
+            options,
+            bodies: Vec::new(),
+            joints: Vec::new(),
+            plugins: &plugins,
+            sections: &sections,
+            stages: StageCut {
+                stage_of: &stage_of,
+                dof_body: &dof_body,
+                upto,
+            },
+        }
+        .compile()
+    };
+    // the whole model first, so that its errors are those of the file without stages (a
+    // name missing in a partial model is listed as unknown among fewer names)
+    let last_adding = file.stages.iter().rposition(|s| !s.bodies.is_empty());
+    let mut whole = match last_adding {
+        Some(k) => Some(compile(Some(k))?.0),
+        None => None,
+    };
+    let (model, sim_options, imported, output) = compile(None)?;
+    let model = Arc::new(model);
+    let stages: Vec<RawStage> = file
+        .stages
+        .iter()
+        .enumerate()
+        .map(|(i, s)| RawStage::new(i, s, src.clone()))
+        .collect();
+    let mut stage_models = Vec::with_capacity(stages.len());
+    let mut current = model.clone();
+    for s in &stages {
+        // a stage that adds no bodies runs under the model before it
+        if !s.bodies.is_empty() {
+            let full = if Some(s.index) == last_adding
+                && let Some(m) = whole.take()
+            {
+                m
+            } else {
+                compile(Some(s.index))?.0
+            };
+            let extended = current.extended_to(&full).map_err(|e| ModelError::Build {
+                at: s.locate(""),
+                message: format!(
+                    "the model of stage \"{}\" does not extend the model before it: {e}",
+                    s.name
+                ),
+            })?;
+            current = Arc::new(extended);
+        }
+        stage_models.push(current.clone());
+    }
     Ok(LoadedModel {
-        model: Arc::new(model),
+        model,
         options: sim_options,
         file,
         imported,
         sections,
         output,
         source_path: path.to_path_buf(),
+        stages,
+        stage_models,
     })
 }

@@ -7,7 +7,8 @@
 //! subsystems' sections add (`sections.rs`), force elements (`forces/`, one file per family of
 //! kinds) and the output (`output.rs`). Names are checked in `names.rs`; errors of the core's
 //! own checks are mapped back to the element that caused them in `build_error.rs`. The entry
-//! points are in `load.rs`.
+//! points are in `load.rs`. A file with `[[stages]]` that add bodies compiles once per such
+//! stage, each time without the bodies of later stages (`stages.rs`).
 
 mod bodies;
 mod build_error;
@@ -19,6 +20,7 @@ mod names;
 mod options;
 mod output;
 mod sections;
+mod stages;
 mod urdf_includes;
 
 pub use load::{load, load_str, load_with, parse_str};
@@ -49,7 +51,9 @@ struct Compiler<'a> {
     bodies: Vec<Entry<BodyDef>>,
     joints: Vec<Entry<JointDef>>,
     // plugin libraries loaded for this model (elements keep their own library alive)
-    plugins: mbs_plugin_host::PluginRegistry,
+    plugins: &'a mbs_plugin_host::PluginRegistry,
+    // the stages whose bodies this compile includes
+    stages: stages::StageCut<'a>,
     // the compiled sections of the subsystems, whose parts join the main system
     sections: &'a [std::sync::Arc<dyn crate::section::CompiledSection>],
 }
@@ -115,7 +119,11 @@ impl Compiler<'_> {
         }
 
         // file bodies and joints, then those of the URDF includes
+        // (without the bodies of later stages and their joints)
         for (i, b) in self.file.bodies.iter().enumerate() {
+            if self.held_out(&b.name) {
+                continue;
+            }
             self.bodies.push(Entry {
                 def: b.clone(),
                 path: root.clone().key("bodies").index(i),
@@ -123,6 +131,9 @@ impl Compiler<'_> {
             });
         }
         for (i, j) in self.file.joints.iter().enumerate() {
+            if self.held_out(&j.body) {
+                continue;
+            }
             self.joints.push(Entry {
                 def: j.clone(),
                 path: root.clone().key("joints").index(i),

@@ -28,6 +28,17 @@ impl Compiler<'_> {
             Some(names) => {
                 let mut ids = Vec::with_capacity(names.len());
                 for (k, name) in names.iter().enumerate() {
+                    if let Some(body) = self.stages.dof_body.get(name)
+                        && self.held_out(body)
+                    {
+                        return Err(self.invalid(
+                            &p.clone().key("dofs").index(k),
+                            format!(
+                                "dof \"{name}\" is of body \"{body}\", which a stage adds: \
+                                 [output] records dofs of the base model only"
+                            ),
+                        ));
+                    }
                     let id = model.dof_id(name).filter(|_| dof_index.contains_key(name));
                     ids.push(id.ok_or_else(|| {
                         self.unknown(

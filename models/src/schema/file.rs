@@ -1,6 +1,8 @@
 //! The model file as a whole and its `[model]` section.
 
-use super::{BodyDef, DriveDef, ForceDef, IntegratorSection, JointDef, OutputSection, UrdfInclude};
+use super::{
+    BodyDef, DriveDef, ForceDef, IntegratorSection, JointDef, OutputSection, StageDef, UrdfInclude,
+};
 use mbs_core::Plane;
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +35,10 @@ pub struct ModelFile {
     /// URDF files whose links and joints become bodies and joints of this model.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub urdf: Vec<UrdfInclude>,
+    /// The stages a run chains, in order: each names its kind, the bodies it adds to the main
+    /// system and the keys of its kind (compiled elsewhere, see [`crate::RawStage`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stages: Vec<StageDef>,
     /// The sections that subsystems own (`[ballast]`), by key, kept raw: each is compiled by
     /// its subsystem's registered [`crate::SectionCompiler`], not here. Read from the file
     /// for the keys the load's registry knows, written back after the other sections.

@@ -7,8 +7,9 @@
 //! plane.
 //!
 //! One file per section: `file.rs` (the file and `[model]`), `body.rs`, `joint.rs` (joints and
-//! chain elements), `drive.rs`, `force.rs`, `options.rs` (`[integrator]`, `[output]`) and
-//! `urdf.rs`. A force element's keys depend on its `kind`: each kind is a struct of its own,
+//! chain elements), `drive.rs`, `force.rs`, `options.rs` (`[integrator]`, `[output]`),
+//! `urdf.rs` and `stage.rs` (`[[stages]]`, read generically: a stage's kind is compiled
+//! elsewhere). A force element's keys depend on its `kind`: each kind is a struct of its own,
 //! listed once in [`ForceKind`]; `kinds.rs` declares such enums of kinds, and `force_read.rs`
 //! reads an element by its kind and words its errors.
 
@@ -21,6 +22,7 @@ mod help;
 mod joint;
 mod kinds;
 mod options;
+mod stage;
 mod urdf;
 
 pub use body::BodyDef;
@@ -34,6 +36,8 @@ pub(crate) use force_read::located_error as located_force_error;
 pub(crate) use help::{expected_keys, key_hint};
 pub use joint::{Axis, ChainElement, JointDef};
 pub use options::{AdaptiveSection, IntegratorSection, OutputSection};
+pub use stage::StageDef;
+pub(crate) use stage::read_stages;
 pub use urdf::UrdfInclude;
 
 // the default parent of joints and URDF includes: the fixed base

@@ -1,6 +1,6 @@
 //! Force elements: each kind of `[[forces]]` table becomes a core [`ForceElement`] with its
 //! ports. One function per kind, in [`springs`], [`body`] and [`plugin`]; a new kind is its
-//! function and one line in `ForceCx::force`.
+//! function, one line in `ForceCx::force` and one in `named_bodies_and_dofs`.
 
 mod body;
 mod plugin;
@@ -8,7 +8,7 @@ mod springs;
 
 use super::{Compiler, Structure, finite2, vec2};
 use crate::error::ModelError;
-use crate::schema::{ForceDef, ForceKind};
+use crate::schema::{Attach, ForceDef, ForceKind};
 use crate::source::ElemPath;
 use mbs_core::math::{Pose2, Vec2};
 use mbs_core::{BodyId, ForceElement, ForceSlot, Port};
@@ -49,6 +49,10 @@ impl Compiler<'_> {
         )?;
         let mut out = Vec::with_capacity(self.file.forces.len());
         for (i, f) in self.file.forces.iter().enumerate() {
+            // an element that names a body of a later stage enters with it
+            if self.force_held_out(f) {
+                continue;
+            }
             let p = root.clone().key("forces").index(i);
             if f.name == "gravity" {
                 return Err(self.invalid(
@@ -65,6 +69,27 @@ impl Compiler<'_> {
             out.push(cx.force(f)?);
         }
         Ok(out)
+    }
+}
+
+/// The bodies and the dofs a force element names (an element enters the model with the latest
+/// stage among the bodies it names, see `super::stages`).
+pub(super) fn named_bodies_and_dofs(f: &ForceDef) -> (Vec<&str>, Vec<&str>) {
+    match &f.kind {
+        ForceKind::JointSpringDamper(d) => (vec![], vec![d.dof.as_str()]),
+        ForceKind::PointSpringDamper(d) => (vec![d.body_a.as_str(), d.body_b.as_str()], vec![]),
+        ForceKind::BodyForce(d) => (vec![d.body.as_str()], vec![]),
+        ForceKind::BodyDamping(d) => (vec![d.body.as_str()], vec![]),
+        ForceKind::Plugin(d) => {
+            let (mut bodies, mut dofs) = (Vec::new(), Vec::new());
+            for a in &d.attach {
+                match a {
+                    Attach::Body(b) => bodies.push(b.as_str()),
+                    Attach::Dof(q) => dofs.push(q.as_str()),
+                }
+            }
+            (bodies, dofs)
+        }
     }
 }
 

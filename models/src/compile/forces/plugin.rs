@@ -23,7 +23,7 @@ impl ForceCx<'_, '_> {
             values.push((name.clone(), *v));
         }
         let elem = plugin::create_force(
-            &self.c.plugins,
+            self.c.plugins,
             &plugin::PluginRequest {
                 library: &d.library,
                 element: &d.element,
