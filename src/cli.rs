@@ -38,6 +38,10 @@ pub enum Command {
     /// The filling stage: generate the medium and integrate until it is at rest (or the end
     /// time); write a checkpoint, a time series, a summary and a picture.
     Fill(FillArgs),
+    /// Run the chain of stages of a model's [[stages]] (fill, vibrocompaction, insert, load,
+    /// tamping, run): each stage writes DIR/NN-name/ with its checkpoint, series, plots,
+    /// picture and summary, and starts from the end of the one before.
+    Stages(StagesArgs),
     /// Generate particles from geometry statistics (.bst) and compare the realized statistics
     /// with the requested ones; write a sheet of sample particles.
     Geometry(GeometryArgs),
@@ -100,6 +104,36 @@ pub struct FillArgs {
     #[arg(long, value_name = "S", default_value_t = 0.05)]
     pub checkpoint_every: f64,
     /// Width of the picture (pixels).
+    #[arg(long, default_value_t = 1200)]
+    pub picture_width: u32,
+    /// Integrator overrides.
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
+}
+
+/// `ballast stages`.
+#[derive(Debug, Args, Clone)]
+pub struct StagesArgs {
+    /// The model file (.toml) with [[stages]].
+    pub model: PathBuf,
+    /// Output directory of the chain.
+    #[arg(long, short, default_value = "out/stages", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Start at this stage, from the checkpoint of the stage before it in DIR.
+    #[arg(long, value_name = "NAME", conflicts_with = "only")]
+    pub from: Option<String>,
+    /// Run this stage alone, from the checkpoint of the stage before it in DIR.
+    #[arg(long, value_name = "NAME")]
+    pub only: Option<String>,
+    /// Skip the stages already done in DIR and continue an interrupted one from its
+    /// checkpoint, to the bits of an uninterrupted chain.
+    #[arg(long)]
+    pub resume: bool,
+    /// A checkpoint every so many seconds of model time, in stages that do not give
+    /// `checkpoint_every`.
+    #[arg(long, value_name = "S", default_value_t = 0.05)]
+    pub checkpoint_every: f64,
+    /// Width of the pictures (pixels).
     #[arg(long, default_value_t = 1200)]
     pub picture_width: u32,
     /// Integrator overrides.

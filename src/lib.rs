@@ -48,6 +48,7 @@ fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
         Check { model, plugin_dirs } => commands::check(model, plugin_dirs),
         Run(a) => commands::run(a, cli.quiet).map(|s| s.to_string()),
         Fill(a) => commands::fill(a, cli.quiet).map(|s| s.to_string()),
+        Stages(a) => commands::stages(a, cli.quiet).map(|s| s.to_string()),
         Geometry(a) => commands::geometry(a),
         Export(a) => commands::export(a),
         Bench(a) => commands::bench(a, cli.threads),

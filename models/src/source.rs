@@ -395,6 +395,11 @@ impl Source {
         self.node(path).and_then(Node::as_str)
     }
 
+    /// The text of the file.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
     /// Checks `version = 1` before anything else is read.
     pub fn check_version(&self) -> Result<(), ModelError> {
         let path = ElemPath::root().key("version");

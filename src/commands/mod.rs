@@ -8,6 +8,7 @@ mod export;
 mod fill;
 mod geometry;
 mod run;
+mod stages;
 
 pub use bench::bench;
 pub use check::check;
@@ -15,6 +16,7 @@ pub use export::export;
 pub use fill::{FillSummary, fill};
 pub use geometry::geometry;
 pub use run::{RunSummary, run};
+pub use stages::{StagesSummary, stages};
 
 use crate::cli::IntegratorArgs;
 use anyhow::{Context, Result, anyhow};

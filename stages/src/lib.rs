@@ -10,11 +10,15 @@
 //! The Ballast subsystem's stages (the fill) implement [`Stage`] in their own crate;
 //! [`PlainRun`] is the stage of plain integration.
 
+pub mod chain;
 pub mod error;
 pub mod plain;
 pub mod runner;
 pub mod stage;
 
+pub use chain::{
+    ChainConfig, ChainHooks, ChainPlan, StageKind, StageKinds, StagePlan, compile_chain, run_chain,
+};
 pub use error::StageError;
 pub use plain::PlainRun;
 pub use runner::{StageConfig, StageRun, run_stage};

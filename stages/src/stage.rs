@@ -3,6 +3,7 @@
 use crate::error::StageError;
 use mbs_core::{Flow, Simulation, StepStats};
 use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
 
 /// A stage of a study: filling, compaction, loading, or plain integration.
 pub trait Stage {
@@ -30,5 +31,17 @@ pub trait Stage {
     /// Takes back what [`Stage::save`] kept.
     fn restore(&mut self, _payload: &[u8]) -> Result<(), StageError> {
         Ok(())
+    }
+
+    /// What the stage found, for its summary: a JSON object whose keys carry their units
+    /// (`shrinkage`, `top_level_m`); `Null` when it reports nothing of its own.
+    fn results(&self, _sim: &Simulation) -> serde_json::Value {
+        serde_json::Value::Null
+    }
+
+    /// Writes the stage's own files into `dir` at its end (a force-displacement table) and
+    /// returns their paths.
+    fn write_files(&self, _sim: &Simulation, _dir: &Path) -> Result<Vec<PathBuf>, StageError> {
+        Ok(Vec::new())
     }
 }

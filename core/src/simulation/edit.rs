@@ -130,3 +130,19 @@ impl Simulation {
         Ok(())
     }
 }
+
+impl Simulation {
+    /// Edits the main system's coordinates between steps (placing an inserted sleeper on the
+    /// surface): `f` gets the positions and velocities of the main-system dofs (nq each).
+    /// The integrator's history restarts and the kinematics follow the edit at once.
+    pub fn edit_main<R>(&mut self, f: impl FnOnce(&mut [f64], &mut [f64]) -> R) -> R {
+        self.setup();
+        let nq = self.model.nq();
+        let (q, v) = (&mut self.state.q, &mut self.state.v);
+        let out = f(&mut q[..nq], &mut v[..nq]);
+        self.state.history.clear();
+        let (q, v) = (&self.state.q[..nq], &self.state.v[..nq]);
+        self.main.update_kinematics(q, v, self.state.t);
+        out
+    }
+}

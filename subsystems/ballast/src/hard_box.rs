@@ -36,8 +36,48 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Polygon {
     .expect("a rectangle with positive sides is a valid polygon")
 }
 
-/// The box for `params`; body indices start at `first_body`, drive indices at `first_drive`.
-pub fn hard_box(params: &BallastParams, first_body: usize, first_drive: usize) -> BoxParts {
+/// The box motion of one vibrocompaction stage: `A sin(2 pi f tau)` horizontally and / or
+/// vertically from the stage's start (`tau = 0`), ramped in and out over `ramp` seconds, to
+/// `stop`; the drives are named `box.<stage>.u` and `box.<stage>.w`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxVibration {
+    /// The stage's name.
+    pub stage: String,
+    /// Horizontal amplitude (m); 0: none.
+    pub horizontal: f64,
+    /// Vertical amplitude (m); 0: none.
+    pub vertical: f64,
+    /// Frequency (Hz).
+    pub frequency: f64,
+    /// Duration of the ramp-in and ramp-out of the amplitude (s); 0: none.
+    pub ramp: f64,
+    /// End of the vibration in the stage's time (s).
+    pub stop: f64,
+}
+
+impl BoxVibration {
+    /// The names of the drives of this stage's box motion, horizontal first.
+    pub fn drive_names(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        if self.horizontal > 0.0 {
+            v.push(format!("box.{}.u", self.stage));
+        }
+        if self.vertical > 0.0 {
+            v.push(format!("box.{}.w", self.stage));
+        }
+        v
+    }
+}
+
+/// The box for `params`, moved by the `[ballast.compaction]` drives (on model time) and by
+/// the drives of its vibrocompaction stages (each held until its stage runs it: the chain's
+/// schedule); body indices start at `first_body`, drive indices at `first_drive`.
+pub fn hard_box(
+    params: &BallastParams,
+    vibrations: &[BoxVibration],
+    first_body: usize,
+    first_drive: usize,
+) -> BoxParts {
     let b = &params.box_;
     let (l, r) = (b.shift - 0.5 * b.width, b.shift + 0.5 * b.width);
     let d = b.wall_thickness;
@@ -77,6 +117,37 @@ pub fn hard_box(params: &BallastParams, first_body: usize, first_drive: usize) -
                     offset: 0.0,
                 },
             });
+        }
+    }
+    for v in vibrations {
+        for (amp, axis, name) in [
+            (
+                v.horizontal,
+                ElementaryAxis::TranslateU,
+                format!("box.{}.u", v.stage),
+            ),
+            (
+                v.vertical,
+                ElementaryAxis::TranslateW,
+                format!("box.{}.w", v.stage),
+            ),
+        ] {
+            if amp > 0.0 {
+                chain.push(Elementary {
+                    axis,
+                    motion: Motion::Driven(DriveId(first_drive + drives.len())),
+                });
+                drives.push(NamedDrive {
+                    name,
+                    drive: Drive::Vibration {
+                        amplitude: amp,
+                        frequency: v.frequency,
+                        phase: 0.0,
+                        ramp: v.ramp,
+                        stop: Some(v.stop),
+                    },
+                });
+            }
         }
     }
     if chain.is_empty() {

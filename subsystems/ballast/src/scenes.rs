@@ -172,7 +172,7 @@ impl PileScene {
         grains: Vec<NewParticle>,
         options: SimOptions,
     ) -> Simulation {
-        let bx = hard_box(&params, 0, 0);
+        let bx = hard_box(&params, &[], 0, 0);
         let parts = ModelParts {
             name: self.name(),
             gravity: Vec2::new(0.0, -9.81),

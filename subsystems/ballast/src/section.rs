@@ -20,7 +20,7 @@
 
 use crate::bst::GeometryStats;
 use crate::config::{ConfigError, SurfaceRole};
-use crate::hard_box::{BOX_BODIES, hard_box};
+use crate::hard_box::{BOX_BODIES, BoxVibration, hard_box};
 use crate::{Ballast, BallastError, BallastParams};
 use mbs_core::{Method, Subsystem};
 use mbs_models::{
@@ -50,6 +50,7 @@ impl SectionCompiler for BallastSection {
 
     fn compile(&self, raw: RawSection, dir: &Path) -> Result<Arc<dyn CompiledSection>, ModelError> {
         let mut setup = resolve(raw.source(), &raw.table, dir)?;
+        setup.vibrations = crate::stages::box_vibrations(raw.source().text());
         setup.raw = Some(raw);
         Ok(Arc::new(setup))
     }
@@ -65,7 +66,7 @@ impl CompiledSection for BallastSetup {
     }
 
     fn main_parts(&self, nbody: usize, ndrive: usize) -> MainParts {
-        let bx = hard_box(&self.params, nbody, ndrive);
+        let bx = hard_box(&self.params, &self.vibrations, nbody, ndrive);
         MainParts {
             bodies: bx.bodies,
             joints: bx.joints,
@@ -112,6 +113,8 @@ pub struct BallastSetup {
     pub parameters_file: Option<PathBuf>,
     /// The `.bst` file the statistics came from, if any.
     pub geometry_file: Option<PathBuf>,
+    /// The box motions of the model file's vibrocompaction stages, in stage order.
+    pub vibrations: Vec<BoxVibration>,
     // the section as written, to locate the errors of building the medium
     raw: Option<RawSection>,
 }
@@ -417,6 +420,7 @@ pub fn resolve(
         stats,
         parameters_file: blt.map(|(_, _, f)| f),
         geometry_file,
+        vibrations: Vec::new(),
         raw: None,
     })
 }

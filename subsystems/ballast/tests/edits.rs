@@ -32,7 +32,7 @@ fn box_params() -> BallastParams {
 }
 
 fn box_model(p: &BallastParams) -> Arc<Model> {
-    let bx = hard_box(p, 0, 0);
+    let bx = hard_box(p, &[], 0, 0);
     Arc::new(
         Model::build(ModelParts {
             name: "box".into(),

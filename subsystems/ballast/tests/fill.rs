@@ -42,7 +42,7 @@ fn options(method: Method) -> SimOptions {
 
 fn build(method: Method, count: usize) -> (Arc<Model>, BallastParams, SimOptions) {
     let params = fill_params(count);
-    let bx = hard_box(&params, 0, 0);
+    let bx = hard_box(&params, &[], 0, 0);
     let parts = ModelParts {
         name: "small fill".into(),
         gravity: Vec2::new(0.0, -9.81),

@@ -310,7 +310,7 @@ fn the_box_walls_follow_width_height_thickness_and_shift() {
         wall_thickness: 0.05,
         shift: 0.2,
     };
-    let parts = mbs_ballast::hard_box::hard_box(&p, 0, 0);
+    let parts = mbs_ballast::hard_box::hard_box(&p, &[], 0, 0);
     let (l, r, d, h) = (0.2 - 0.3, 0.2 + 0.3, 0.05, 0.5);
     // (name, role, lower-left, upper-right) of each outline, in world coordinates
     let expected = [

@@ -241,3 +241,24 @@ impl Ballast {
             .count()
     }
 }
+
+impl Ballast {
+    /// Number of contact points carrying force on each main-system body of the view, in the
+    /// order of [`Contactable::contact_bodies`], at the last evaluation.
+    pub fn body_contacts(&self, nbodies: usize) -> Vec<usize> {
+        let mut n = vec![0usize; nbodies];
+        for (c, r) in self.frozen.contacts.iter().zip(&self.frozen.results) {
+            if r.law.normal <= 0.0 {
+                continue;
+            }
+            for b in [c.v, c.e] {
+                if let BodyRef::Body(k) = b
+                    && (k as usize) < nbodies
+                {
+                    n[k as usize] += 1;
+                }
+            }
+        }
+        n
+    }
+}

@@ -115,6 +115,12 @@ impl Fill {
         })
     }
 
+    /// This fill with another rest criterion.
+    pub fn with_rest(mut self, rest: RestConfig) -> Fill {
+        self.rest = rest;
+        self
+    }
+
     /// The medium it fills.
     pub fn ballast(&self) -> Handle<Ballast> {
         self.ballast
@@ -192,6 +198,26 @@ impl Stage for Fill {
             ))),
             _ => ControlFlow::Continue(()),
         }
+    }
+
+    fn results(&self, sim: &Simulation) -> serde_json::Value {
+        let stop = match self.rest_since {
+            Some(s) if sim.time() - s >= self.rest.hold_time => FillStop::AtRest(sim.time()),
+            _ => FillStop::EndTime,
+        };
+        let r = report(sim, self.ballast, stop, RunStats::default());
+        serde_json::json!({
+            "particles": r.particles,
+            "mass_kg": r.mass,
+            "particle_area_m2": r.area,
+            "top_level_m": r.structure.top_level,
+            "porosity": r.structure.porosity,
+            "contacts": r.contacts,
+            "coordination": r.coordination,
+            "kinetic_energy_J": r.kinematics.kinetic_energy,
+            "max_speed_m_s": r.kinematics.max_speed,
+            "at_rest": matches!(r.stop, FillStop::AtRest(_)),
+        })
     }
 
     fn save(&self) -> Vec<u8> {

@@ -1,6 +1,17 @@
 //! The Ballast subsystem's stages, as [`mbs_stages::Stage`]s that the stage runner
-//! ([`mbs_stages::run_stage`]) and the tests drive alike: the filling stage ([`fill`]).
+//! ([`mbs_stages::run_stage`]) and the tests drive alike: the filling stage ([`fill`]), and
+//! the stage kinds of a chain of stages in a model file.
 
 pub mod fill;
+pub mod kinds;
+pub mod medium;
+pub mod placement;
+pub mod stiffness;
+pub mod vibration;
+pub mod window;
 
 pub use fill::{Fill, FillReport, FillStop, fill};
+pub use kinds::kinds;
+pub use medium::{CarriedWeight, LoadProbe, MediumStage};
+pub use vibration::box_vibrations;
+pub use window::Window;

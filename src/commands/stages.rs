@@ -1,0 +1,99 @@
+//! `ballast stages`: the chain of a model's `[[stages]]`, each stage in `DIR/NN-name/`.
+
+use super::{Failure, input, load, stage_failure};
+use crate::cli::StagesArgs;
+use crate::progress::Progress;
+use mbs_ballast::Ballast;
+use mbs_ballast::picture::medium_picture;
+use mbs_stages::chain::{ChainConfig, ChainHooks, ChainProgress, ChainReport};
+use mbs_stages::{compile_chain, run_chain};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The result of `ballast stages`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct StagesSummary {
+    /// The chain's report: each stage run, and those skipped as done.
+    pub report: ChainReport,
+    /// Wall time of this invocation (s).
+    pub wall_seconds: f64,
+    /// The chain's directory.
+    pub out: PathBuf,
+}
+
+impl std::fmt::Display for StagesSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "model       {}", self.report.model)?;
+        for s in &self.report.skipped {
+            writeln!(f, "skipped     {s} (done)")?;
+        }
+        for s in &self.report.stages {
+            writeln!(f)?;
+            write!(f, "{s}")?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "chain       {} stages in {:.3} s wall; results in {}",
+            self.report.stages.len(),
+            self.wall_seconds,
+            self.out.display()
+        )
+    }
+}
+
+/// Runs the chain of `args.model` into `args.out`.
+pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> {
+    let loaded = input(load(&args.model, &args.integrator))?;
+    let plan = input(compile_chain(&loaded, &mbs_ballast::stages::kinds()))?;
+    let cfg = ChainConfig {
+        out: args.out.clone(),
+        from: args.from.clone(),
+        only: args.only.clone(),
+        resume: args.resume,
+        checkpoint_every: args.checkpoint_every,
+    };
+    let width = args.picture_width;
+    let picture = move |sim: &mbs_core::Simulation| -> Result<Option<Vec<u8>>, String> {
+        match sim.find::<Ballast>() {
+            Some(h) => medium_picture(sim, h, width)
+                .map(Some)
+                .map_err(|e| e.to_string()),
+            None => Ok(None),
+        }
+    };
+    let plots = |series: &Path, dir: &Path| -> Result<Vec<PathBuf>, String> {
+        mbs_io::plot_series(series, dir, "plot-").map_err(|e| e.to_string())
+    };
+    let mut bar: Option<(String, Progress)> = None;
+    let mut progress = |p: &ChainProgress<'_>| {
+        let label = format!("{}/{} {}", p.index + 1, p.count, p.stage);
+        if bar.as_ref().is_none_or(|(l, _)| *l != label) {
+            if let Some((_, b)) = &bar {
+                b.finish();
+            }
+            bar = Some((label.clone(), Progress::new(&label, p.start, p.end, quiet)));
+        }
+        if let Some((_, b)) = &mut bar {
+            b.update(p.t);
+        }
+    };
+    let start = Instant::now();
+    let mut hooks = ChainHooks {
+        picture: &picture,
+        progress: &mut progress,
+        plots: &plots,
+    };
+    let report = run_chain(&loaded, &plan, &cfg, &mut hooks);
+    if let Some((_, b)) = &bar {
+        b.finish();
+    }
+    let report = report.map_err(stage_failure)?;
+    let summary = StagesSummary {
+        report,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        out: args.out.clone(),
+    };
+    input(mbs_io::write_json(&args.out.join("summary.json"), &summary))?;
+    Ok(summary)
+}

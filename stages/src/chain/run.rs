@@ -1,0 +1,438 @@
+//! Running a chain: each stage from the end state of the one before, in its own directory
+//! `DIR/NN-name/` (checkpoint, series, summary, picture, the stage's own files), with a
+//! chain that was interrupted continuing to the bits of one that was not.
+//!
+//! Entering a stage (not when it resumes from its own checkpoint, which holds all of this):
+//! the model grows to the stage's model (inserted bodies, the stage's parts), the schedule is
+//! switched (the stage's drives run from its start, staged drives it does not name are held,
+//! staged force elements act only in the stages that name them, elements the stage added act
+//! from its start), then the stage's own edits are made. Then [`run_stage`] runs it to its
+//! end time or its criterion.
+
+use crate::chain::{ChainPlan, PlannedStage};
+use crate::error::StageError;
+use crate::runner::{StageConfig, StageRun, run_stage};
+use mbs_core::{DriveClock, Ending, ForceSwitch, Simulation};
+use mbs_io::{IoError, StageRecord, checkpoint};
+use mbs_models::LoadedModel;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Where a chain writes and which of its stages run.
+#[derive(Clone, Debug)]
+pub struct ChainConfig {
+    /// The chain's directory; stage `k` writes into `out/NN-name`.
+    pub out: PathBuf,
+    /// Start at this stage, from the checkpoint of the stage before it.
+    pub from: Option<String>,
+    /// Run this stage alone, from the checkpoint of the stage before it.
+    pub only: Option<String>,
+    /// Skip the stages whose summary exists and continue an interrupted one from its
+    /// checkpoint.
+    pub resume: bool,
+    /// Model time between checkpoints of a stage that does not give its own (s).
+    pub checkpoint_every: f64,
+}
+
+/// Where a chain is, for a progress display.
+#[derive(Clone, Copy, Debug)]
+pub struct ChainProgress<'a> {
+    /// The stage running.
+    pub stage: &'a str,
+    /// Its position (0 first) and the number of stages.
+    pub index: usize,
+    /// The number of stages in the chain.
+    pub count: usize,
+    /// Model time at the stage's start and end (s).
+    pub start: f64,
+    /// Model time at which the stage ends at the latest (s).
+    pub end: f64,
+    /// Model time now (s).
+    pub t: f64,
+}
+
+/// What a chain asks of its caller.
+pub struct ChainHooks<'a> {
+    /// A picture of the state as PNG bytes (`None`: the model has nothing to draw).
+    pub picture: &'a dyn Fn(&Simulation) -> Result<Option<Vec<u8>>, String>,
+    /// Called after every step.
+    pub progress: &'a mut dyn FnMut(&ChainProgress<'_>),
+    /// Writes PNG plots of a stage's series into its directory; returns the files.
+    pub plots: &'a dyn Fn(&Path, &Path) -> Result<Vec<PathBuf>, String>,
+}
+
+/// What one stage did: its `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct StageSummary {
+    /// Position in the chain (1 first).
+    pub number: usize,
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: String,
+    /// Model time at its start and end (s).
+    pub started_at_s: f64,
+    /// Model time at its end (s).
+    pub ended_at_s: f64,
+    /// Why it ended.
+    pub stopped: String,
+    /// Steps taken in this invocation.
+    pub steps: u64,
+    /// Steps rejected in this invocation.
+    pub rejected: u64,
+    /// Wall time of this invocation of the stage (s).
+    pub wall_seconds: f64,
+    /// True when it continued from its own checkpoint.
+    pub resumed: bool,
+    /// Hash of the end state's time, coordinates and velocities, bit for bit.
+    pub motion_hash: String,
+    /// What the stage found (its kind's measures).
+    pub results: serde_json::Value,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl std::fmt::Display for StageSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "stage       {} {} ({})",
+            self.number, self.name, self.kind
+        )?;
+        writeln!(
+            f,
+            "time        {:.6} s to {:.6} s, {}",
+            self.started_at_s, self.ended_at_s, self.stopped
+        )?;
+        writeln!(
+            f,
+            "integrator  {} steps, {} rejected, {:.3} s wall{}",
+            self.steps,
+            self.rejected,
+            self.wall_seconds,
+            if self.resumed { " (resumed)" } else { "" }
+        )?;
+        if let serde_json::Value::Object(m) = &self.results {
+            for (k, v) in m {
+                writeln!(f, "{k:<27} {}", compact(v))?;
+            }
+        }
+        writeln!(f, "motion hash {}", self.motion_hash)?;
+        let plots = self.files.iter().filter(|p| is_plot(p)).count();
+        for p in self.files.iter().filter(|p| !is_plot(p)) {
+            writeln!(f, "wrote       {}", p.display())?;
+        }
+        if plots > 0 {
+            writeln!(f, "wrote       {plots} plots of the series (plot-*.png)")?;
+        }
+        Ok(())
+    }
+}
+
+fn is_plot(p: &Path) -> bool {
+    p.file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n.starts_with("plot-"))
+}
+
+// a JSON value on one line
+fn compact(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Number(n) => match n.as_f64() {
+            Some(x) if n.is_f64() => format!("{x:.6e}"),
+            _ => n.to_string(),
+        },
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// What a chain run did.
+#[derive(Clone, Debug, Serialize)]
+pub struct ChainReport {
+    /// Model name.
+    pub model: String,
+    /// The stages run in this invocation.
+    pub stages: Vec<StageSummary>,
+    /// The stages skipped because they were done (`resume`).
+    pub skipped: Vec<String>,
+}
+
+/// File name of a stage's summary (its presence marks the stage done).
+pub const SUMMARY_FILE: &str = "summary.json";
+/// File name of a stage's checkpoint.
+pub const CHECKPOINT_FILE: &str = "checkpoint.mbs";
+/// File name of a stage's time series.
+pub const SERIES_FILE: &str = "series.csv";
+
+/// Runs the stages of `plan` (compiled from `loaded`) as `cfg` says.
+pub fn run_chain(
+    loaded: &LoadedModel,
+    plan: &ChainPlan,
+    cfg: &ChainConfig,
+    hooks: &mut ChainHooks<'_>,
+) -> Result<ChainReport, StageError> {
+    let n = plan.stages.len();
+    if n == 0 {
+        return Err(StageError::Config(format!(
+            "{} has no [[stages]]",
+            loaded.source_path.display()
+        )));
+    }
+    let find = |name: &str| {
+        plan.position(name).ok_or_else(|| {
+            let names: Vec<&str> = plan.stages.iter().map(|s| s.name.as_str()).collect();
+            StageError::Config(format!(
+                "no stage is called \"{name}\"; the stages are {}",
+                names.join(", ")
+            ))
+        })
+    };
+    let (mut first, last) = match (&cfg.from, &cfg.only) {
+        (Some(_), Some(_)) => {
+            return Err(StageError::Config("give --from or --only, not both".into()));
+        }
+        (Some(f), None) => (find(f)?, n - 1),
+        (None, Some(o)) => (find(o)?, find(o)?),
+        (None, None) => (0, n - 1),
+    };
+    let mut skipped = Vec::new();
+    if cfg.resume {
+        while first <= last
+            && stage_dir(cfg, &plan.stages[first])
+                .join(SUMMARY_FILE)
+                .exists()
+        {
+            skipped.push(plan.stages[first].name.clone());
+            first += 1;
+        }
+    }
+    let mut report = ChainReport {
+        model: loaded.model.name.clone(),
+        stages: Vec::new(),
+        skipped,
+    };
+    if first > last {
+        return Ok(report);
+    }
+    let (mut sim, mut record) = starting_state(loaded, plan, cfg, first)?;
+    for k in first..=last {
+        if record.is_none() {
+            enter(&mut sim, plan, k)?;
+        }
+        let summary = run_one(loaded, plan, cfg, hooks, &mut sim, k, record.take())?;
+        report.stages.push(summary);
+    }
+    mbs_io::write_json(&cfg.out.join("chain.json"), &report)?;
+    Ok(report)
+}
+
+fn stage_dir(cfg: &ChainConfig, st: &PlannedStage) -> PathBuf {
+    cfg.out.join(st.dir_name())
+}
+
+// the simulation stage `first` starts from, and the record when it resumes inside itself
+fn starting_state(
+    loaded: &LoadedModel,
+    plan: &ChainPlan,
+    cfg: &ChainConfig,
+    first: usize,
+) -> Result<(Simulation, Option<StageRecord>), StageError> {
+    let st = &plan.stages[first];
+    let own = stage_dir(cfg, st).join(CHECKPOINT_FILE);
+    if cfg.resume
+        && let Some(c) = checkpoint::read_if_present(&own)?
+        && let Some(r) = c.stage.filter(|r| r.name == st.name)
+    {
+        let sim = restore(loaded, &st.model, c.state, &own)?;
+        return Ok((sim, Some(r)));
+    }
+    if first == 0 {
+        let mut sim = loaded
+            .simulation()
+            .map_err(|e| StageError::Config(e.to_string()))?;
+        initial_schedule(&mut sim, plan)?;
+        return Ok((sim, None));
+    }
+    let prev = &plan.stages[first - 1];
+    let path = stage_dir(cfg, prev).join(CHECKPOINT_FILE);
+    let c = checkpoint::read_if_present(&path)?.ok_or_else(|| {
+        StageError::Config(format!(
+            "stage \"{}\" starts from the end of stage \"{}\", whose checkpoint {} does not exist: run that stage first",
+            st.name,
+            prev.name,
+            path.display()
+        ))
+    })?;
+    if let Some(r) = &c.stage
+        && r.name != prev.name
+    {
+        return Err(StageError::Config(format!(
+            "{} is the checkpoint of stage \"{}\", not of \"{}\"",
+            path.display(),
+            r.name,
+            prev.name
+        )));
+    }
+    Ok((restore(loaded, &prev.model, c.state, &path)?, None))
+}
+
+fn restore(
+    loaded: &LoadedModel,
+    model: &Arc<mbs_core::Model>,
+    state: mbs_core::State,
+    from: &Path,
+) -> Result<Simulation, StageError> {
+    let subs = loaded
+        .subsystems()
+        .map_err(|e| StageError::Config(e.to_string()))?;
+    Simulation::restore(model.clone(), loaded.options, subs, state).map_err(|e| {
+        StageError::Config(format!(
+            "the checkpoint {} does not fit {}: {e}",
+            from.display(),
+            loaded.source_path.display()
+        ))
+    })
+}
+
+// at t = 0: staged drives held at their own time 0, staged force elements off
+fn initial_schedule(sim: &mut Simulation, plan: &ChainPlan) -> Result<(), StageError> {
+    let model = sim.model().clone();
+    let mut s = sim.schedule().clone();
+    for (i, d) in model.drives.iter().enumerate() {
+        if plan.staged_drives.contains(&d.name) {
+            s.drives[i] = DriveClock::Held { at: 0.0 };
+        }
+    }
+    for (i, f) in model.forces.iter().enumerate() {
+        if plan.staged_forces.contains(&f.name) {
+            s.forces[i] = ForceSwitch::Off;
+        }
+    }
+    sim.set_schedule(s).map_err(core_config)
+}
+
+fn core_config(e: mbs_core::CoreError) -> StageError {
+    StageError::Config(e.to_string())
+}
+
+// the model, the schedule and the stage's own edits at the start of stage `k`
+fn enter(sim: &mut Simulation, plan: &ChainPlan, k: usize) -> Result<(), StageError> {
+    let st = &plan.stages[k];
+    let prev = k.checked_sub(1).map(|p| &plan.stages[p]);
+    let old = sim.model().clone();
+    if !Arc::ptr_eq(&old, &st.model) {
+        sim.extend_model(st.model.clone()).map_err(core_config)?;
+    }
+    let model = sim.model().clone();
+    let t = sim.time();
+    let mut s = sim.schedule().clone();
+    let named_before = |list: fn(&PlannedStage) -> &Vec<String>, name: &str| {
+        prev.is_some_and(|p| list(p).iter().any(|x| x == name))
+    };
+    for (i, d) in model.drives.iter().enumerate() {
+        if !plan.staged_drives.contains(&d.name) {
+            continue;
+        }
+        let running = matches!(s.drives[i], DriveClock::Running { .. });
+        let named = st.drives.contains(&d.name);
+        s.drives[i] = match (named, running) {
+            (true, true) if named_before(|p| &p.drives, &d.name) => s.drives[i],
+            (true, _) => DriveClock::Running { origin: t },
+            (false, true) => DriveClock::Held {
+                at: s.drives[i].local_time(t),
+            },
+            (false, false) => s.drives[i],
+        };
+    }
+    for (i, f) in model.forces.iter().enumerate() {
+        let on = matches!(s.forces[i], ForceSwitch::On { .. });
+        if plan.staged_forces.contains(&f.name) {
+            let named = st.forces.contains(&f.name);
+            s.forces[i] = match (named, on) {
+                (true, true) if named_before(|p| &p.forces, &f.name) => s.forces[i],
+                (true, _) => ForceSwitch::On { origin: t },
+                (false, _) => ForceSwitch::Off,
+            };
+        } else if old.force_index(&f.name).is_none() {
+            // added by this stage: acts from its start
+            s.forces[i] = ForceSwitch::On { origin: t };
+        }
+    }
+    sim.set_schedule(s).map_err(core_config)?;
+    st.plan.begin(sim)
+}
+
+// runs stage `k` (entered, or restored inside itself with `record`) and writes its files
+fn run_one(
+    loaded: &LoadedModel,
+    plan: &ChainPlan,
+    cfg: &ChainConfig,
+    hooks: &mut ChainHooks<'_>,
+    sim: &mut Simulation,
+    k: usize,
+    record: Option<StageRecord>,
+) -> Result<StageSummary, StageError> {
+    let st = &plan.stages[k];
+    let dir = stage_dir(cfg, st);
+    let start = record.as_ref().map_or(sim.time(), |r| r.started_at);
+    let scfg = StageConfig {
+        name: st.name.clone(),
+        out_dir: dir.clone(),
+        series_file: SERIES_FILE.into(),
+        checkpoint_file: CHECKPOINT_FILE.into(),
+        end_time: start + st.duration,
+        series_every: st.common.every.unwrap_or(loaded.output.every),
+        checkpoint_every: Some(st.common.checkpoint_every.unwrap_or(cfg.checkpoint_every)),
+    };
+    let mut stage = st.plan.stage(sim)?;
+    let wall = Instant::now();
+    let count = plan.stages.len();
+    let progress = &mut *hooks.progress;
+    let run: StageRun = run_stage(sim, stage.as_mut(), &scfg, record.as_ref(), &mut |t| {
+        progress(&ChainProgress {
+            stage: &st.name,
+            index: k,
+            count,
+            start,
+            end: scfg.end_time,
+            t,
+        })
+    })?;
+    let mut files = vec![run.checkpoint.clone(), run.series.clone()];
+    if let Some(png) = (hooks.picture)(sim).map_err(StageError::Config)? {
+        let p = dir.join("final.png");
+        mbs_io::write_atomic(&p, &png).map_err(|e| IoError::file("writing", &p, e))?;
+        files.push(p);
+    }
+    files.extend((hooks.plots)(&run.series, &dir).map_err(StageError::Config)?);
+    files.extend(stage.write_files(sim, &dir)?);
+    files.push(dir.join(SUMMARY_FILE));
+    files.push(dir.join("summary.txt"));
+    let summary = StageSummary {
+        number: k + 1,
+        name: st.name.clone(),
+        kind: st.kind.clone(),
+        started_at_s: start,
+        ended_at_s: sim.time(),
+        stopped: match &run.outcome.ending {
+            Ending::EndTime => format!("at its end time t = {:.6} s", sim.time()),
+            Ending::Stopped(reason) => reason.clone(),
+        },
+        steps: run.outcome.stats.steps,
+        rejected: run.outcome.stats.rejected,
+        wall_seconds: wall.elapsed().as_secs_f64(),
+        resumed: run.resumed,
+        motion_hash: format!("{:016x}", sim.motion_hash()),
+        results: stage.results(sim),
+        files,
+    };
+    // the text first: the JSON summary marks the stage done
+    let txt = dir.join("summary.txt");
+    mbs_io::write_atomic(&txt, summary.to_string().as_bytes())
+        .map_err(|e| IoError::file("writing", &txt, e))?;
+    mbs_io::write_json(&dir.join(SUMMARY_FILE), &summary)?;
+    Ok(summary)
+}

@@ -1,0 +1,399 @@
+//! The stage of a settled medium: what every stage after the fill records of the medium, and
+//! the end criteria it may have.
+//!
+//! Levels are measured relative to the box bottom's current position (a box vibrating by
+//! `A` does not show `A` of shrinkage): the particles' coordinates are taken relative to the
+//! box's displacement before the structure is measured. The *top middle level* `H` is the
+//! mean height of the medium's top surface over the width it covers (the area under the
+//! surface over that width, so that `H` falls exactly as the global porosity does when the
+//! particles' area is kept); the shrinkage is `xi = (H0 - H) / H0` with `H0` at the stage's
+//! start. A mean over the middle of the box alone was tried and follows the heap that forms
+//! there under vertical vibration more than the compaction.
+//! Porosities are the global one `(S - S1) / S` and the local one of each named window.
+//!
+//! End criteria (any that is given ends the stage; the duration ends it at the latest):
+//! * rest: the largest particle speed below `max_speed` for `hold_time`;
+//! * carried weight: the medium carries at least `fraction` of the weight of the given
+//!   bodies (with rest, when both are given);
+//! * a load's displacement beyond `max_displacement` (see [`LoadProbe`]).
+
+use super::window::Window;
+use crate::ballast::Ballast;
+use crate::config::RestConfig;
+use crate::metrics;
+use mbs_core::{BodyId, Contactable, Flow, Handle, Simulation, StepStats, Stop, Vec2};
+use mbs_stages::{Stage, StageError};
+use serde::{Deserialize, Serialize};
+use std::ops::ControlFlow;
+
+/// Bodies whose weight the medium should carry before the stage ends.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarriedWeight {
+    /// The bodies (with contact outlines).
+    pub bodies: Vec<BodyId>,
+    /// The fraction of their weight the medium must carry (0 to 1).
+    pub fraction: f64,
+}
+
+/// A body loaded by a force along a direction: what a stiffness experiment records.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadProbe {
+    /// The loaded body.
+    pub body: BodyId,
+    /// Unit direction of the applied load (world): `(0, -1)` presses down.
+    pub direction: Vec2,
+    /// Index of the load's force element in the model.
+    pub force: usize,
+    /// The load's magnitude at the end of its ramp (N, per thickness).
+    pub magnitude: f64,
+    /// Duration of the load's ramp (s).
+    pub ramp_time: f64,
+    /// The stage ends when the body has moved this far along the direction (m).
+    pub max_displacement: Option<f64>,
+}
+
+/// What a medium stage keeps in its checkpoint: its values at its start and its criterion's
+/// progress.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MediumRecord {
+    /// Top middle level at the start (m).
+    pub h0: f64,
+    /// Global porosity at the start.
+    pub porosity0: f64,
+    /// Each window's porosity at the start.
+    pub windows0: Vec<f64>,
+    /// The loaded body's position at the start (m, world).
+    pub body0: [f64; 2],
+    /// Time since which the rest criterion has held (s).
+    pub rest_since: Option<f64>,
+    /// The load's samples: time (s), applied load (N), displacement (m), resistance (N),
+    /// contact points on the body; one per 1/400 of the load's ramp time.
+    pub load_samples: Vec<[f64; 5]>,
+}
+
+/// A stage of the settled medium; see the module's text.
+#[derive(Clone, Debug)]
+pub struct MediumStage {
+    /// The kind it runs as (`run`, `vibrocompaction`, `insert`, `load`, `tamping`).
+    pub kind: &'static str,
+    ballast: Handle<Ballast>,
+    /// Named porosity windows (box coordinates).
+    pub windows: Vec<Window>,
+    /// Rest criterion.
+    pub rest: Option<RestConfig>,
+    /// Carried-weight criterion.
+    pub carried: Option<CarriedWeight>,
+    /// The load of a stiffness experiment.
+    pub load: Option<LoadProbe>,
+    /// Extra results of the stage's kind (the vibration's peak acceleration), merged into
+    /// its results.
+    pub extra: serde_json::Map<String, serde_json::Value>,
+    record: MediumRecord,
+}
+
+/// The medium's structure relative to the moving box: (top middle level, global porosity,
+/// each window's porosity).
+pub fn box_structure(
+    sim: &Simulation,
+    ballast: Handle<Ballast>,
+    windows: &[Window],
+) -> (f64, f64, Vec<f64>) {
+    let (b, x) = sim.with_coords(ballast);
+    let off = box_offset(sim);
+    let mut q = x.q.to_vec();
+    for i in 0..b.len() {
+        q[3 * i] -= off.x;
+        q[3 * i + 1] -= off.y;
+    }
+    let p = &b.params().box_;
+    let (lo, hi) = (p.shift - 0.5 * p.width, p.shift + 0.5 * p.width);
+    let s = metrics::structure(b, &q, lo, hi);
+    let top = s.top_level;
+    let w = windows
+        .iter()
+        .map(|w| {
+            metrics::local_porosity(
+                b,
+                &q,
+                Vec2::new(p.shift + w.xb, w.yb),
+                Vec2::new(p.shift + w.xe, w.ye),
+            )
+        })
+        .collect();
+    (top, s.porosity, w)
+}
+
+/// The box bottom's displacement from its rest pose (m); zero without a box.
+pub fn box_offset(sim: &Simulation) -> Vec2 {
+    sim.model()
+        .body_id(crate::hard_box::BOX_BODIES[2])
+        .map_or(Vec2::zeros(), |b| sim.main().kinematics()[b.0].frame.pos)
+}
+
+impl MediumStage {
+    /// A stage of the medium `ballast` of `sim`, its start values taken now.
+    pub fn new(
+        kind: &'static str,
+        sim: &Simulation,
+        ballast: Handle<Ballast>,
+        windows: Vec<Window>,
+    ) -> Self {
+        let (h0, porosity0, windows0) = box_structure(sim, ballast, &windows);
+        Self {
+            kind,
+            ballast,
+            windows,
+            rest: None,
+            carried: None,
+            load: None,
+            extra: serde_json::Map::new(),
+            record: MediumRecord {
+                h0,
+                porosity0,
+                windows0,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// This stage with a load probe; the body's start position is taken now.
+    pub fn with_load(mut self, sim: &Simulation, load: LoadProbe) -> Self {
+        let p = sim.main().kinematics()[load.body.0].com;
+        self.record.body0 = [p.x, p.y];
+        self.load = Some(load);
+        self
+    }
+
+    /// The values at the stage's start.
+    pub fn start(&self) -> &MediumRecord {
+        &self.record
+    }
+
+    // the position of `body` among the contact bodies
+    fn contact_index(sim: &Simulation, body: BodyId) -> Option<usize> {
+        sim.main()
+            .contact_bodies()
+            .iter()
+            .position(|c| c.body == body)
+    }
+
+    /// The load probe's values now: applied force (N), displacement along the load (m),
+    /// the medium's reaction against the load (N) and the contact points on the body.
+    pub fn load_values(&self, sim: &Simulation) -> Option<(f64, f64, f64, usize)> {
+        let l = self.load.as_ref()?;
+        let (b, _) = sim.with_coords(self.ballast);
+        let n = sim.main().contact_bodies().len();
+        let k = Self::contact_index(sim, l.body)?;
+        let reaction = b.body_reactions(n)[k].force;
+        let contacts = b.body_contacts(n)[k];
+        let t = sim.time();
+        let applied = match sim.schedule().forces[l.force] {
+            mbs_core::ForceSwitch::On { origin } => {
+                l.magnitude * ((t - origin) / l.ramp_time).clamp(0.0, 1.0)
+            }
+            mbs_core::ForceSwitch::Off => 0.0,
+        };
+        let p = sim.main().kinematics()[l.body.0].com;
+        let d = (p - Vec2::new(self.record.body0[0], self.record.body0[1])).dot(&l.direction);
+        Some((applied, d, -reaction.dot(&l.direction), contacts))
+    }
+
+    // the fraction of the carried bodies' weight the medium carries now
+    fn carried_fraction(&self, sim: &Simulation, c: &CarriedWeight) -> f64 {
+        let (b, _) = sim.with_coords(self.ballast);
+        let n = sim.main().contact_bodies().len();
+        let r = b.body_reactions(n);
+        let g = sim.model().gravity.norm();
+        let (mut carried, mut weight) = (0.0, 0.0);
+        for &body in &c.bodies {
+            weight += sim.model().bodies[body.0].mass * g;
+            if let Some(k) = Self::contact_index(sim, body) {
+                carried += r[k]
+                    .force
+                    .dot(&(-sim.model().gravity / g.max(f64::MIN_POSITIVE)));
+            }
+        }
+        if weight > 0.0 { carried / weight } else { 1.0 }
+    }
+}
+
+impl Stage for MediumStage {
+    fn kind(&self) -> &'static str {
+        self.kind
+    }
+
+    fn columns(&self, sim: &Simulation) -> Vec<String> {
+        let mut h: Vec<String> = [
+            "kinetic_energy_J",
+            "max_speed_m_s",
+            "contacts",
+            "coordination",
+            "top_level_m",
+            "shrinkage",
+            "porosity",
+            "box_u_m",
+            "box_w_m",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for w in &self.windows {
+            h.push(format!("porosity_{}", w.name));
+        }
+        if self.load.is_some() {
+            h.extend(
+                ["load_N", "displacement_m", "resistance_N", "body_contacts"].map(String::from),
+            );
+        }
+        let model = sim.model();
+        for cb in sim.main().contact_bodies() {
+            let name = &model.bodies[cb.body.0].name;
+            h.push(format!("{name}_Fu_N"));
+            h.push(format!("{name}_Fw_N"));
+        }
+        h
+    }
+
+    fn row(&self, sim: &Simulation, out: &mut Vec<f64>) {
+        let (b, x) = sim.with_coords(self.ballast);
+        let kin = metrics::kinematics(b, x.v);
+        let (top, porosity, windows) = box_structure(sim, self.ballast, &self.windows);
+        let off = box_offset(sim);
+        out.extend_from_slice(&[
+            kin.kinetic_energy,
+            kin.max_speed,
+            b.loaded_contacts() as f64,
+            b.coordination().1,
+            top,
+            metrics_shrinkage(self.record.h0, top),
+            porosity,
+            off.x,
+            off.y,
+        ]);
+        out.extend(windows);
+        if let Some((f, d, r, n)) = self.load_values(sim) {
+            out.extend_from_slice(&[f, d, r, n as f64]);
+        }
+        let n = sim.main().contact_bodies().len();
+        for w in b.body_reactions(n) {
+            out.push(w.force.x);
+            out.push(w.force.y);
+        }
+    }
+
+    fn after_step(&mut self, sim: &Simulation, _: &StepStats) -> Flow {
+        let t = sim.time();
+        if let (Some(l), Some((f, d, r, n))) = (&self.load, self.load_values(sim)) {
+            let next = self
+                .record
+                .load_samples
+                .last()
+                .map_or(f64::NEG_INFINITY, |s| s[0] + l.ramp_time / 400.0);
+            if t >= next {
+                self.record.load_samples.push([t, f, d, r, n as f64]);
+            }
+        }
+        let (b, x) = sim.with_coords(self.ballast);
+        let max_speed = metrics::kinematics(b, x.v).max_speed;
+        if let Some(l) = &self.load
+            && let Some(limit) = l.max_displacement
+            && let Some((_, d, _, _)) = self.load_values(sim)
+            && d.abs() >= limit
+        {
+            return ControlFlow::Break(Stop::Done(format!(
+                "the load's displacement reached {d:.6e} m at t = {t:.6} s"
+            )));
+        }
+        let carried_ok = self
+            .carried
+            .as_ref()
+            .is_none_or(|c| self.carried_fraction(sim, c) >= c.fraction);
+        let Some(rest) = &self.rest else {
+            return match (&self.carried, carried_ok) {
+                (Some(c), true) => ControlFlow::Break(Stop::Done(format!(
+                    "the medium carries {:.1} % of the weight at t = {t:.6} s",
+                    100.0 * self.carried_fraction(sim, c)
+                ))),
+                _ => ControlFlow::Continue(()),
+            };
+        };
+        let at_rest = max_speed < rest.max_speed && carried_ok;
+        self.record.rest_since = match (at_rest, self.record.rest_since) {
+            (false, _) => None,
+            (true, None) => Some(t),
+            (true, s) => s,
+        };
+        match self.record.rest_since {
+            Some(s) if t - s >= rest.hold_time => ControlFlow::Break(Stop::Done(format!(
+                "at rest since t = {s:.6} s (largest speed {max_speed:.3e} m/s)"
+            ))),
+            _ => ControlFlow::Continue(()),
+        }
+    }
+
+    fn save(&self) -> Vec<u8> {
+        postcard::to_stdvec(&self.record).expect("numbers serialize")
+    }
+
+    fn restore(&mut self, payload: &[u8]) -> Result<(), StageError> {
+        self.record = postcard::from_bytes(payload).map_err(|e| StageError::Record {
+            kind: self.kind.into(),
+            message: e.to_string(),
+        })?;
+        Ok(())
+    }
+
+    fn results(&self, sim: &Simulation) -> serde_json::Value {
+        let (top, porosity, windows) = box_structure(sim, self.ballast, &self.windows);
+        let r = &self.record;
+        let mut m = serde_json::Map::new();
+        let mut put = |k: &str, v: f64| {
+            m.insert(k.into(), serde_json::json!(v));
+        };
+        put("top_level_start_m", r.h0);
+        put("top_level_end_m", top);
+        put("shrinkage", metrics_shrinkage(r.h0, top));
+        put("porosity_start", r.porosity0);
+        put("porosity_end", porosity);
+        for (i, w) in self.windows.iter().enumerate() {
+            put(
+                &format!("porosity_{}_start", w.name),
+                r.windows0.get(i).copied().unwrap_or(f64::NAN),
+            );
+            put(&format!("porosity_{}_end", w.name), windows[i]);
+        }
+        if let Some(l) = &self.load {
+            let s = crate::stages::stiffness::Stiffness::of(&self.record.load_samples, l.magnitude);
+            for (k, v) in s.entries() {
+                m.insert(k.into(), v);
+            }
+        }
+        for (k, v) in &self.extra {
+            m.insert(k.clone(), v.clone());
+        }
+        serde_json::Value::Object(m)
+    }
+
+    fn write_files(
+        &self,
+        _sim: &Simulation,
+        dir: &std::path::Path,
+    ) -> Result<Vec<std::path::PathBuf>, StageError> {
+        if self.load.is_none() {
+            return Ok(Vec::new());
+        }
+        let p = dir.join("force-displacement.csv");
+        let mut text = String::from("t_s,load_N,displacement_m,resistance_N,body_contacts\n");
+        for r in &self.record.load_samples {
+            text.push_str(&format!("{},{},{},{},{}\n", r[0], r[1], r[2], r[3], r[4]));
+        }
+        mbs_io::write_atomic(&p, text.as_bytes())
+            .map_err(|e| mbs_io::IoError::file("writing", &p, e))?;
+        Ok(vec![p])
+    }
+}
+
+// (H0 - H) / H0
+fn metrics_shrinkage(h0: f64, h: f64) -> f64 {
+    if h0 > 0.0 { (h0 - h) / h0 } else { 0.0 }
+}

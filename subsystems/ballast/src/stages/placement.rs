@@ -1,0 +1,198 @@
+//! Main-system bodies and the medium's surface: lowering an inserted sleeper onto the
+//! grains under it, and checking before a tamping phase runs that its tool stays above the
+//! box floor.
+
+use crate::ballast::Ballast;
+use crate::metrics;
+use mbs_core::{
+    BodyId, DofId, ElementaryAxis, Handle, Model, Motion, Simulation, Vec2, kinematics,
+};
+use mbs_models::{ModelError, RawStage};
+use mbs_stages::StageError;
+use mbs_stages::chain::ChainContext;
+
+/// The dof that moves `body` vertically: a `w` translation with a dof in its joint's chain.
+pub fn vertical_dof(model: &Model, body: BodyId) -> Option<DofId> {
+    model.joints[body.0]
+        .chain
+        .iter()
+        .find_map(|e| match (e.axis, e.motion) {
+            (ElementaryAxis::TranslateW, Motion::Dof(d)) => Some(d),
+            _ => None,
+        })
+}
+
+// the body's outline in the world at the current configuration
+fn world_outline(sim: &Simulation, body: BodyId) -> Vec<Vec2> {
+    let frame = sim.main().kinematics()[body.0].frame;
+    sim.model().bodies[body.0]
+        .surface
+        .as_ref()
+        .map(|s| {
+            s.outline
+                .vertices()
+                .iter()
+                .map(|&v| frame.transform_point(v))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The highest point of the grains over `[u0, u1]` (m, world), if any grain lies there.
+pub fn highest_grain_over(b: &Ballast, q: &[f64], u0: f64, u1: f64) -> Option<f64> {
+    let mut top: Option<f64> = None;
+    for (i, shape) in b.shapes().iter().enumerate() {
+        let (cu, cw, r) = (q[3 * i], q[3 * i + 1], shape.radius);
+        if cu + r < u0 || cu - r > u1 {
+            continue;
+        }
+        let h = match metrics::world_polygon(shape, q, i) {
+            Some(poly) => poly
+                .iter()
+                .filter(|p| p.x >= u0 && p.x <= u1)
+                .map(|p| p.y)
+                .fold(None, |m: Option<f64>, y| Some(m.map_or(y, |m| m.max(y))))
+                // a polygon wider than the interval: its centre's height bounds it from below
+                .unwrap_or(cw),
+            None => cw + r,
+        };
+        top = Some(top.map_or(h, |t| t.max(h)));
+    }
+    top
+}
+
+/// Moves body `name` vertically so that its lowest outline point is `clearance` (m) above
+/// the highest grain under it, at rest.
+pub fn place_on_surface(
+    sim: &mut Simulation,
+    ballast: Handle<Ballast>,
+    name: &str,
+    clearance: f64,
+) -> Result<(), StageError> {
+    let model = sim.model().clone();
+    let body = model
+        .body_id(name)
+        .ok_or_else(|| StageError::Config(format!("no body \"{name}\" to place")))?;
+    let dof = vertical_dof(&model, body).ok_or_else(|| {
+        StageError::Config(format!("body \"{name}\" has no free vertical coordinate"))
+    })?;
+    let outline = world_outline(sim, body);
+    let u0 = outline.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
+    let u1 = outline
+        .iter()
+        .map(|p| p.x)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let low = outline.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    let (b, x) = sim.with_coords(ballast);
+    let surface = highest_grain_over(b, x.q, u0, u1).ok_or_else(|| {
+        StageError::Config(format!(
+            "no grain lies under body \"{name}\" (u from {u0:.3} m to {u1:.3} m): nothing to place it on"
+        ))
+    })?;
+    let lift = surface + clearance - low;
+    let dofs: Vec<usize> = (0..model.nq())
+        .filter(|&d| model.dofs[d].joint == body.0)
+        .collect();
+    sim.edit_main(|q, v| {
+        q[dof.0] += lift;
+        for d in dofs {
+            v[d] = 0.0;
+        }
+    });
+    Ok(())
+}
+
+/// Checks that `tool`, moved by the drives of the stage `cx` compiles (its `drives` key, run
+/// from the stage's start; the other drives held where the stages before left them,
+/// assuming each ran its full duration), keeps its outline `clearance` (m) above the box
+/// floor (`w = 0`) over the stage's `duration`.
+pub fn check_tool_path(
+    raw: &RawStage,
+    cx: &ChainContext<'_>,
+    tool: BodyId,
+    duration: f64,
+    clearance: f64,
+) -> Result<(), ModelError> {
+    let model = cx.model;
+    let nd = model.drives.len();
+    // each drive's own time and whether it is running, stage by stage
+    let mut tau = vec![0.0f64; nd];
+    let mut running = vec![false; nd];
+    let mut prev: Option<&Vec<String>> = None;
+    let step = |names: &Vec<String>,
+                dur: f64,
+                tau: &mut Vec<f64>,
+                running: &mut Vec<bool>,
+                prev: Option<&Vec<String>>| {
+        for (i, d) in model.drives.iter().enumerate() {
+            let named = names.contains(&d.name);
+            let before = prev.is_some_and(|p| p.contains(&d.name));
+            if named {
+                if !(running[i] && before) {
+                    tau[i] = 0.0;
+                }
+                running[i] = true;
+                tau[i] += dur;
+            } else {
+                running[i] = false;
+            }
+        }
+    };
+    for st in cx.earlier {
+        step(&st.drives, st.duration, &mut tau, &mut running, prev);
+        prev = Some(&st.drives);
+    }
+    let names = &cx.common.drives;
+    let start: Vec<f64> = model
+        .drives
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let continues = running[i] && prev.is_some_and(|p| p.contains(&d.name));
+            match (names.contains(&d.name), continues) {
+                (true, false) => 0.0,
+                _ => tau[i],
+            }
+        })
+        .collect();
+    let q0: Vec<f64> = model.dofs.iter().map(|d| d.initial_value).collect();
+    let v0 = vec![0.0; q0.len()];
+    let outline = model.bodies[tool.0]
+        .surface
+        .as_ref()
+        .map(|s| s.outline.vertices().to_vec())
+        .unwrap_or_default();
+    let mut kin = Vec::new();
+    let samples = 400;
+    for k in 0..=samples {
+        let s = duration * k as f64 / samples as f64;
+        let values: Vec<mbs_core::drive::DriveValue> = model
+            .drives
+            .iter()
+            .enumerate()
+            .map(|(i, d)| match names.contains(&d.name) {
+                true => d.drive.eval(start[i] + s),
+                false => mbs_core::drive::DriveValue {
+                    value: d.drive.eval(start[i]).value,
+                    ..Default::default()
+                },
+            })
+            .collect();
+        kinematics::compute_with_drives(model, &q0, &v0, &values, &mut kin);
+        let frame = kin[tool.0].frame;
+        let low = outline
+            .iter()
+            .map(|&v| frame.transform_point(v).y)
+            .fold(f64::INFINITY, f64::min);
+        if low < clearance {
+            return Err(ModelError::InvalidValue {
+                at: raw.locate("drives"),
+                message: format!(
+                    "the tool \"{}\" reaches w = {low:.4} m {s:.3} s into this stage: its path enters the box floor (w = 0; it must stay {clearance} m above it)",
+                    model.bodies[tool.0].name
+                ),
+            });
+        }
+    }
+    Ok(())
+}
