@@ -1,0 +1,260 @@
+//! Chains of stages on a medium, each claim run long enough for its stage to act: the
+//! vibrocompaction's shrinkage and porosity against the peak acceleration, the ramped start,
+//! and an interrupted chain resuming to the bits of an uninterrupted one.
+
+use mbs_ballast::BallastSection;
+use mbs_models::{LoadOptions, LoadedModel, SectionRegistry};
+use mbs_stages::chain::{ChainConfig, ChainHooks, ChainProgress, ChainReport, StageSummary};
+use mbs_stages::{compile_chain, run_chain};
+use std::path::{Path, PathBuf};
+
+// a box of 100 test1 pentagons, filled, then `stages`
+fn model(stages: &str) -> String {
+    format!(
+        r#"version = 1
+[model]
+name = "chain"
+[integrator]
+end_time = 4.0
+[output]
+every = 50
+[ballast]
+geometry_file = "{lib}/test1.bst"
+seed = 1
+[ballast.box]
+width = 1.0
+height = 2.0
+wall_thickness = 0.2
+[ballast.infill]
+count = 100
+width = 0.95
+bottom = 0.02
+gap = 0.01
+[ballast.feeding]
+drop_height = 1.2
+feed_speed = 1.0
+[ballast.contact.particle]
+frequency = 100.0
+damping_ratio = 0.3
+friction = 0.5
+[ballast.rest]
+max_speed = 0.01
+hold_time = 0.2
+[[stages]]
+name = "fill"
+kind = "fill"
+{stages}
+"#,
+        lib = library().display()
+    )
+}
+
+fn library() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/library")
+}
+
+fn load(text: &str) -> LoadedModel {
+    let options = LoadOptions {
+        sections: SectionRegistry::new().with(BallastSection),
+        ..Default::default()
+    };
+    mbs_models::load_str(text, &library().join("chain.toml"), &options).unwrap()
+}
+
+fn out(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mbs-stages-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(loaded: &LoadedModel, cfg: &ChainConfig) -> ChainReport {
+    run_with(loaded, cfg, &mut |_| {})
+}
+
+fn run_with(
+    loaded: &LoadedModel,
+    cfg: &ChainConfig,
+    progress: &mut dyn FnMut(&ChainProgress<'_>),
+) -> ChainReport {
+    let plan = compile_chain(loaded, &mbs_ballast::stages::kinds()).unwrap();
+    let mut hooks = ChainHooks {
+        picture: &|_| Ok(None),
+        progress,
+        plots: &|_, _| Ok(Vec::new()),
+    };
+    run_chain(loaded, &plan, cfg, &mut hooks).unwrap()
+}
+
+fn config(out: &Path) -> ChainConfig {
+    ChainConfig {
+        out: out.to_path_buf(),
+        from: None,
+        only: None,
+        resume: false,
+        checkpoint_every: 0.25,
+    }
+}
+
+fn result(s: &StageSummary, key: &str) -> f64 {
+    s.results[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} in {}", s.results))
+}
+
+// vertical vibration of the filled medium at 25 Hz with amplitude `a` for 2 s
+fn vibration(direction: &str, a: f64) -> String {
+    format!(
+        r#"[[stages]]
+name = "vibrate"
+kind = "vibrocompaction"
+direction = "{direction}"
+amplitude = {a}
+frequency = 25.0
+ramp_cycles = 5
+duration = 2.0
+"#
+    )
+}
+
+// amplitude of a 25 Hz vibration of peak acceleration gamma g
+fn amplitude(gamma: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * 25.0;
+    gamma * 9.81 / (w * w)
+}
+
+#[test]
+fn a_gentle_vertical_vibration_of_gamma_0_3_leaves_the_level_within_noise() {
+    let dir = out("gentle");
+    let r = run(&load(&model(&vibration("vertical", amplitude(0.3)))), &config(&dir));
+    let v = &r.stages[1];
+    assert!((result(v, "peak_acceleration_vertical_g") - 0.3).abs() < 1e-9);
+    let xi = result(v, "shrinkage");
+    assert!(xi.abs() < 2e-3, "shrinkage {xi} at gamma 0.3");
+}
+
+#[test]
+fn a_vertical_vibration_of_gamma_2_5_shrinks_the_medium_and_lowers_its_porosity() {
+    let dir = out("strong");
+    let r = run(&load(&model(&vibration("vertical", amplitude(2.5)))), &config(&dir));
+    let v = &r.stages[1];
+    let xi = result(v, "shrinkage");
+    assert!(xi > 2e-3, "shrinkage {xi} at gamma 2.5");
+    let (p0, p1) = (result(v, "porosity_start"), result(v, "porosity_end"));
+    assert!(p1 < p0 - 0.005, "porosity {p0} -> {p1}");
+}
+
+#[test]
+fn a_horizontal_vibration_in_the_box_compacts_too() {
+    let dir = out("horizontal");
+    let r = run(&load(&model(&vibration("horizontal", amplitude(2.5)))), &config(&dir));
+    let v = &r.stages[1];
+    assert!(result(v, "shrinkage") > 2e-3, "{}", v.results);
+    assert!(result(v, "porosity_end") < result(v, "porosity_start"));
+}
+
+// the box's vertical speed right after a vibration starts, and the stage's reported jump
+fn start_of_vibration(ramp_cycles: f64) -> (f64, f64) {
+    let text = model(&format!(
+        r#"[[stages]]
+name = "vibrate"
+kind = "vibrocompaction"
+direction = "vertical"
+amplitude = 0.001
+frequency = 25.0
+ramp_cycles = {ramp_cycles}
+duration = 0.2
+"#
+    ));
+    let loaded = load(&text);
+    let dir = out(&format!("jump-{ramp_cycles}"));
+    let report = run(&loaded, &config(&dir));
+    // the box's drive from the stage's start: its rate there is the box's speed just after
+    let model = loaded.model.clone();
+    let d = model.drive_id("box.vibrate.w").expect("the stage's box drive");
+    let rate = model.drives[d.0].drive.eval(0.0).rate;
+    (rate, result(&report.stages[1], "velocity_jump_m_s"))
+}
+
+#[test]
+fn an_unramped_vibration_starts_with_the_velocity_jump_a_omega_and_a_ramped_one_without() {
+    let a_omega = 0.001 * 2.0 * std::f64::consts::PI * 25.0;
+    let (rate, jump) = start_of_vibration(0.0);
+    assert!((rate - a_omega).abs() < 1e-12 && (jump - a_omega).abs() < 1e-12);
+    let (rate, jump) = start_of_vibration(5.0);
+    assert_eq!(rate, 0.0);
+    assert_eq!(jump, 0.0);
+}
+
+// fill, vibrate, settle, then a plain run: the chain every resume test cuts
+fn long_chain() -> String {
+    model(&format!(
+        "{}\n{}",
+        vibration("combined", 0.001).replace("duration = 2.0", "duration = 0.6"),
+        r#"[[stages]]
+name = "settle"
+kind = "run"
+duration = 0.4
+"#
+    ))
+}
+
+#[test]
+fn a_chain_resumed_at_a_stage_boundary_ends_in_the_bits_of_an_uninterrupted_one() {
+    let loaded = load(&long_chain());
+    let whole = out("whole");
+    let a = run(&loaded, &config(&whole));
+    // the first two stages, then the rest from the second's checkpoint
+    let cut = out("cut");
+    let mut c = config(&cut);
+    c.only = Some("fill".into());
+    run(&loaded, &c);
+    c.only = Some("vibrate".into());
+    run(&loaded, &c);
+    c.only = None;
+    c.resume = true;
+    let b = run(&loaded, &c);
+    assert_eq!(b.skipped, ["fill", "vibrate"]);
+    assert_eq!(b.stages.len(), 1);
+    assert_eq!(a.stages[2].motion_hash, b.stages[0].motion_hash);
+}
+
+#[test]
+fn a_chain_interrupted_inside_a_stage_resumes_from_its_checkpoint_to_the_same_bits() {
+    let loaded = load(&long_chain());
+    let whole = out("whole-inside");
+    // while the uninterrupted chain runs, keep a copy of the vibration's checkpoint as it
+    // was some way into the stage: the state a killed run would have left
+    let kept = out("kept");
+    std::fs::create_dir_all(&kept).unwrap();
+    let mut copied = false;
+    let a = run_with(&loaded, &config(&whole), &mut |p| {
+        if p.index == 1 && !copied && p.t > p.start + 0.4 {
+            let d = whole.join("02-vibrate");
+            for f in ["checkpoint.mbs", "series.csv"] {
+                std::fs::copy(d.join(f), kept.join(f)).unwrap();
+            }
+            copied = true;
+        }
+    });
+    assert!(copied);
+    let cut = out("cut-inside");
+    let fill = cut.join("01-fill");
+    std::fs::create_dir_all(&fill).unwrap();
+    for f in ["checkpoint.mbs", "summary.json"] {
+        std::fs::copy(whole.join("01-fill").join(f), fill.join(f)).unwrap();
+    }
+    let vib = cut.join("02-vibrate");
+    std::fs::create_dir_all(&vib).unwrap();
+    for f in ["checkpoint.mbs", "series.csv"] {
+        std::fs::copy(kept.join(f), vib.join(f)).unwrap();
+    }
+    let mut c = config(&cut);
+    c.resume = true;
+    let b = run(&loaded, &c);
+    assert!(b.stages[0].resumed, "the vibration resumed inside itself");
+    assert_eq!(a.stages[1].motion_hash, b.stages[0].motion_hash);
+    assert_eq!(a.stages[2].motion_hash, b.stages[1].motion_hash);
+    // the resumed series is the uninterrupted one
+    let series = |d: &Path| std::fs::read_to_string(d.join("02-vibrate/series.csv")).unwrap();
+    assert_eq!(series(&whole), series(&cut));
+}
