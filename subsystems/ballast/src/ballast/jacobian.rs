@@ -4,7 +4,7 @@
 
 use super::Ballast;
 use super::contacts::{BodyRef, Contact};
-use super::loads::{body_states, twist};
+use super::loads::{Ground, body_states, twist};
 use crate::contact;
 use mbs_core::{Contactable, Coords, DofMap, JacobianSink, KrmCoeffs, Mat3, StepContext};
 use rayon::prelude::*;
@@ -21,7 +21,7 @@ impl Ballast {
         offset: usize,
         sink: &mut JacobianSink,
     ) {
-        self.add_diagonal(x, c, offset, sink);
+        self.add_diagonal(x, &Ground::of(env), c, offset, sink);
         if c.ck == 0.0 && c.cr == 0.0 {
             return;
         }
@@ -29,14 +29,24 @@ impl Ballast {
         self.add_contact_blocks(ctx.h, x, env, c, offset, sink);
     }
 
-    // mass and ground layer: diagonal
-    fn add_diagonal(&self, x: Coords<'_>, c: KrmCoeffs, offset: usize, sink: &mut JacobianSink) {
+    // mass and ground layer (on `ground`): diagonal; the drag's derivative by the particle's own
+    // velocity is its damping whatever the bottom's motion, which is prescribed (no dofs); the
+    // dependence on the particle's position through a rotating bottom's velocity field is left
+    // out (the box only translates)
+    fn add_diagonal(
+        &self,
+        x: Coords<'_>,
+        ground: &Ground,
+        c: KrmCoeffs,
+        offset: usize,
+        sink: &mut JacobianSink,
+    ) {
         let layer = self.model.params.ground_layer.clone();
         let p = &self.particles;
         for i in 0..self.len() {
             let mut d = [c.cm * p.mass[i], c.cm * p.mass[i], c.cm * p.inertia[i]];
             if let Some(l) = &layer
-                && x.q[3 * i + 1] < l.height
+                && ground.holds(x.q[3 * i + 1], l.height)
             {
                 d[0] += c.cr * l.damping;
                 d[1] += c.cr * l.damping;

@@ -2,10 +2,15 @@
 //! sum of them with gravity and the ground layer (as forces or as accelerations), the
 //! reactions on the main-system bodies, and the measures read from the last evaluation
 //! (force factor, body reactions, coordination).
+//!
+//! The ground layer (docs/physics.md §3.4) moves with the box: its level is `height` above
+//! the bottom's current position and its drag acts on the velocity relative to the bottom
+//! ([`Ground`]).
 
 use super::Ballast;
 use super::contacts::{BodyRef, Contact};
 use crate::buffers::clear_with_room;
+use crate::config::SurfaceRole;
 use crate::contact::{self, Pose, Twist};
 use mbs_core::{BodyLoads, ContactBody, Contactable, Coords, StepContext, Vec2, Wrench2};
 use rayon::prelude::*;
@@ -44,6 +49,79 @@ pub(super) fn body_states(env: &dyn Contactable) -> Vec<(Pose<f64>, Twist)> {
         .collect()
 }
 
+/// The bottom that the ground layer sits on: the lowest horizontal-wall body of the view (the
+/// box's bottom: the one whose outline reaches lowest, the first of them on a tie), or the
+/// fixed world when the view has none.
+///
+/// Its displacement from the rest pose is its frame's origin: the box's bodies have their
+/// frames at the world origin at rest (`hard_box.rs`), as has a fixed floor built the same way;
+/// a horizontal wall whose frame lies elsewhere at rest lifts the layer by its frame's `w`.
+/// A particle is in the layer when its centre is less than `height` above the bottom's
+/// current level, and the drag acts on its velocity relative to the bottom's velocity field at
+/// its centre. A bottom at rest (zero displacement, velocity and angular velocity) gives
+/// exactly the arithmetic of the absolute drag, so a fixed box keeps its bits.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Ground {
+    /// Vertical displacement of the bottom's frame origin from its rest pose (m).
+    lift: f64,
+    /// The bottom's centre of mass (m) and velocity, when it moves.
+    motion: Option<(Vec2, Twist)>,
+}
+
+impl Ground {
+    /// The bottom of the view `env` now.
+    pub(super) fn of(env: &dyn Contactable) -> Ground {
+        let mut lowest: Option<(f64, &ContactBody)> = None;
+        for cb in env.contact_bodies() {
+            if SurfaceRole::from_tag(&cb.tag) != Some(SurfaceRole::HorizontalWall) {
+                continue;
+            }
+            let reach = cb
+                .outline
+                .vertices()
+                .iter()
+                .map(|p| cb.frame.transform_point(*p).y)
+                .fold(f64::INFINITY, f64::min);
+            if lowest.is_none_or(|(r, _)| reach < r) {
+                lowest = Some((reach, cb));
+            }
+        }
+        match lowest {
+            None => Ground::default(),
+            Some((_, cb)) => Ground {
+                lift: cb.frame.pos.y,
+                motion: (cb.vel != Vec2::zeros() || cb.omega != 0.0).then_some((
+                    cb.com,
+                    Twist {
+                        vel: cb.vel,
+                        omega: cb.omega,
+                    },
+                )),
+            },
+        }
+    }
+
+    /// True when a particle centre at the level `w` (m) is in a layer `height` (m) thick.
+    #[inline]
+    pub(super) fn holds(&self, w: f64, height: f64) -> bool {
+        w - self.lift < height
+    }
+
+    /// The velocity (m/s) and angular velocity (rad/s) of a particle at `p` (m) relative to
+    /// the bottom.
+    #[inline]
+    fn relative(&self, p: Vec2, vel: Vec2, omega: f64) -> (Vec2, f64) {
+        match &self.motion {
+            None => (vel, omega),
+            Some((com, t)) => {
+                let r = p - com;
+                let field = t.vel + Vec2::new(-r.y, r.x) * t.omega;
+                (vel - field, omega - t.omega)
+            }
+        }
+    }
+}
+
 impl Ballast {
     /// Computes the contact forces at `x`, each particle's sum of them with gravity and the
     /// ground layer into `out` (as `sums` says), and the reactions on the main-system bodies
@@ -60,7 +138,7 @@ impl Ballast {
         let started = Instant::now();
         self.update_poses(x.q, ctx.point);
         self.evaluate_contacts(ctx.h, x, env);
-        self.sum_per_particle(ctx.gravity, x, out, sums);
+        self.sum_per_particle(ctx.gravity, &Ground::of(env), x, out, sums);
         self.add_reactions(env.contact_bodies(), loads);
         self.phase_times.forces += started.elapsed().as_secs_f64();
         self.phase_times.force_evaluations += 1;
@@ -107,8 +185,15 @@ impl Ballast {
     }
 
     // each particle sums its own contacts in contact order, then gravity `g` (m/s²) and the
-    // ground layer: the same bits on any number of threads
-    fn sum_per_particle(&self, g: Vec2, x: Coords<'_>, out: &mut [f64], sums: Sums) {
+    // ground layer on `ground`: the same bits on any number of threads
+    fn sum_per_particle(
+        &self,
+        g: Vec2,
+        ground: &Ground,
+        x: Coords<'_>,
+        out: &mut [f64],
+        sums: Sums,
+    ) {
         let layer = self.model.params.ground_layer.clone();
         let set = &self.frozen;
         let (start, incidence, results) = (&set.incidence_start, &set.incidence, &set.results);
@@ -134,11 +219,16 @@ impl Ballast {
                 fi[1] += mass[i] * g.y;
             }
             if let Some(l) = &layer
-                && x.q[3 * i + 1] < l.height
+                && ground.holds(x.q[3 * i + 1], l.height)
             {
-                fi[0] -= l.damping * x.v[3 * i];
-                fi[1] -= l.damping * x.v[3 * i + 1];
-                fi[2] -= l.angular_damping * x.v[3 * i + 2];
+                let (vel, omega) = ground.relative(
+                    Vec2::new(x.q[3 * i], x.q[3 * i + 1]),
+                    Vec2::new(x.v[3 * i], x.v[3 * i + 1]),
+                    x.v[3 * i + 2],
+                );
+                fi[0] -= l.damping * vel.x;
+                fi[1] -= l.damping * vel.y;
+                fi[2] -= l.angular_damping * omega;
             }
             match sums {
                 Sums::AddedToForces => out.copy_from_slice(&fi),
