@@ -137,13 +137,8 @@ fn a_checkpoint_keeps_the_schedule_and_continues_to_the_same_bits() {
     a.run_until(0.6, &mut ()).unwrap();
 
     let fresh = sliders();
-    let mut b = Simulation::restore(
-        fresh.model().clone(),
-        fresh.options().clone(),
-        vec![],
-        saved,
-    )
-    .unwrap();
+    let mut b =
+        Simulation::restore(fresh.model().clone(), *fresh.options(), vec![], saved).unwrap();
     assert_eq!(b.schedule(), a.schedule());
     b.run_until(0.6, &mut ()).unwrap();
     assert_eq!(a.motion_hash(), b.motion_hash());

@@ -105,7 +105,7 @@ pub fn run_stage(
     };
     let every = cfg.series_every.max(1);
     let series_path = cfg.path(&cfg.series_file);
-    let mut series = open_series(sim, stage, &series_path, every, resumed.is_some());
+    let mut series = open_series(sim, stage, &series_path, every, resumed.map(|_| started_at));
     if series.is_empty() {
         series.push(row(sim, stage));
     }
@@ -143,25 +143,26 @@ pub fn run_stage(
     })
 }
 
-// the series of a fresh stage, or a resumed stage's rows up to its checkpoint that lie on the
-// grid of step numbers (not a final row)
+// the series of a fresh stage, or a resumed stage's rows up to its checkpoint: its first row
+// (at `started_at`, the stage's start) and those that lie on the grid of step numbers (not a
+// final row)
 fn open_series(
     sim: &Simulation,
     stage: &dyn Stage,
     path: &Path,
     every: u64,
-    resumed: bool,
+    started_at: Option<f64>,
 ) -> Series {
     let mut header = vec!["t_s".to_string(), "step".to_string()];
     header.extend(stage.columns(sim));
-    if !resumed {
+    let Some(started_at) = started_at else {
         return Series::new(path.to_path_buf(), header);
-    }
+    };
     let steps = sim.state().stats.steps;
     let mut s = Series::resume(path.to_path_buf(), header, sim.time());
     s.retain(|r| {
         let k = r[1] as u64;
-        k <= steps && k.is_multiple_of(every)
+        k <= steps && (k.is_multiple_of(every) || r[0] == started_at)
     });
     s
 }

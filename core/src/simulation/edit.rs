@@ -127,6 +127,9 @@ impl Simulation {
         self.ws.versions = self.current_versions();
         self.state.history.clear();
         self.configure();
+        let nq = self.model.nq();
+        let (q, v) = (&self.state.q[..nq], &self.state.v[..nq]);
+        self.main.update_kinematics(q, v, self.state.t);
         Ok(())
     }
 }

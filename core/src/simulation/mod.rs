@@ -113,6 +113,11 @@ impl Simulation {
         sim.state = state;
         sim.state.subsystems.clear();
         sim.configure();
+        // the main system's kinematics at the restored state (its cache is the model's initial
+        // configuration until the next step otherwise)
+        let nq = sim.model.nq();
+        let (q, v) = (&sim.state.q[..nq], &sim.state.v[..nq]);
+        sim.main.update_kinematics(q, v, sim.state.t);
         Ok(sim)
     }
 

@@ -53,14 +53,21 @@ pub struct ChainProgress<'a> {
     pub t: f64,
 }
 
+/// Draws the state as PNG bytes (`None`: the model has nothing to draw).
+pub type PictureHook<'a> = &'a dyn Fn(&Simulation) -> Result<Option<Vec<u8>>, String>;
+
+/// Writes PNG plots of a stage's series (its path) into its directory, named `plot-*.png`,
+/// and returns the files.
+pub type PlotsHook<'a> = &'a dyn Fn(&Path, &Path) -> Result<Vec<PathBuf>, String>;
+
 /// What a chain asks of its caller.
 pub struct ChainHooks<'a> {
-    /// A picture of the state as PNG bytes (`None`: the model has nothing to draw).
-    pub picture: &'a dyn Fn(&Simulation) -> Result<Option<Vec<u8>>, String>,
+    /// A picture of the state at each stage's end.
+    pub picture: PictureHook<'a>,
     /// Called after every step.
     pub progress: &'a mut dyn FnMut(&ChainProgress<'_>),
-    /// Writes PNG plots of a stage's series into its directory; returns the files.
-    pub plots: &'a dyn Fn(&Path, &Path) -> Result<Vec<PathBuf>, String>,
+    /// The plots of each stage's series.
+    pub plots: PlotsHook<'a>,
 }
 
 /// What one stage did: its `summary.json`.

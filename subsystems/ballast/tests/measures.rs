@@ -22,7 +22,7 @@ fn box_params() -> BallastParams {
 
 // the hard box of `p`, held displaced by `offset` (m) from its rest pose
 fn displaced_box(p: &BallastParams, offset: Vec2) -> Arc<Model> {
-    let mut bx = hard_box(p, 0, 0);
+    let mut bx = hard_box(p, &[], 0, 0);
     for j in &mut bx.joints {
         j.chain = vec![
             Elementary {
@@ -155,7 +155,7 @@ fn the_box_offset_is_the_displacement_of_the_vibrating_bottom() {
         vertical_frequency: 20.0,
     };
     let mut sim = Simulation::new(
-        box_model(hard_box(&p, 0, 0)),
+        box_model(hard_box(&p, &[], 0, 0)),
         options(Method::VelocityVerlet, 1e-4),
         vec![Box::new(Ballast::new(p.clone()).unwrap())],
     )

@@ -96,6 +96,7 @@ fn config(out: &Path) -> ChainConfig {
 }
 
 fn result(s: &StageSummary, key: &str) -> f64 {
+    eprintln!("{} {key} = {}", s.name, s.results[key]);
     s.results[key]
         .as_f64()
         .unwrap_or_else(|| panic!("{key} in {}", s.results))
@@ -125,7 +126,10 @@ fn amplitude(gamma: f64) -> f64 {
 #[test]
 fn a_gentle_vertical_vibration_of_gamma_0_3_leaves_the_level_within_noise() {
     let dir = out("gentle");
-    let r = run(&load(&model(&vibration("vertical", amplitude(0.3)))), &config(&dir));
+    let r = run(
+        &load(&model(&vibration("vertical", amplitude(0.3)))),
+        &config(&dir),
+    );
     let v = &r.stages[1];
     assert!((result(v, "peak_acceleration_vertical_g") - 0.3).abs() < 1e-9);
     let xi = result(v, "shrinkage");
@@ -135,7 +139,10 @@ fn a_gentle_vertical_vibration_of_gamma_0_3_leaves_the_level_within_noise() {
 #[test]
 fn a_vertical_vibration_of_gamma_2_5_shrinks_the_medium_and_lowers_its_porosity() {
     let dir = out("strong");
-    let r = run(&load(&model(&vibration("vertical", amplitude(2.5)))), &config(&dir));
+    let r = run(
+        &load(&model(&vibration("vertical", amplitude(2.5)))),
+        &config(&dir),
+    );
     let v = &r.stages[1];
     let xi = result(v, "shrinkage");
     assert!(xi > 2e-3, "shrinkage {xi} at gamma 2.5");
@@ -143,10 +150,14 @@ fn a_vertical_vibration_of_gamma_2_5_shrinks_the_medium_and_lowers_its_porosity(
     assert!(p1 < p0 - 0.005, "porosity {p0} -> {p1}");
 }
 
+// Horizontally the walls compact the medium by their displacement more than by their
+// acceleration: 1 mm at 25 Hz (2.5 g) moves the level by 0.01 %, 2.4 mm at 15 Hz (2.2 g)
+// by 1.8 % (docs/stages.md).
 #[test]
 fn a_horizontal_vibration_in_the_box_compacts_too() {
     let dir = out("horizontal");
-    let r = run(&load(&model(&vibration("horizontal", amplitude(2.5)))), &config(&dir));
+    let stage = vibration("horizontal", 0.0024).replace("frequency = 25.0", "frequency = 15.0");
+    let r = run(&load(&model(&stage)), &config(&dir));
     let v = &r.stages[1];
     assert!(result(v, "shrinkage") > 2e-3, "{}", v.results);
     assert!(result(v, "porosity_end") < result(v, "porosity_start"));
@@ -170,7 +181,9 @@ duration = 0.2
     let report = run(&loaded, &config(&dir));
     // the box's drive from the stage's start: its rate there is the box's speed just after
     let model = loaded.model.clone();
-    let d = model.drive_id("box.vibrate.w").expect("the stage's box drive");
+    let d = model
+        .drive_id("box.vibrate.w")
+        .expect("the stage's box drive");
     let rate = model.drives[d.0].drive.eval(0.0).rate;
     (rate, result(&report.stages[1], "velocity_jump_m_s"))
 }
@@ -256,5 +269,9 @@ fn a_chain_interrupted_inside_a_stage_resumes_from_its_checkpoint_to_the_same_bi
     assert_eq!(a.stages[2].motion_hash, b.stages[1].motion_hash);
     // the resumed series is the uninterrupted one
     let series = |d: &Path| std::fs::read_to_string(d.join("02-vibrate/series.csv")).unwrap();
-    assert_eq!(series(&whole), series(&cut));
+    let (sa, sb) = (series(&whole), series(&cut));
+    for (k, (la, lb)) in sa.lines().zip(sb.lines()).enumerate() {
+        assert_eq!(la, lb, "row {k} of the vibration's series");
+    }
+    assert_eq!(sa.lines().count(), sb.lines().count());
 }

@@ -7,7 +7,6 @@
 //!   `mu (W + F_v)` once it slides.
 
 mod common;
-use common::*;
 use mbs_ballast::Shape;
 use mbs_ballast::ballast::{Ballast, NewParticle};
 use mbs_ballast::config::*;
@@ -44,11 +43,24 @@ fn params(external_friction: f64) -> BallastParams {
 // the box, a sleeper 0.6 m wide and 0.1 m high whose bottom is at `bottom`, free along w
 // (and along u when `slides`), and two loads on it: vertical `fv` (N) at once, and the
 // probe's ramp (the force `probe` over `ramp` s from the switch)
-fn model(p: &BallastParams, bottom: f64, slides: bool, fv: f64, probe: Vec2, ramp: f64) -> Arc<Model> {
+fn model(
+    p: &BallastParams,
+    bottom: f64,
+    slides: bool,
+    fv: f64,
+    probe: Vec2,
+    ramp: f64,
+) -> Arc<Model> {
     let bx = hard_box(p, &[], 0, 0);
     let (nb, nd) = (bx.bodies.len(), bx.drives.len());
     let (a, h) = (0.3, 0.05);
-    let outline = Polygon::new(vec![Vec2::new(-a, -h), Vec2::new(a, -h), Vec2::new(a, h), Vec2::new(-a, h)]).unwrap();
+    let outline = Polygon::new(vec![
+        Vec2::new(-a, -h),
+        Vec2::new(a, -h),
+        Vec2::new(a, h),
+        Vec2::new(-a, h),
+    ])
+    .unwrap();
     let mut bodies = bx.bodies;
     bodies.push(Body {
         name: "sleeper".into(),
@@ -72,10 +84,13 @@ fn model(p: &BallastParams, bottom: f64, slides: bool, fv: f64, probe: Vec2, ram
         initial_rate: 0.0,
     }];
     if slides {
-        chain.insert(0, Elementary {
-            axis: ElementaryAxis::TranslateU,
-            motion: Motion::Dof(DofId(1)),
-        });
+        chain.insert(
+            0,
+            Elementary {
+                axis: ElementaryAxis::TranslateU,
+                motion: Motion::Dof(DofId(1)),
+            },
+        );
         dofs.push(Dof {
             name: "sleeper_u".into(),
             joint: 3,
@@ -137,7 +152,16 @@ fn row(r: f64, squares: bool) -> Vec<NewParticle> {
         .map(|i| {
             let shape = match squares {
                 false => Shape::disk(r, 0.2),
-                true => Shape::polygon(vec![Vec2::new(-r, -r), Vec2::new(r, -r), Vec2::new(r, r), Vec2::new(-r, r)], 0.2).unwrap(),
+                true => Shape::polygon(
+                    vec![
+                        Vec2::new(-r, -r),
+                        Vec2::new(r, -r),
+                        Vec2::new(r, r),
+                        Vec2::new(-r, r),
+                    ],
+                    0.2,
+                )
+                .unwrap(),
             };
             NewParticle {
                 shape,
@@ -155,7 +179,14 @@ fn row(r: f64, squares: bool) -> Vec<NewParticle> {
 }
 
 // settles `model` with the probe off for 0.3 s, then runs the load stage for `duration`
-fn experiment(p: BallastParams, model: Arc<Model>, grains: Vec<NewParticle>, probe: LoadProbe, duration: f64, threads: usize) -> Stiffness {
+fn experiment(
+    p: BallastParams,
+    model: Arc<Model>,
+    grains: Vec<NewParticle>,
+    probe: LoadProbe,
+    duration: f64,
+    threads: usize,
+) -> Stiffness {
     let mut b = Ballast::new(p).unwrap();
     b.place_particles(grains);
     let options = SimOptions {
@@ -163,15 +194,23 @@ fn experiment(p: BallastParams, model: Arc<Model>, grains: Vec<NewParticle>, pro
         auto_step: Some(0.5),
         ..Default::default()
     };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let mut sim = Simulation::new(model, options, vec![Box::new(b)]).unwrap();
         sim.switch_force(probe.force, false).unwrap();
         sim.run_until(0.3, &mut ()).unwrap();
         sim.switch_force(probe.force, true).unwrap();
         let medium = sim.find::<Ballast>().unwrap();
-        let mut stage = MediumStage::new("load", &sim, medium, Vec::new()).with_load(&sim, probe.clone());
-        let dir = std::env::temp_dir().join(format!("mbs-stiffness-{}-{threads}-{}", std::process::id(), probe.magnitude));
+        let mut stage =
+            MediumStage::new("load", &sim, medium, Vec::new()).with_load(&sim, probe.clone());
+        let dir = std::env::temp_dir().join(format!(
+            "mbs-stiffness-{}-{threads}-{}",
+            std::process::id(),
+            probe.magnitude
+        ));
         let cfg = StageConfig {
             name: "load".into(),
             out_dir: dir,
@@ -184,7 +223,10 @@ fn experiment(p: BallastParams, model: Arc<Model>, grains: Vec<NewParticle>, pro
         run_stage(&mut sim, &mut stage, &cfg, None, &mut |_| {}).unwrap();
         let r = stage.results(&sim);
         let samples = stage.start().load_samples.clone();
-        assert!(r["secant_stiffness_N_m"].is_number() || probe.direction.x != 0.0, "{r}");
+        assert!(
+            r["secant_stiffness_N_m"].is_number() || probe.direction.x != 0.0,
+            "{r}"
+        );
         Stiffness::of(&samples, probe.magnitude)
     })
 }
@@ -209,9 +251,19 @@ fn a_sleeper_on_a_row_of_disks_has_the_stiffness_of_two_springs_in_series_per_di
     let expected = N as f64 * C_SLEEPER * C_FLOOR / (C_SLEEPER + C_FLOOR);
     let s = vertical(1);
     let k = s.secant.unwrap();
-    assert!((k - expected).abs() < 0.01 * expected, "secant {k:.6e} N/m, closed form {expected:.6e} N/m");
+    eprintln!(
+        "vertical: secant {k:.6e}, tangent {:?}, closed form {expected:.6e}",
+        s.tangent
+    );
+    assert!(
+        (k - expected).abs() < 0.01 * expected,
+        "secant {k:.6e} N/m, closed form {expected:.6e} N/m"
+    );
     let t = s.tangent.unwrap();
-    assert!((t - expected).abs() < 0.01 * expected, "tangent {t:.6e} N/m, closed form {expected:.6e} N/m");
+    assert!(
+        (t - expected).abs() < 0.01 * expected,
+        "tangent {t:.6e} N/m, closed form {expected:.6e} N/m"
+    );
 }
 
 #[test]
@@ -237,6 +289,10 @@ fn a_pressed_sleeper_pushed_sideways_resists_with_mu_times_its_normal_load_once_
     };
     let s = experiment(p, m, row(r, true), probe, 2.0, 1);
     let expected = mu * normal;
+    eprintln!(
+        "push: peak {:.3} N at {:.4e} m, mu (W + F_v) = {expected:.3} N",
+        s.peak_resistance, s.displacement_at_peak
+    );
     assert!(
         (s.peak_resistance - expected).abs() < 0.01 * expected,
         "peak resistance {:.3} N, mu (W + F_v) = {expected:.3} N",

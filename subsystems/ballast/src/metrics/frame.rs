@@ -76,7 +76,10 @@ pub fn box_frame(sim: &Simulation, ballast: Handle<Ballast>) -> BoxFrame {
     };
     let main = sim.coords(0);
     let mut kin = Vec::new();
-    mbs_core::kinematics::compute(sim.model(), main.q, main.v, sim.time(), &mut kin);
+    // the drives as the schedule clocks them (a vibrocompaction stage's time counts from
+    // its start)
+    let drives = sim.schedule().drive_values(sim.model(), sim.time());
+    mbs_core::kinematics::compute_with_drives(sim.model(), main.q, main.v, &drives, &mut kin);
     match kin.get(id.0) {
         Some(k) => BoxFrame::moved(config, k.frame.pos, k.vel),
         None => BoxFrame::at_rest(config),

@@ -7,9 +7,9 @@
 use super::medium::{CarriedWeight, LoadProbe, MediumStage};
 use super::placement::{check_tool_path, place_on_surface, vertical_dof};
 use super::vibration::MotionKeys;
-use super::window::Window;
 use crate::ballast::Ballast;
 use crate::config::RestConfig;
+use crate::metrics::Window;
 use crate::section::BallastSetup;
 use crate::stages::Fill;
 use mbs_core::force::{BodyForce, ForceFrame};

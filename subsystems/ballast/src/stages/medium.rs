@@ -17,10 +17,9 @@
 //!   bodies (with rest, when both are given);
 //! * a load's displacement beyond `max_displacement` (see [`LoadProbe`]).
 
-use super::window::Window;
 use crate::ballast::Ballast;
 use crate::config::RestConfig;
-use crate::metrics;
+use crate::metrics::{self, Window};
 use mbs_core::{BodyId, Contactable, Flow, Handle, Simulation, StepStats, Stop, Vec2};
 use mbs_stages::{Stage, StageError};
 use serde::{Deserialize, Serialize};
@@ -99,35 +98,13 @@ pub fn box_structure(
     windows: &[Window],
 ) -> (f64, f64, Vec<f64>) {
     let (b, x) = sim.with_coords(ballast);
-    let off = box_offset(sim);
-    let mut q = x.q.to_vec();
-    for i in 0..b.len() {
-        q[3 * i] -= off.x;
-        q[3 * i + 1] -= off.y;
-    }
-    let p = &b.params().box_;
-    let (lo, hi) = (p.shift - 0.5 * p.width, p.shift + 0.5 * p.width);
-    let s = metrics::structure(b, &q, lo, hi);
-    let top = s.top_level;
+    let frame = metrics::box_frame(sim, ballast);
+    let s = metrics::structure_in(b, x.q, &frame);
     let w = windows
         .iter()
-        .map(|w| {
-            metrics::local_porosity(
-                b,
-                &q,
-                Vec2::new(p.shift + w.xb, w.yb),
-                Vec2::new(p.shift + w.xe, w.ye),
-            )
-        })
+        .map(|w| metrics::local_porosity_in(b, x.q, &frame, w).unwrap_or(f64::NAN))
         .collect();
-    (top, s.porosity, w)
-}
-
-/// The box bottom's displacement from its rest pose (m); zero without a box.
-pub fn box_offset(sim: &Simulation) -> Vec2 {
-    sim.model()
-        .body_id(crate::hard_box::BOX_BODIES[2])
-        .map_or(Vec2::zeros(), |b| sim.main().kinematics()[b.0].frame.pos)
+    (s.top_level, s.porosity, w)
 }
 
 impl MediumStage {
@@ -258,7 +235,7 @@ impl Stage for MediumStage {
         let (b, x) = sim.with_coords(self.ballast);
         let kin = metrics::kinematics(b, x.v);
         let (top, porosity, windows) = box_structure(sim, self.ballast, &self.windows);
-        let off = box_offset(sim);
+        let off = metrics::box_offset(sim, self.ballast);
         out.extend_from_slice(&[
             kin.kinetic_energy,
             kin.max_speed,

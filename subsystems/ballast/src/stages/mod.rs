@@ -8,10 +8,8 @@ pub mod medium;
 pub mod placement;
 pub mod stiffness;
 pub mod vibration;
-pub mod window;
 
 pub use fill::{Fill, FillReport, FillStop, fill};
 pub use kinds::kinds;
 pub use medium::{CarriedWeight, LoadProbe, MediumStage};
 pub use vibration::box_vibrations;
-pub use window::Window;

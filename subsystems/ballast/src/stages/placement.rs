@@ -38,29 +38,6 @@ fn world_outline(sim: &Simulation, body: BodyId) -> Vec<Vec2> {
         .unwrap_or_default()
 }
 
-/// The highest point of the grains over `[u0, u1]` (m, world), if any grain lies there.
-pub fn highest_grain_over(b: &Ballast, q: &[f64], u0: f64, u1: f64) -> Option<f64> {
-    let mut top: Option<f64> = None;
-    for (i, shape) in b.shapes().iter().enumerate() {
-        let (cu, cw, r) = (q[3 * i], q[3 * i + 1], shape.radius);
-        if cu + r < u0 || cu - r > u1 {
-            continue;
-        }
-        let h = match metrics::world_polygon(shape, q, i) {
-            Some(poly) => poly
-                .iter()
-                .filter(|p| p.x >= u0 && p.x <= u1)
-                .map(|p| p.y)
-                .fold(None, |m: Option<f64>, y| Some(m.map_or(y, |m| m.max(y))))
-                // a polygon wider than the interval: its centre's height bounds it from below
-                .unwrap_or(cw),
-            None => cw + r,
-        };
-        top = Some(top.map_or(h, |t| t.max(h)));
-    }
-    top
-}
-
 /// Moves body `name` vertically so that its lowest outline point is `clearance` (m) above
 /// the highest grain under it, at rest.
 pub fn place_on_surface(
@@ -84,7 +61,7 @@ pub fn place_on_surface(
         .fold(f64::NEG_INFINITY, f64::max);
     let low = outline.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
     let (b, x) = sim.with_coords(ballast);
-    let surface = highest_grain_over(b, x.q, u0, u1).ok_or_else(|| {
+    let surface = metrics::surface_under(b, x.q, u0, u1).ok_or_else(|| {
         StageError::Config(format!(
             "no grain lies under body \"{name}\" (u from {u0:.3} m to {u1:.3} m): nothing to place it on"
         ))
