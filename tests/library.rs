@@ -46,3 +46,56 @@ fn every_library_model_passes_check() {
         ok(&["check", &arg(&path), "--plugin-dir", &arg(&plugins)]);
     }
 }
+
+// a stage's summary in the chain's directory
+fn stage_summary(dir: &std::path::Path, stage: &str) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(stage).join("summary.json")).unwrap())
+        .unwrap()
+}
+
+#[test]
+fn the_box_test1_chain_runs_to_its_end_with_the_figures_of_a_ballast_bed() {
+    let dir = scratch("box-test1-stages");
+    ok(&[
+        "stages",
+        &arg(&library("box-test1-stages.toml")),
+        "--out",
+        &arg(&dir),
+        "-q",
+    ]);
+    let r = |stage: &str, key: &str| -> f64 {
+        let s = stage_summary(&dir, stage);
+        s["results"][key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{stage}: {key} in {}", s["results"]))
+    };
+    // the fill comes to rest; both vibrations compact the medium
+    assert_eq!(stage_summary(&dir, "01-fill")["results"]["at_rest"], true);
+    for v in ["02-vertical", "03-combined"] {
+        assert!(r(v, "shrinkage") > 0.0, "{v}");
+        assert!(r(v, "porosity_end") < r(v, "porosity_start"), "{v}");
+        assert!(
+            (r(v, "peak_acceleration_vertical_g") - 2.515).abs() < 1e-3,
+            "{v}"
+        );
+    }
+    // the sleeper is carried at rest
+    assert!(
+        stage_summary(&dir, "05-sleeper")["stopped"]
+            .as_str()
+            .unwrap()
+            .contains("at rest")
+    );
+    // the bed's vertical stiffness per metre of sleeper is of the order of a real bed's
+    // (5e7 N/m per metre), softer by the coarse test1 grains
+    let k = r("06-press", "secant_stiffness_N_m");
+    assert!((1e6..1e8).contains(&k), "vertical stiffness {k} N/m");
+    // the lateral resistance of the pressed sleeper is at least its base friction
+    let (w, fv, mu) = (115.0 * 9.81, 20_000.0, 0.4);
+    let peak = r("07-push", "peak_resistance_N");
+    assert!(
+        peak > 0.9 * mu * (w + fv) && peak < 3.0 * mu * (w + fv),
+        "peak {peak} N"
+    );
+    assert!(dir.join("07-push/force-displacement.csv").exists());
+}
