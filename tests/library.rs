@@ -92,10 +92,16 @@ fn the_box_test1_chain_runs_to_its_end_with_the_figures_of_a_ballast_bed() {
     assert!((1e6..1e8).contains(&k), "vertical stiffness {k} N/m");
     // the lateral resistance of the pressed sleeper is at least its base friction
     let (w, fv, mu) = (115.0 * 9.81, 20_000.0, 0.4);
-    let peak = r("07-push", "peak_resistance_N");
+    let peak = r("08-push", "peak_resistance_N");
     assert!(
         peak > 0.9 * mu * (w + fv) && peak < 3.0 * mu * (w + fv),
         "peak {peak} N"
     );
-    assert!(dir.join("07-push/force-displacement.csv").exists());
+    assert!(dir.join("08-push/force-displacement.csv").exists());
+    assert!(
+        stage_summary(&dir, "07-hold")["stopped"]
+            .as_str()
+            .unwrap()
+            .contains("at rest")
+    );
 }

@@ -8,6 +8,7 @@
 //! finite differences; the built-ins override it with analytic blocks and the tests compare both.
 
 mod body_load;
+mod displacement_control;
 mod element;
 mod gravity;
 mod joint_spring;
@@ -16,6 +17,7 @@ mod point_spring;
 mod tests;
 
 pub use body_load::{BodyDamping, BodyForce, ForceFrame};
+pub use displacement_control::DisplacementControl;
 pub use element::{
     ForceElement, ForceError, ForceInput, ForceSlot, Port, PortKind, finite_difference_jacobian,
 };

@@ -123,6 +123,27 @@ impl MainSystem {
         Ok(())
     }
 
+    /// Replaces the internal state of force element `i` (its [`crate::ForceElement::n_state`]
+    /// values).
+    pub fn set_force_state(&mut self, i: usize, state: &[f64]) -> Result<(), CoreError> {
+        let Some(slot) = self.model.forces.get(i) else {
+            return Err(CoreError::Schedule(format!(
+                "force element {i} does not exist (the model has {})",
+                self.model.forces.len()
+            )));
+        };
+        let n = slot.element.n_state();
+        if state.len() != n {
+            return Err(CoreError::Force {
+                element: slot.name.clone(),
+                message: format!("it has {n} state values, {} were given", state.len()),
+            });
+        }
+        let s0 = self.state_offset[i];
+        self.force_state[s0..s0 + n].copy_from_slice(state);
+        Ok(())
+    }
+
     /// The clock of every drive and the switch of every force element.
     pub fn schedule(&self) -> &Schedule {
         &self.schedule
@@ -183,6 +204,12 @@ impl MainSystem {
     /// evaluation.
     pub fn applied_wrenches(&self) -> &[Wrench2] {
         &self.applied
+    }
+
+    /// The committed internal state of force element `i`.
+    pub fn force_state(&self, i: usize) -> &[f64] {
+        let s0 = self.state_offset[i];
+        &self.force_state[s0..s0 + self.model.forces[i].element.n_state()]
     }
 
     /// Committed internal states of the force elements, concatenated in model order.

@@ -66,6 +66,14 @@ impl Simulation {
         self.set_schedule(s)
     }
 
+    /// Sets the internal state of force element `i` between steps (the reference point of a
+    /// displacement control when it is switched on); the integrator's history restarts.
+    pub fn set_force_state(&mut self, i: usize, state: &[f64]) -> Result<(), CoreError> {
+        self.main.set_force_state(i, state)?;
+        self.state.history.clear();
+        Ok(())
+    }
+
     fn drive_clock(&self, d: DriveId) -> Result<DriveClock, CoreError> {
         self.schedule().drives.get(d.0).copied().ok_or_else(|| {
             CoreError::Schedule(format!(

@@ -11,9 +11,9 @@ use mbs_ballast::Shape;
 use mbs_ballast::ballast::{Ballast, NewParticle};
 use mbs_ballast::config::*;
 use mbs_ballast::hard_box::hard_box;
-use mbs_ballast::stages::medium::{LoadProbe, MediumStage};
+use mbs_ballast::stages::medium::{LoadControl, LoadProbe, MediumStage};
 use mbs_ballast::stages::stiffness::Stiffness;
-use mbs_core::force::{BodyForce, ForceFrame};
+use mbs_core::force::{BodyForce, DisplacementControl, ForceFrame};
 use mbs_core::*;
 use mbs_stages::{Stage, StageConfig, run_stage};
 use std::sync::Arc;
@@ -48,8 +48,7 @@ fn model(
     bottom: f64,
     slides: bool,
     fv: f64,
-    probe: Vec2,
-    ramp: f64,
+    probe: Arc<dyn ForceElement>,
 ) -> Arc<Model> {
     let bx = hard_box(p, &[], 0, 0);
     let (nb, nd) = (bx.bodies.len(), bx.drives.len());
@@ -119,16 +118,11 @@ fn model(
     };
     let forces = vec![
         force("press", Vec2::new(0.0, -fv), None),
-        force(
-            "probe",
-            probe,
-            Some(Drive::Ramp {
-                start: 0.0,
-                end: ramp,
-                from: 0.0,
-                to: 1.0,
-            }),
-        ),
+        ForceSlot {
+            name: "probe".into(),
+            ports: vec![Port::Body(BodyId(nb))],
+            element: probe,
+        },
     ];
     assert_eq!(nd, 0);
     Arc::new(
@@ -144,6 +138,22 @@ fn model(
         })
         .unwrap(),
     )
+}
+
+// a force `f` rising from 0 over `ramp` s
+fn ramped_force(f: Vec2, ramp: f64) -> Arc<dyn ForceElement> {
+    Arc::new(BodyForce {
+        force: f,
+        moment: 0.0,
+        point: Vec2::zeros(),
+        frame: ForceFrame::World,
+        drive: Some(Drive::Ramp {
+            start: 0.0,
+            end: ramp,
+            from: 0.0,
+            to: 1.0,
+        }),
+    })
 }
 
 // `N` grains in a row on the floor, 0.12 m apart: disks of radius `r`, or squares of side 2r
@@ -203,13 +213,17 @@ fn experiment(
         sim.switch_force(probe.force, false).unwrap();
         sim.run_until(0.3, &mut ()).unwrap();
         sim.switch_force(probe.force, true).unwrap();
+        if let LoadControl::Displacement(_) = probe.control {
+            let p = sim.main().kinematics()[probe.body.0].com;
+            sim.set_force_state(probe.force, &[p.x, p.y]).unwrap();
+        }
         let medium = sim.find::<Ballast>().unwrap();
         let mut stage =
             MediumStage::new("load", &sim, medium, Vec::new()).with_load(&sim, probe.clone());
         let dir = std::env::temp_dir().join(format!(
             "mbs-stiffness-{}-{threads}-{}",
             std::process::id(),
-            probe.magnitude
+            probe.direction.x
         ));
         let cfg = StageConfig {
             name: "load".into(),
@@ -227,20 +241,28 @@ fn experiment(
             r["secant_stiffness_N_m"].is_number() || probe.direction.x != 0.0,
             "{r}"
         );
-        Stiffness::of(&samples, probe.magnitude)
+        Stiffness::of(&samples, probe.magnitude(&samples))
     })
 }
 
 fn vertical(threads: usize) -> Stiffness {
     let r = 0.04;
     let p = params(0.5);
-    let m = model(&p, 2.0 * r, false, 0.0, Vec2::new(0.0, -10_000.0), 2.0);
+    let m = model(
+        &p,
+        2.0 * r,
+        false,
+        0.0,
+        ramped_force(Vec2::new(0.0, -10_000.0), 2.0),
+    );
     let probe = LoadProbe {
         body: m.body_id("sleeper").unwrap(),
         direction: Vec2::new(0.0, -1.0),
         force: m.force_index("probe").unwrap(),
-        magnitude: 10_000.0,
         ramp_time: 2.0,
+        control: LoadControl::Force {
+            magnitude: 10_000.0,
+        },
         max_displacement: None,
     };
     experiment(p, m, row(r, false), probe, 2.2, threads)
@@ -278,13 +300,19 @@ fn a_pressed_sleeper_pushed_sideways_resists_with_mu_times_its_normal_load_once_
     let p = params(mu);
     let normal = SLEEPER_MASS * 9.81 + fv;
     let push = 2.0 * mu * normal;
-    let m = model(&p, 2.0 * r, true, fv, Vec2::new(push, 0.0), 2.0);
+    let m = model(
+        &p,
+        2.0 * r,
+        true,
+        fv,
+        ramped_force(Vec2::new(push, 0.0), 2.0),
+    );
     let probe = LoadProbe {
         body: m.body_id("sleeper").unwrap(),
         direction: Vec2::new(1.0, 0.0),
         force: m.force_index("probe").unwrap(),
-        magnitude: push,
         ramp_time: 2.0,
+        control: LoadControl::Force { magnitude: push },
         max_displacement: Some(0.01),
     };
     let s = experiment(p, m, row(r, true), probe, 2.0, 1);
@@ -299,4 +327,46 @@ fn a_pressed_sleeper_pushed_sideways_resists_with_mu_times_its_normal_load_once_
         s.peak_resistance
     );
     assert!(s.displacement_at_peak > 0.0);
+}
+
+#[test]
+fn a_pressed_sleeper_pushed_by_displacement_resists_with_mu_times_its_normal_load() {
+    let (r, mu, fv) = (0.04, 0.3, 2_000.0);
+    let p = params(mu);
+    let normal = SLEEPER_MASS * 9.81 + fv;
+    // 5 mm over 2 s through a control spring of 5e7 N/m (the body follows within 0.01 mm)
+    let control = DisplacementControl {
+        direction: Vec2::new(1.0, 0.0),
+        displacement: Drive::Ramp {
+            start: 0.0,
+            end: 2.0,
+            from: 0.0,
+            to: 0.005,
+        },
+        stiffness: 5.0e7,
+        damping: (5.0e7 * SLEEPER_MASS).sqrt(),
+    };
+    let m = model(&p, 2.0 * r, true, fv, Arc::new(control.clone()));
+    let probe = LoadProbe {
+        body: m.body_id("sleeper").unwrap(),
+        direction: Vec2::new(1.0, 0.0),
+        force: m.force_index("probe").unwrap(),
+        ramp_time: 2.0,
+        control: LoadControl::Displacement(control),
+        max_displacement: None,
+    };
+    let s = experiment(p, m, row(r, true), probe, 2.0, 1);
+    let expected = mu * normal;
+    eprintln!(
+        "push by displacement: peak {:.3} N at {:.4e} m, end {:?}, mu (W + F_v) = {expected:.3} N",
+        s.peak_resistance, s.displacement_at_peak, s.end
+    );
+    assert!(
+        (s.peak_resistance - expected).abs() < 0.01 * expected,
+        "peak resistance {:.3} N, mu (W + F_v) = {expected:.3} N",
+        s.peak_resistance
+    );
+    // it slid the whole way, resisting with the Coulomb limit at the end too
+    assert!((s.end.1 - 0.005).abs() < 2e-4, "{:?}", s.end);
+    assert!((s.end.0 - expected).abs() < 0.02 * expected, "{:?}", s.end);
 }

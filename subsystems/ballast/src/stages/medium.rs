@@ -20,6 +20,7 @@
 use crate::ballast::Ballast;
 use crate::config::RestConfig;
 use crate::metrics::{self, Window};
+use mbs_core::force::DisplacementControl;
 use mbs_core::{BodyId, Contactable, Flow, Handle, Simulation, StepStats, Stop, Vec2};
 use mbs_stages::{Stage, StageError};
 use serde::{Deserialize, Serialize};
@@ -34,7 +35,20 @@ pub struct CarriedWeight {
     pub fraction: f64,
 }
 
-/// A body loaded by a force along a direction: what a stiffness experiment records.
+/// How a load stage drives its body.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LoadControl {
+    /// A force rising linearly to `magnitude` (N, per thickness) over the ramp, then held.
+    Force {
+        /// The force at the end of the ramp (N).
+        magnitude: f64,
+    },
+    /// A prescribed displacement through a stiff spring-dashpot (the element itself, to
+    /// evaluate the force it applies).
+    Displacement(DisplacementControl),
+}
+
+/// A body loaded along a direction: what a stiffness experiment records.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoadProbe {
     /// The loaded body.
@@ -43,12 +57,44 @@ pub struct LoadProbe {
     pub direction: Vec2,
     /// Index of the load's force element in the model.
     pub force: usize,
-    /// The load's magnitude at the end of its ramp (N, per thickness).
-    pub magnitude: f64,
     /// Duration of the load's ramp (s).
     pub ramp_time: f64,
+    /// Force or displacement control.
+    pub control: LoadControl,
     /// The stage ends when the body has moved this far along the direction (m).
     pub max_displacement: Option<f64>,
+}
+
+impl LoadProbe {
+    /// The force the load applies now (N), from its element's time and state.
+    pub fn applied(&self, sim: &Simulation) -> f64 {
+        let origin = match sim.schedule().forces[self.force] {
+            mbs_core::ForceSwitch::On { origin } => origin,
+            mbs_core::ForceSwitch::Off => return 0.0,
+        };
+        let tau = sim.time() - origin;
+        match &self.control {
+            LoadControl::Force { magnitude } => magnitude * (tau / self.ramp_time).clamp(0.0, 1.0),
+            LoadControl::Displacement(c) => {
+                let x0 = sim.main().force_state(self.force);
+                let k = &sim.main().kinematics()[self.body.0];
+                let d = c.displacement.eval(tau);
+                let target = Vec2::new(x0[0], x0[1]) + c.direction * d.value;
+                let s = (target - k.com).dot(&c.direction);
+                let sd = d.rate - k.vel.dot(&c.direction);
+                c.stiffness * s + c.damping * sd
+            }
+        }
+    }
+
+    /// The load at which stiffness thresholds are taken: the force's magnitude, or the
+    /// largest load of the samples under displacement control.
+    pub fn magnitude(&self, samples: &[[f64; 5]]) -> f64 {
+        match &self.control {
+            LoadControl::Force { magnitude } => *magnitude,
+            LoadControl::Displacement(_) => samples.iter().map(|s| s[1]).fold(0.0, f64::max),
+        }
+    }
 }
 
 /// What a medium stage keeps in its checkpoint: its values at its start and its criterion's
@@ -163,13 +209,7 @@ impl MediumStage {
         let k = Self::contact_index(sim, l.body)?;
         let reaction = b.body_reactions(n)[k].force;
         let contacts = b.body_contacts(n)[k];
-        let t = sim.time();
-        let applied = match sim.schedule().forces[l.force] {
-            mbs_core::ForceSwitch::On { origin } => {
-                l.magnitude * ((t - origin) / l.ramp_time).clamp(0.0, 1.0)
-            }
-            mbs_core::ForceSwitch::Off => 0.0,
-        };
+        let applied = l.applied(sim);
         let p = sim.main().kinematics()[l.body.0].com;
         let d = (p - Vec2::new(self.record.body0[0], self.record.body0[1])).dot(&l.direction);
         Some((applied, d, -reaction.dot(&l.direction), contacts))
@@ -340,7 +380,10 @@ impl Stage for MediumStage {
             put(&format!("porosity_{}_end", w.name), windows[i]);
         }
         if let Some(l) = &self.load {
-            let s = crate::stages::stiffness::Stiffness::of(&self.record.load_samples, l.magnitude);
+            let s = crate::stages::stiffness::Stiffness::of(
+                &self.record.load_samples,
+                l.magnitude(&self.record.load_samples),
+            );
             for (k, v) in s.entries() {
                 m.insert(k.into(), v);
             }

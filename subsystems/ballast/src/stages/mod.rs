@@ -11,5 +11,5 @@ pub mod vibration;
 
 pub use fill::{Fill, FillReport, FillStop, fill};
 pub use kinds::kinds;
-pub use medium::{CarriedWeight, LoadProbe, MediumStage};
+pub use medium::{CarriedWeight, LoadControl, LoadProbe, MediumStage};
 pub use vibration::box_vibrations;
