@@ -39,7 +39,7 @@ pub enum Command {
     /// time); write a checkpoint, a time series, a summary and a picture.
     Fill(FillArgs),
     /// Run the chain of stages of a model's [[stages]] (fill, vibrocompaction, insert, load,
-    /// tamping, run): each stage writes DIR/NN-name/ with its checkpoint, series, plots,
+    /// tamping, add_particles, shift_particles, run): each stage writes DIR/NN-name/ with its checkpoint, series, plots,
     /// picture and summary, and starts from the end of the one before.
     Stages(StagesArgs),
     /// Generate particles from geometry statistics (.bst) and compare the realized statistics

@@ -210,30 +210,9 @@ pub fn check_no_overlap(particles: &[NewParticle]) -> Result<(), BallastError> {
         .collect();
     let mut sap = SweepAndPrune::new();
     sap.rebuild(&boxes);
-    let mut pts = Vec::new();
     for &(a, b) in sap.pairs() {
         let (pa, pb) = (&particles[a as usize], &particles[b as usize]);
-        // a vertex (or disk) strictly inside the other, found with unbounded sensitivity
-        // depths; touching gives no contact, so it is not an overlap
-        pts.clear();
-        narrow::collide(
-            &pa.shape,
-            &pa.pose,
-            &pb.shape,
-            &pb.pose,
-            f64::MAX,
-            f64::MAX,
-            &mut pts,
-        );
-        // two polygons can also cross with no vertex inside the other (a '+')
-        let overlap = !pts.is_empty()
-            || (!pa.shape.vertices().is_empty()
-                && !pb.shape.vertices().is_empty()
-                && edges_cross(
-                    &narrow::oracle::placed_vertices(&pa.shape, &pa.pose),
-                    &narrow::oracle::placed_vertices(&pb.shape, &pb.pose),
-                ));
-        if overlap {
+        if shapes_overlap(&pa.shape, &pa.pose, &pb.shape, &pb.pose) {
             return Err(BallastError::Overlap {
                 a: a as usize,
                 b: b as usize,
@@ -241,6 +220,23 @@ pub fn check_no_overlap(particles: &[NewParticle]) -> Result<(), BallastError> {
         }
     }
     Ok(())
+}
+
+/// True when the shape `sa` at pose `pa` and the shape `sb` at pose `pb` overlap: a vertex
+/// (or disk) strictly inside the other, or two polygon edges crossing; shapes that only
+/// touch do not overlap.
+pub fn shapes_overlap(sa: &crate::Shape, pa: &Pose2, sb: &crate::Shape, pb: &Pose2) -> bool {
+    // found with unbounded sensitivity depths; touching gives no contact
+    let mut pts = Vec::new();
+    narrow::collide(sa, pa, sb, pb, f64::MAX, f64::MAX, &mut pts);
+    // two polygons can also cross with no vertex inside the other (a '+')
+    !pts.is_empty()
+        || (!sa.vertices().is_empty()
+            && !sb.vertices().is_empty()
+            && edges_cross(
+                &narrow::oracle::placed_vertices(sa, pa),
+                &narrow::oracle::placed_vertices(sb, pb),
+            ))
 }
 
 // true when an edge of `a` and an edge of `b` cross properly (each straddles the other's line)

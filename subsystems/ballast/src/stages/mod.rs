@@ -1,12 +1,14 @@
 //! The Ballast subsystem's stages, as [`mbs_stages::Stage`]s that the stage runner
 //! ([`mbs_stages::run_stage`]) and the tests drive alike: the filling stage ([`fill`]), and
-//! the stage kinds of a chain of stages in a model file.
+//! the stage kinds of a chain of stages in a model file (the manual's tools among them:
+//! [`tools`]).
 
 pub mod fill;
 pub mod kinds;
 pub mod medium;
 pub mod placement;
 pub mod stiffness;
+pub mod tools;
 pub mod vibration;
 
 pub use fill::{Fill, FillReport, FillStop, fill};
