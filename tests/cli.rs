@@ -675,3 +675,36 @@ fn bad_stage_definitions_are_refused_naming_file_line_and_stage_before_anything_
         assert_eq!(o.status.code(), Some(1), "check, case {i}");
     }
 }
+
+#[test]
+fn a_checkpoint_after_an_insert_restores_and_continues_to_the_bits_of_the_whole_chain() {
+    let model = root().join("tests/data/stages/short-insert.toml");
+    let whole = scratch("insert-whole");
+    ok(&["stages", &arg(&model), "--out", &arg(&whole), "-q"]);
+    // every stage from the checkpoint of the one before, the sleeper's model rebuilt each time
+    let parts = scratch("insert-parts");
+    for s in ["fill", "sleeper", "rest"] {
+        ok(&[
+            "stages",
+            &arg(&model),
+            "--out",
+            &arg(&parts),
+            "--only",
+            s,
+            "-q",
+        ]);
+    }
+    for s in ["01-fill", "02-sleeper", "03-rest"] {
+        let hash = |d: &std::path::Path| -> serde_json::Value {
+            let v: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(d.join(s).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            v["motion_hash"].clone()
+        };
+        assert_eq!(hash(&whole), hash(&parts), "{s}");
+    }
+    // the sleeper is in the series of the stages after its insert, carried by the medium
+    let csv = std::fs::read_to_string(whole.join("03-rest/series.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("sleeper_Fw_N"));
+}

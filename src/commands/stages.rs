@@ -1,6 +1,6 @@
 //! `ballast stages`: the chain of a model's `[[stages]]`, each stage in `DIR/NN-name/`.
 
-use super::{Failure, input, load, stage_failure};
+use super::{Failure, input, load, stage_failure, write_summary};
 use crate::cli::StagesArgs;
 use crate::progress::Progress;
 use mbs_ballast::Ballast;
@@ -94,6 +94,6 @@ pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> 
         wall_seconds: start.elapsed().as_secs_f64(),
         out: args.out.clone(),
     };
-    input(mbs_io::write_json(&args.out.join("summary.json"), &summary))?;
+    write_summary(&args.out, &summary)?;
     Ok(summary)
 }

@@ -232,7 +232,6 @@ pub fn run_chain(
         let summary = run_one(loaded, plan, cfg, hooks, &mut sim, k, record.take())?;
         report.stages.push(summary);
     }
-    mbs_io::write_json(&cfg.out.join("chain.json"), &report)?;
     Ok(report)
 }
 
