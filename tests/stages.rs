@@ -1,0 +1,200 @@
+//! End-to-end tests of `ballast stages`: a directory per stage, partial runs and resumes that
+//! reach the bits of a whole chain, inserts restored from their checkpoints, and bad stage
+//! definitions refused before anything runs.
+
+mod common;
+use common::*;
+
+#[test]
+fn stages_writes_a_directory_per_stage_with_checkpoint_series_plots_picture_and_summary() {
+    let dir = scratch("stages");
+    let model = root().join("tests/data/stages/short-chain.toml");
+    let out = ok(&["stages", &arg(&model), "--out", &arg(&dir)]);
+    assert!(
+        out.contains("stage       2 shake (vibrocompaction)"),
+        "{out}"
+    );
+    for (k, name) in ["01-fill", "02-shake", "03-rest"].iter().enumerate() {
+        let d = dir.join(name);
+        for f in [
+            "checkpoint.mbs",
+            "series.csv",
+            "final.png",
+            "summary.json",
+            "summary.txt",
+        ] {
+            assert!(d.join(f).exists(), "{name}/{f} missing");
+        }
+        let plots = std::fs::read_dir(&d)
+            .unwrap()
+            .filter(|e| {
+                let n = e.as_ref().unwrap().file_name();
+                n.to_string_lossy().starts_with("plot-")
+            })
+            .count();
+        assert!(plots >= 5, "{name}: {plots} plots");
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(s["number"], k + 1);
+    }
+    let shake: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("02-shake/summary.json")).unwrap())
+            .unwrap();
+    let g = shake["results"]["peak_acceleration_vertical_g"]
+        .as_f64()
+        .unwrap();
+    let w = 2.0 * std::f64::consts::PI * 25.0;
+    assert!((g - 0.001 * w * w / 9.81).abs() < 1e-12, "{g}");
+    // the chain's stages follow each other in time
+    let fill: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("01-fill/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(fill["ended_at_s"], shake["started_at_s"]);
+}
+
+#[test]
+fn stages_from_only_and_resume_continue_a_chain_to_the_bits_of_a_whole_run() {
+    let model = root().join("tests/data/stages/short-chain.toml");
+    let whole = scratch("stages-whole");
+    ok(&["stages", &arg(&model), "--out", &arg(&whole), "-q"]);
+    let parts = scratch("stages-parts");
+    ok(&[
+        "stages",
+        &arg(&model),
+        "--out",
+        &arg(&parts),
+        "--only",
+        "fill",
+        "-q",
+    ]);
+    // the third stage needs the second's checkpoint
+    let o = ballast(&[
+        "stages",
+        &arg(&model),
+        "--out",
+        &arg(&parts),
+        "--only",
+        "rest",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("run that stage first"),
+        "{}",
+        stderr(&o)
+    );
+    ok(&[
+        "stages",
+        &arg(&model),
+        "--out",
+        &arg(&parts),
+        "--from",
+        "shake",
+        "-q",
+    ]);
+    let again = ok(&["stages", &arg(&model), "--out", &arg(&parts), "--resume"]);
+    assert!(again.contains("skipped     rest (done)"), "{again}");
+    let hash = |d: &std::path::Path, s: &str| -> serde_json::Value {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join(s).join("summary.json")).unwrap())
+                .unwrap();
+        v["motion_hash"].clone()
+    };
+    for s in ["01-fill", "02-shake", "03-rest"] {
+        assert_eq!(hash(&whole, s), hash(&parts, s), "{s}");
+    }
+}
+
+#[test]
+fn bad_stage_definitions_are_refused_naming_file_line_and_stage_before_anything_runs() {
+    let base = std::fs::read_to_string(root().join("tests/data/stages/short-chain.toml"))
+        .unwrap()
+        .replace(
+            "../../../models/library/test1.bst",
+            &arg(&library("test1.bst")),
+        );
+    let head = &base[..base.find("[[stages]]").unwrap()];
+    let cases = [
+        (
+            "[[stages]]\nname = \"fill\"\nkind = \"fill\"\n[[stages]]\nname = \"x\"\nkind = \"vibrate\"\nduration = 1.0\n",
+            "unknown stage kind `vibrate`",
+            "stages[1]",
+        ),
+        (
+            "[[stages]]\nname = \"fill\"\nkind = \"fill\"\n[[stages]]\nname = \"press\"\nkind = \"load\"\nbody = \"sleeper\"\ndirection = \"vertical\"\nforce = 1000.0\nramp_time = 0.5\nduration = 1.0\n",
+            "sleeper",
+            "stages[1]",
+        ),
+        (
+            "[[stages]]\nname = \"fill\"\nkind = \"fill\"\n[[stages]]\nname = \"wait\"\nkind = \"run\"\nrest = { max_speed = 0.001, hold_time = 0.1 }\n",
+            "duration",
+            "stages[1]",
+        ),
+        (
+            "[[stages]]\nname = \"shake\"\nkind = \"vibrocompaction\"\ndirection = \"vertical\"\nfrequency = 25.0\nduration = 1.0\n",
+            "amplitude",
+            "stages[0]",
+        ),
+        (
+            "[[stages]]\nname = \"fill\"\nkind = \"fill\"\n[[stages]]\nname = \"fill2\"\nkind = \"fill\"\n",
+            "must be the first stage",
+            "stages[1]",
+        ),
+    ];
+    let dir = scratch("bad-stages");
+    for (i, (stages, message, element)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad-{i}.toml"));
+        std::fs::write(&path, format!("{head}{stages}")).unwrap();
+        let o = ballast(&[
+            "stages",
+            &arg(&path),
+            "--out",
+            &arg(&dir.join(format!("out-{i}"))),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "case {i}: {err}");
+        assert!(err.contains(message), "case {i}: {err}");
+        assert!(err.contains(element), "case {i}: {err}");
+        assert!(err.contains(&format!("bad-{i}.toml:")), "case {i}: {err}");
+        assert!(
+            !dir.join(format!("out-{i}")).exists(),
+            "case {i}: something ran"
+        );
+        // check refuses it too
+        let o = ballast(&["check", &arg(&path)]);
+        assert_eq!(o.status.code(), Some(1), "check, case {i}");
+    }
+}
+
+#[test]
+fn a_checkpoint_after_an_insert_restores_and_continues_to_the_bits_of_the_whole_chain() {
+    let model = root().join("tests/data/stages/short-insert.toml");
+    let whole = scratch("insert-whole");
+    ok(&["stages", &arg(&model), "--out", &arg(&whole), "-q"]);
+    // every stage from the checkpoint of the one before, the sleeper's model rebuilt each time
+    let parts = scratch("insert-parts");
+    for s in ["fill", "sleeper", "rest"] {
+        ok(&[
+            "stages",
+            &arg(&model),
+            "--out",
+            &arg(&parts),
+            "--only",
+            s,
+            "-q",
+        ]);
+    }
+    for s in ["01-fill", "02-sleeper", "03-rest"] {
+        let hash = |d: &std::path::Path| -> serde_json::Value {
+            let v: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(d.join(s).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            v["motion_hash"].clone()
+        };
+        assert_eq!(hash(&whole), hash(&parts), "{s}");
+    }
+    // the sleeper is in the series of the stages after its insert, carried by the medium
+    let csv = std::fs::read_to_string(whole.join("03-rest/series.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("sleeper_Fw_N"));
+}
