@@ -152,12 +152,7 @@ impl Stage for Fill {
         .iter()
         .map(|s| s.to_string())
         .collect();
-        let model = sim.model();
-        for cb in sim.main().contact_bodies() {
-            let name = &model.bodies[cb.body.0].name;
-            h.push(format!("{name}_Fu_N"));
-            h.push(format!("{name}_Fw_N"));
-        }
+        h.extend(reaction_columns(sim));
         h
     }
 
@@ -172,11 +167,7 @@ impl Stage for Fill {
             b.loaded_contacts() as f64,
             coord,
         ]);
-        let n = sim.main().contact_bodies().len();
-        for w in b.body_reactions(n) {
-            out.push(w.force.x);
-            out.push(w.force.y);
-        }
+        push_reactions(sim, b, out);
     }
 
     // the rest criterion
@@ -236,6 +227,28 @@ impl Stage for Fill {
 impl StepObserver for Fill {
     fn after_step(&mut self, sim: &Simulation, stats: &StepStats) -> Flow {
         Stage::after_step(self, sim, stats)
+    }
+}
+
+/// The series' columns of the particles' resultant force on every main-system body with an
+/// outline (walls, bottom, sleepers, tools): `<body>_Fu_N`, `<body>_Fw_N` (per thickness).
+pub fn reaction_columns(sim: &Simulation) -> Vec<String> {
+    let model = sim.model();
+    let mut h = Vec::new();
+    for cb in sim.main().contact_bodies() {
+        let name = &model.bodies[cb.body.0].name;
+        h.push(format!("{name}_Fu_N"));
+        h.push(format!("{name}_Fw_N"));
+    }
+    h
+}
+
+/// Appends the values of [`reaction_columns`] (N).
+pub fn push_reactions(sim: &Simulation, b: &Ballast, out: &mut Vec<f64>) {
+    let n = sim.main().contact_bodies().len();
+    for w in b.body_reactions(n) {
+        out.push(w.force.x);
+        out.push(w.force.y);
     }
 }
 

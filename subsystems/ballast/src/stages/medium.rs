@@ -262,12 +262,7 @@ impl Stage for MediumStage {
                 ["load_N", "displacement_m", "resistance_N", "body_contacts"].map(String::from),
             );
         }
-        let model = sim.model();
-        for cb in sim.main().contact_bodies() {
-            let name = &model.bodies[cb.body.0].name;
-            h.push(format!("{name}_Fu_N"));
-            h.push(format!("{name}_Fw_N"));
-        }
+        h.extend(super::fill::reaction_columns(sim));
         h
     }
 
@@ -282,7 +277,7 @@ impl Stage for MediumStage {
             b.loaded_contacts() as f64,
             b.coordination().1,
             top,
-            metrics_shrinkage(self.record.h0, top),
+            metrics::shrinkage(self.record.h0, top),
             porosity,
             off.x,
             off.y,
@@ -291,11 +286,7 @@ impl Stage for MediumStage {
         if let Some((f, d, r, n)) = self.load_values(sim) {
             out.extend_from_slice(&[f, d, r, n as f64]);
         }
-        let n = sim.main().contact_bodies().len();
-        for w in b.body_reactions(n) {
-            out.push(w.force.x);
-            out.push(w.force.y);
-        }
+        super::fill::push_reactions(sim, b, out);
     }
 
     fn after_step(&mut self, sim: &Simulation, _: &StepStats) -> Flow {
@@ -369,7 +360,7 @@ impl Stage for MediumStage {
         };
         put("top_level_start_m", r.h0);
         put("top_level_end_m", top);
-        put("shrinkage", metrics_shrinkage(r.h0, top));
+        put("shrinkage", metrics::shrinkage(r.h0, top));
         put("porosity_start", r.porosity0);
         put("porosity_end", porosity);
         for (i, w) in self.windows.iter().enumerate() {
@@ -411,9 +402,4 @@ impl Stage for MediumStage {
             .map_err(|e| mbs_io::IoError::file("writing", &p, e))?;
         Ok(vec![p])
     }
-}
-
-// (H0 - H) / H0
-fn metrics_shrinkage(h0: f64, h: f64) -> f64 {
-    if h0 > 0.0 { (h0 - h) / h0 } else { 0.0 }
 }
