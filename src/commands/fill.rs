@@ -78,7 +78,18 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
                 .restore(c.state.clone())
                 .with_context(|| format!("resuming from {}", checkpoint_path.display())),
         )?,
-        None => input(loaded.simulation())?,
+        None => {
+            let mut sim = input(loaded.simulation())?;
+            // a model with stages: their drives (the box's vibrations) wait for their stages
+            if !loaded.stages.is_empty() {
+                let plan = input(mbs_stages::compile_chain(
+                    &loaded,
+                    &mbs_ballast::stages::kinds(),
+                ))?;
+                input(mbs_stages::chain::initial_schedule(&mut sim, &plan))?;
+            }
+            sim
+        }
     };
     let mut stage =
         input(Fill::new(&sim).map_err(|e| {

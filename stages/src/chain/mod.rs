@@ -19,5 +19,5 @@ pub use plain_kind::PlainRunKind;
 pub use plan::{ChainPlan, PlannedStage, compile_chain};
 pub use run::{
     CHECKPOINT_FILE, ChainConfig, ChainHooks, ChainProgress, ChainReport, SERIES_FILE,
-    SUMMARY_FILE, StageSummary, run_chain,
+    SUMMARY_FILE, StageSummary, initial_schedule, run_chain,
 };

@@ -303,8 +303,10 @@ fn restore(
     })
 }
 
-// at t = 0: staged drives held at their own time 0, staged force elements off
-fn initial_schedule(sim: &mut Simulation, plan: &ChainPlan) -> Result<(), StageError> {
+/// The schedule of a chain at t = 0: its staged drives held at their own time 0, its staged
+/// force elements off. A run of a model with stages outside its chain (`ballast fill` on it)
+/// starts so too, so that no stage's motion runs from t = 0.
+pub fn initial_schedule(sim: &mut Simulation, plan: &ChainPlan) -> Result<(), StageError> {
     let model = sim.model().clone();
     let mut s = sim.schedule().clone();
     for (i, d) in model.drives.iter().enumerate() {

@@ -275,3 +275,16 @@ fn a_chain_interrupted_inside_a_stage_resumes_from_its_checkpoint_to_the_same_bi
     }
     assert_eq!(sa.lines().count(), sb.lines().count());
 }
+
+#[test]
+fn outside_its_chain_a_model_with_stages_holds_their_box_vibrations() {
+    let loaded = load(&model(&vibration("vertical", 0.001)));
+    let plan = compile_chain(&loaded, &mbs_ballast::stages::kinds()).unwrap();
+    let mut sim = loaded.simulation().unwrap();
+    mbs_stages::chain::initial_schedule(&mut sim, &plan).unwrap();
+    sim.run_until(0.1, &mut ()).unwrap();
+    let b = sim.find::<mbs_ballast::Ballast>().unwrap();
+    let frame = mbs_ballast::metrics::box_frame(&sim, b);
+    assert_eq!(frame.offset, mbs_core::Vec2::zeros());
+    assert_eq!(frame.velocity, mbs_core::Vec2::zeros());
+}
