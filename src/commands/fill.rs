@@ -1,6 +1,6 @@
 //! `ballast fill`: the filling stage with checkpoints, resumable, then a picture and a summary.
 
-use super::{Failure, end_time, input, load, stage_failure, write_summary};
+use super::{Failure, end_time, fresh_simulation, input, load, stage_failure, write_summary};
 use crate::cli::FillArgs;
 use crate::progress::Progress;
 use anyhow::Context;
@@ -78,18 +78,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
                 .restore(c.state.clone())
                 .with_context(|| format!("resuming from {}", checkpoint_path.display())),
         )?,
-        None => {
-            let mut sim = input(loaded.simulation())?;
-            // a model with stages: their drives (the box's vibrations) wait for their stages
-            if !loaded.stages.is_empty() {
-                let plan = input(mbs_stages::compile_chain(
-                    &loaded,
-                    &mbs_ballast::stages::kinds(),
-                ))?;
-                input(mbs_stages::chain::initial_schedule(&mut sim, &plan))?;
-            }
-            sim
-        }
+        None => fresh_simulation(&loaded)?,
     };
     let mut stage =
         input(Fill::new(&sim).map_err(|e| {

@@ -95,6 +95,21 @@ pub fn overridden(mut o: SimOptions, args: &IntegratorArgs) -> Result<SimOptions
     Ok(o)
 }
 
+/// The simulation of a loaded model at t = 0; a model with stages starts as its chain does
+/// (the stages' drives held, their force elements off), so that no stage's motion runs from
+/// t = 0 outside the chain.
+pub(crate) fn fresh_simulation(loaded: &LoadedModel) -> Result<mbs_core::Simulation, Failure> {
+    let mut sim = input(loaded.simulation())?;
+    if !loaded.stages.is_empty() {
+        let plan = input(mbs_stages::compile_chain(
+            loaded,
+            &mbs_ballast::stages::kinds(),
+        ))?;
+        input(mbs_stages::chain::initial_schedule(&mut sim, &plan))?;
+    }
+    Ok(sim)
+}
+
 /// The end time of a run: `--until`, else the options'.
 pub(crate) fn end_time(until: Option<f64>, options: &SimOptions) -> f64 {
     until.unwrap_or(options.end_time)

@@ -1,7 +1,7 @@
 //! `ballast run`: plain integration to the end time, with a time series of the recorded dofs
 //! and energies, a summary and the final state.
 
-use super::{Failure, end_time, input, load, stage_failure, write_summary};
+use super::{Failure, end_time, fresh_simulation, input, load, stage_failure, write_summary};
 use crate::cli::RunArgs;
 use crate::progress::Progress;
 use mbs_core::RunStats;
@@ -70,7 +70,7 @@ impl std::fmt::Display for RunSummary {
 /// `state.mbs` (a checkpoint) into the output directory.
 pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
     let loaded = input(load(&args.model, &args.integrator))?;
-    let mut sim = input(loaded.simulation())?;
+    let mut sim = fresh_simulation(&loaded)?;
     let cfg = StageConfig {
         name: "run".into(),
         out_dir: args.out.clone(),
