@@ -1,6 +1,11 @@
 //! The stage runner: one loop for every stage, with its series, checkpoints, resume and
 //! failure state.
 //!
+//! A stage that edits the simulation as time passes (pours particles) names the time of its
+//! next edit ([`Stage::next_edit`]): the runner integrates to it, the last step shortened to
+//! end on it, and calls [`Stage::edit`] between that step and the next; the series, the
+//! checkpoints and the criterion go on over the edits as over one run.
+//!
 //! After every accepted step the stage's criterion is asked first (it may update the stage's
 //! record), then the step is recorded: a series row when the run's step number is a multiple
 //! of `series_every` (a grid that a resumed run shares), and a checkpoint, with the stage's
@@ -11,7 +16,7 @@
 
 use crate::error::StageError;
 use crate::stage::Stage;
-use mbs_core::{Flow, RunOutcome, Simulation, StepObserver, StepStats, Stop};
+use mbs_core::{Ending, Flow, RunOutcome, RunStats, Simulation, StepObserver, StepStats, Stop};
 use mbs_io::{IoError, Series, StageRecord, checkpoint};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -118,12 +123,15 @@ pub fn run_stage(
         next_checkpoint: cfg.checkpoint_every.map(|c| sim.time() + c),
         progress,
     };
-    let result = sim.run_until(cfg.end_time, &mut rec);
-    let outcome = match result {
+    let outcome = match integrate(sim, &mut rec, cfg.end_time) {
         Ok(o) => o,
-        Err(e) => {
+        Err(Interrupted::Simulation(e)) => {
             let _ = rec.series.flush();
             return Err(save_failure(sim, &rec.record(), &cfg.out_dir, e));
+        }
+        Err(Interrupted::Edit(e)) => {
+            let _ = rec.series.flush();
+            return Err(e);
         }
     };
     if rec.series.rows().last().map(|r| r[0]) != Some(sim.time()) {
@@ -141,6 +149,64 @@ pub fn run_stage(
         series: series_path,
         checkpoint,
     })
+}
+
+// why the integration of a stage stopped short
+enum Interrupted {
+    Simulation(mbs_core::CoreError),
+    Edit(StageError),
+}
+
+// integrates to `end` (s) or to the stage's criterion, stopping at each edit the stage asks
+// for to make it
+fn integrate(
+    sim: &mut Simulation,
+    rec: &mut Recorder<'_>,
+    end: f64,
+) -> Result<RunOutcome, Interrupted> {
+    let mut stats = RunStats::default();
+    loop {
+        let edit = rec.stage.next_edit(sim).filter(|&t| t < end);
+        let part = sim
+            .run_until(edit.unwrap_or(end), &mut *rec)
+            .map_err(Interrupted::Simulation)?;
+        add_run(&mut stats, &part.stats);
+        if edit.is_none() || matches!(part.ending, Ending::Stopped(_)) {
+            return Ok(RunOutcome {
+                stats,
+                ending: part.ending,
+            });
+        }
+        let now = sim.time();
+        rec.stage.edit(sim).map_err(Interrupted::Edit)?;
+        if let Some(next) = rec.stage.next_edit(sim)
+            && next <= now
+            && next < end
+        {
+            return Err(Interrupted::Edit(StageError::Config(format!(
+                "the {} stage asks for an edit at t = {next} s again after its edit at t = {now} s",
+                rec.stage.kind()
+            ))));
+        }
+    }
+}
+
+// the totals of two runs, one after the other
+fn add_run(total: &mut RunStats, part: &RunStats) {
+    if part.steps == 0 {
+        return;
+    }
+    if total.steps == 0 {
+        *total = *part;
+        return;
+    }
+    total.steps += part.steps;
+    total.newton_iterations += part.newton_iterations;
+    total.jacobian_updates += part.jacobian_updates;
+    total.rejected += part.rejected;
+    total.evaluations += part.evaluations;
+    total.min_step = total.min_step.min(part.min_step);
+    total.max_step = total.max_step.max(part.max_step);
 }
 
 // the series of a fresh stage, or a resumed stage's rows up to its checkpoint: its first row

@@ -23,6 +23,27 @@ pub trait Stage {
         ControlFlow::Continue(())
     }
 
+    /// The model time (s) of the stage's next edit of the simulation, if it makes edits
+    /// (particles poured as time passes); asked before every stretch of integration. The
+    /// runner integrates up to that time (the step that would pass it is shortened to end on
+    /// it, as at an end time), then calls [`Stage::edit`]. A time at or before the current one
+    /// asks for the edit at once; `None` (the default): no edit before the end.
+    ///
+    /// It must follow from the stage's record and the simulation's state alone, so that a
+    /// stage resumed from a checkpoint edits at the times an uninterrupted one does.
+    fn next_edit(&self, _sim: &Simulation) -> Option<f64> {
+        None
+    }
+
+    /// Edits the simulation between two steps, at the time [`Stage::next_edit`] named (adds
+    /// the particles due), and updates the stage's record so that its next edit is later
+    /// than the current time (the runner refuses an edit that asks for another at the same
+    /// time). It runs after the step's criterion, series row and checkpoint, so a checkpoint
+    /// written at that step holds the state before the edit.
+    fn edit(&mut self, _sim: &mut Simulation) -> Result<(), StageError> {
+        Ok(())
+    }
+
     /// What the stage keeps in a checkpoint (its criterion's progress), in its own format.
     fn save(&self) -> Vec<u8> {
         Vec::new()

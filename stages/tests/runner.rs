@@ -274,3 +274,200 @@ fn a_checkpoint_of_another_stage_kind_is_refused() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Kicks the mass at the times it names (its velocity grows by 0.05 m/s at each, through
+/// the edit API) and records when each kick happened; its record is the next kick's number.
+struct Kicks {
+    at: Vec<f64>,
+    next: usize,
+    done: Vec<f64>,
+    // the process dies inside this kick, before it is made
+    die_at: Option<usize>,
+}
+
+impl Kicks {
+    fn new(at: &[f64]) -> Self {
+        Kicks {
+            at: at.to_vec(),
+            next: 0,
+            done: Vec::new(),
+            die_at: None,
+        }
+    }
+}
+
+impl Stage for Kicks {
+    fn kind(&self) -> &'static str {
+        "kicks"
+    }
+    fn columns(&self, _: &Simulation) -> Vec<String> {
+        vec!["x_m".into(), "kicks".into()]
+    }
+    fn row(&self, sim: &Simulation, out: &mut Vec<f64>) {
+        out.push(sim.state().q[0]);
+        out.push(self.next as f64);
+    }
+    fn next_edit(&self, _: &Simulation) -> Option<f64> {
+        self.at.get(self.next).copied()
+    }
+    fn edit(&mut self, sim: &mut Simulation) -> Result<(), StageError> {
+        if self.die_at == Some(self.next) {
+            panic!("the process dies at kick {}", self.next);
+        }
+        sim.edit_main(|_, v| v[0] += 0.05);
+        self.done.push(sim.time());
+        self.next += 1;
+        Ok(())
+    }
+    fn save(&self) -> Vec<u8> {
+        (self.next as u64).to_le_bytes().to_vec()
+    }
+    fn restore(&mut self, payload: &[u8]) -> Result<(), StageError> {
+        let bytes: [u8; 8] = payload.try_into().map_err(|_| StageError::Record {
+            kind: "kicks".into(),
+            message: format!("{} bytes", payload.len()),
+        })?;
+        self.next = u64::from_le_bytes(bytes) as usize;
+        Ok(())
+    }
+}
+
+const KICKS: [f64; 4] = [0.0, 0.2005, 0.5, 0.77777];
+
+fn kick_config(dir: &Path, checkpoint_every: f64) -> StageConfig {
+    StageConfig {
+        end_time: 1.0,
+        checkpoint_every: Some(checkpoint_every),
+        ..config(dir)
+    }
+}
+
+#[test]
+fn an_editing_stage_edits_between_steps_at_the_times_it_names() {
+    let dir = scratch("kicks");
+    let mut sim = oscillator(Method::VelocityVerlet, 1e-3, 400.0);
+    let mut stage = Kicks::new(&KICKS);
+    let run = run_stage(
+        &mut sim,
+        &mut stage,
+        &kick_config(&dir, 0.1),
+        None,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(run.outcome.ending, Ending::EndTime);
+    assert_eq!(stage.done.len(), KICKS.len());
+    for (t, want) in stage.done.iter().zip(KICKS) {
+        assert!((t - want).abs() < 1e-12, "kicked at {t} s for {want} s");
+    }
+    // the stretches between the edits add up to the run; the steps that reach a kick are
+    // shortened to it and the others keep the nominal step
+    assert_eq!(run.outcome.stats.steps, sim.state().stats.steps);
+    assert!(run.outcome.stats.min_step < 1e-3 && run.outcome.stats.max_step <= 1e-3 + 1e-15);
+    assert_eq!(sim.time(), 1.0);
+    // a kick of 0.05 m/s at t = 0 from rest at 0.1 m: the mass moves faster than the free
+    // oscillation would (its rate at the start is the kick)
+    let text = std::fs::read_to_string(dir.join("settle.csv")).unwrap();
+    let kicks: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(
+        kicks.first(),
+        Some(&0.0),
+        "the first row is the state before the kick"
+    );
+    assert_eq!(kicks.last(), Some(&4.0));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn an_editing_stage_killed_at_an_edit_resumes_to_the_bits_of_an_uninterrupted_run() {
+    for method in [Method::VelocityVerlet, Method::Park] {
+        let whole_dir = scratch("kicks-whole");
+        let mut whole = oscillator(method, 1e-2, 400.0);
+        // a checkpoint after every step (of 10 ms): the one at the step that reaches a kick
+        // holds the state before it
+        let cfg = |d: &Path| kick_config(d, 1e-4);
+        run_stage(
+            &mut whole,
+            &mut Kicks::new(&KICKS),
+            &cfg(&whole_dir),
+            None,
+            &mut |_| {},
+        )
+        .unwrap();
+        for die_at in [1, 3] {
+            let dir = scratch("kicks-killed");
+            let died = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let mut sim = oscillator(method, 1e-2, 400.0);
+                let mut stage = Kicks::new(&KICKS);
+                stage.die_at = Some(die_at);
+                let _ = run_stage(&mut sim, &mut stage, &cfg(&dir), None, &mut |_| {});
+            }));
+            assert!(died.is_err());
+            let ck = checkpoint::read(&dir.join("checkpoint.mbs")).unwrap();
+            assert!((ck.state.t - KICKS[die_at]).abs() < 1e-12, "{}", ck.state.t);
+            let fresh = oscillator(method, 1e-2, 400.0);
+            let mut sim =
+                Simulation::restore(fresh.model().clone(), *fresh.options(), vec![], ck.state)
+                    .unwrap();
+            let mut stage = Kicks::new(&KICKS);
+            run_stage(
+                &mut sim,
+                &mut stage,
+                &cfg(&dir),
+                ck.stage.as_ref(),
+                &mut |_| {},
+            )
+            .unwrap();
+            assert_eq!(stage.done.len(), KICKS.len() - die_at, "{method:?}");
+            assert_eq!(sim.state_hash(), whole.state_hash(), "{method:?} {die_at}");
+            for file in ["settle.csv", "checkpoint.mbs"] {
+                assert_eq!(
+                    std::fs::read(dir.join(file)).unwrap(),
+                    std::fs::read(whole_dir.join(file)).unwrap(),
+                    "{method:?} {die_at}: {file}"
+                );
+            }
+            std::fs::remove_dir_all(dir).ok();
+        }
+        std::fs::remove_dir_all(whole_dir).ok();
+    }
+}
+
+/// Asks for its edit at the start again and again.
+struct Stuck;
+
+impl Stage for Stuck {
+    fn kind(&self) -> &'static str {
+        "stuck"
+    }
+    fn columns(&self, _: &Simulation) -> Vec<String> {
+        Vec::new()
+    }
+    fn row(&self, _: &Simulation, _: &mut Vec<f64>) {}
+    fn next_edit(&self, _: &Simulation) -> Option<f64> {
+        Some(0.0)
+    }
+}
+
+#[test]
+fn a_stage_that_asks_for_the_same_edit_again_is_stopped_with_an_error() {
+    let dir = scratch("stuck");
+    let mut sim = oscillator(Method::VelocityVerlet, 1e-3, 400.0);
+    let err = run_stage(
+        &mut sim,
+        &mut Stuck,
+        &kick_config(&dir, 0.1),
+        None,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "the stuck stage asks for an edit at t = 0 s again after its edit at t = 0 s"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}

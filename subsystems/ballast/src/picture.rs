@@ -1,6 +1,6 @@
-//! Pictures of the medium: its particles, coloured by a value such as the force factor, with
-//! the outlines of the main-system bodies (box walls and bottom, sleepers, tools) around them;
-//! and sheets of sample particles drawn from geometry statistics.
+//! Pictures of the medium: its particles, coloured by their force factor or by their geometry
+//! fraction, with the outlines of the main-system bodies (box walls and bottom, sleepers,
+//! tools) around them; and sheets of sample particles drawn from geometry statistics.
 
 use crate::ballast::Ballast;
 use crate::bst::GeometryStats;
@@ -35,6 +35,33 @@ pub fn medium_picture(
     sim: &Simulation,
     ballast: Handle<Ballast>,
     width: u32,
+) -> Result<Vec<u8>, IoError> {
+    let b = sim.get(ballast);
+    let ff = b.force_factor();
+    let fmax = ff.iter().copied().fold(0.0, f64::max).max(1e-300);
+    picture_coloured(sim, ballast, width, |i| ramp(ff[i] / fmax))
+}
+
+/// A PNG of the medium `width` pixels wide, framed as [`medium_picture`] frames it, each
+/// particle in the colour of its geometry fraction ([`fraction_color`]: fraction 0 blue,
+/// fraction 1 orange, fraction 2 green, ...), to show how the fractions sorted.
+pub fn fraction_picture(
+    sim: &Simulation,
+    ballast: Handle<Ballast>,
+    width: u32,
+) -> Result<Vec<u8>, IoError> {
+    let b = sim.get(ballast);
+    picture_coloured(sim, ballast, width, |i| {
+        fraction_color(usize::from(b.info()[i].fraction))
+    })
+}
+
+// the medium's picture with particle i in `colour(i)`
+fn picture_coloured(
+    sim: &Simulation,
+    ballast: Handle<Ballast>,
+    width: u32,
+    colour: impl Fn(usize) -> Rgb,
 ) -> Result<Vec<u8>, IoError> {
     let (b, x) = sim.with_coords(ballast);
     let q = x.q;
@@ -74,11 +101,9 @@ pub fn medium_picture(
             .collect();
         canvas.polygon(&w, [110, 110, 110], [60, 60, 60]);
     }
-    let ff = b.force_factor();
-    let fmax = ff.iter().copied().fold(0.0, f64::max).max(1e-300);
     for i in 0..b.len() {
         let pose = Pose2::new(Vec2::new(q[3 * i], q[3 * i + 1]), q[3 * i + 2]);
-        draw_particle(&mut canvas, &b.shapes()[i], pose, ramp(ff[i] / fmax));
+        draw_particle(&mut canvas, &b.shapes()[i], pose, colour(i));
     }
     canvas.png()
 }

@@ -23,6 +23,14 @@ pub enum MeasureError {
     /// A segregation profile of no bins.
     #[error("a segregation profile needs at least one bin")]
     NoBins,
+    /// A selection of grains that does not have one flag per particle.
+    #[error("a selection of {flags} flags for a medium of {particles} particles")]
+    Selection {
+        /// The flags given.
+        flags: usize,
+        /// The particles of the medium.
+        particles: usize,
+    },
     /// The radius below which a grain is small is not finite and positive.
     #[error("the radius below which a grain is small must be finite and positive, not {0} m")]
     SmallRadius(f64),

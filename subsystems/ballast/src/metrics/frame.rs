@@ -131,3 +131,36 @@ pub fn top_level_in(
     }
     top_level_between(b, q, frame.centre + xb, frame.centre + xe, frame.bottom)
 }
+
+/// The angle (degrees, from 0 to 90) of a heap's slope in the box placed at `frame`: that of the
+/// least-squares line through the top surface of [`structure_in`] over the columns more than
+/// `margin` (m) from either wall whose height stands above `above` (m over the bottom; the
+/// level of the medium the heap was poured on). `None` when fewer than 8 columns qualify or
+/// they do not vary in `u`.
+pub fn heap_angle(
+    b: &Ballast,
+    q: &[f64],
+    frame: &BoxFrame,
+    margin: f64,
+    above: f64,
+) -> Option<f64> {
+    let s = structure_in(b, q, frame);
+    let pts: Vec<(f64, f64)> = s
+        .surface
+        .iter()
+        .copied()
+        .filter(|&(u, h)| u > frame.u_lo + margin && u < frame.u_hi - margin && h > above)
+        .collect();
+    if pts.len() < 8 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let mu = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let mh = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let (mut suh, mut suu) = (0.0, 0.0);
+    for &(u, h) in &pts {
+        suh += (u - mu) * (h - mh);
+        suu += (u - mu) * (u - mu);
+    }
+    (suu > 0.0).then(|| (suh / suu).abs().atan().to_degrees())
+}

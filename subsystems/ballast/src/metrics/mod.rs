@@ -25,7 +25,7 @@
 //! | `kinematics.rs` | [`Kinematics`]: speeds and kinetic energy |
 //! | `area.rs` | world outlines and the exact area of a particle inside a rectangle |
 //! | `surface.rs` | the top surface: [`Structure`], levels, [`surface_under`], [`shrinkage`] |
-//! | `frame.rs` | [`BoxFrame`]: the box's current placement, and the structure in it |
+//! | `frame.rs` | [`BoxFrame`]: the box's current placement, the structure in it, [`heap_angle`] |
 //! | `window.rs` | [`Window`]: named porosity windows in box coordinates |
 //! | `segregation.rs` | [`Segregation`]: the share of small grains along the medium or with depth |
 //! | `error.rs` | [`MeasureError`] |
@@ -40,9 +40,13 @@ mod window;
 
 pub use area::{clipped_area, world_polygon};
 pub use error::MeasureError;
-pub use frame::{BoxFrame, box_frame, box_offset, structure_in, structure_in_box, top_level_in};
+pub use frame::{
+    BoxFrame, box_frame, box_offset, heap_angle, structure_in, structure_in_box, top_level_in,
+};
 pub use kinematics::{Kinematics, kinematics};
-pub use segregation::{Along, Segregation, SegregationBin, Small, segregation, small_grains};
+pub use segregation::{
+    Along, Segregation, SegregationBin, Small, segregation, segregation_among, small_grains,
+};
 pub use surface::{
     Structure, shrinkage, structure, structure_above, surface_under, top_level_between,
 };

@@ -158,14 +158,42 @@ pub fn segregation(
     bins: usize,
     small: Small,
 ) -> Result<Segregation, MeasureError> {
+    segregation_among(b, q, along, bins, small, &vec![true; b.len()])
+}
+
+/// The segregation profile of the grains flagged in `among` (one flag per particle: the
+/// grains poured by a stage) at `q`, as [`segregation`] measures it over all of them: the
+/// other particles are in no bin and not in the index, but they are part of the top surface
+/// that depths are measured from, and [`Small::SmallestFraction`] is the smallest fraction of
+/// the whole medium.
+///
+/// # Errors
+/// As [`segregation`]; [`MeasureError::Selection`] unless `among` has one flag per particle.
+pub fn segregation_among(
+    b: &Ballast,
+    q: &[f64],
+    along: Along,
+    bins: usize,
+    small: Small,
+    among: &[bool],
+) -> Result<Segregation, MeasureError> {
     if bins == 0 {
         return Err(MeasureError::NoBins);
     }
-    let is_small = small_grains(b, small)?;
-    let s: Vec<f64> = match along {
-        Along::Position => (0..b.len()).map(|i| q[3 * i]).collect(),
-        Along::Depth => depths(b, q),
-    };
+    if among.len() != b.len() {
+        return Err(MeasureError::Selection {
+            flags: among.len(),
+            particles: b.len(),
+        });
+    }
+    let is_small = chosen(small_grains(b, small)?, among);
+    let s = chosen(
+        match along {
+            Along::Position => (0..b.len()).map(|i| q[3 * i]).collect(),
+            Along::Depth => depths(b, q),
+        },
+        among,
+    );
     let (lo, hi) = s
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
@@ -202,6 +230,15 @@ pub fn segregation(
         bins,
         index: correlation(&s, &is_small),
     })
+}
+
+// the items whose flag is set
+fn chosen<T>(items: Vec<T>, among: &[bool]) -> Vec<T> {
+    items
+        .into_iter()
+        .zip(among)
+        .filter_map(|(x, &keep)| keep.then_some(x))
+        .collect()
 }
 
 // Pearson's correlation of the coordinates and the flags (0 where either does not vary)

@@ -1,5 +1,6 @@
 //! The Ballast subsystem's stage kinds for a chain of stages in a model file: `fill`,
-//! `vibrocompaction`, `run`, `insert`, `load` and `tamping` ([`kinds`] registers them).
+//! `vibrocompaction`, `run`, `insert`, `load`, `tamping` and `pour` ([`super::pour`])
+//! ([`kinds`] registers them).
 //! Each compiles its `[[stages]]` entry, checked against the model, into a plan that the
 //! chain runner ([`mbs_stages::run_chain`]) runs; every kind but the fill runs a
 //! [`MediumStage`].
@@ -30,16 +31,17 @@ pub fn kinds() -> StageKinds {
         .with(InsertKind)
         .with(LoadKind)
         .with(TampingKind)
+        .with(super::pour::PourKind)
 }
 
-fn invalid(raw: &RawStage, key: &str, message: impl Into<String>) -> ModelError {
+pub(super) fn invalid(raw: &RawStage, key: &str, message: impl Into<String>) -> ModelError {
     ModelError::InvalidValue {
         at: raw.locate(key),
         message: message.into(),
     }
 }
 
-fn check_windows(raw: &RawStage, windows: &[Window]) -> Result<(), ModelError> {
+pub(super) fn check_windows(raw: &RawStage, windows: &[Window]) -> Result<(), ModelError> {
     for w in windows {
         w.validate()
             .map_err(|m| invalid(raw, "windows", format!("window \"{}\": {m}", w.name)))?;
@@ -47,7 +49,7 @@ fn check_windows(raw: &RawStage, windows: &[Window]) -> Result<(), ModelError> {
     Ok(())
 }
 
-fn medium(sim: &Simulation) -> Result<mbs_core::Handle<Ballast>, StageError> {
+pub(super) fn medium(sim: &Simulation) -> Result<mbs_core::Handle<Ballast>, StageError> {
     sim.find::<Ballast>()
         .ok_or_else(|| StageError::Config("the simulation has no Ballast medium".into()))
 }

@@ -1,15 +1,17 @@
 //! The Ballast subsystem's stages, as [`mbs_stages::Stage`]s that the stage runner
-//! ([`mbs_stages::run_stage`]) and the tests drive alike: the filling stage ([`fill`]), and
-//! the stage kinds of a chain of stages in a model file.
+//! ([`mbs_stages::run_stage`]) and the tests drive alike: the filling stage ([`mod@fill`]), the
+//! pouring stage ([`pour`]), and the stage kinds of a chain of stages in a model file.
 
 pub mod fill;
 pub mod kinds;
 pub mod medium;
 pub mod placement;
+pub mod pour;
 pub mod stiffness;
 pub mod vibration;
 
 pub use fill::{Fill, FillReport, FillStop, fill};
 pub use kinds::kinds;
 pub use medium::{CarriedWeight, LoadProbe, MediumStage};
+pub use pour::{Pour, PourKind, PourRecord, PourSource, PourStage};
 pub use vibration::box_vibrations;

@@ -1,11 +1,11 @@
 //! Main-system bodies and the medium's surface: lowering an inserted sleeper onto the
-//! grains under it, and checking before a tamping phase runs that its tool stays above the
-//! box floor.
+//! grains under it, checking before a tamping phase runs that its tool stays above the box
+//! floor, and the outlines a poured grain must stay clear of.
 
 use crate::ballast::Ballast;
 use crate::metrics;
 use mbs_core::{
-    BodyId, DofId, ElementaryAxis, Handle, Model, Motion, Simulation, Vec2, kinematics,
+    BodyId, Contactable, DofId, ElementaryAxis, Handle, Model, Motion, Simulation, Vec2, kinematics,
 };
 use mbs_models::{ModelError, RawStage};
 use mbs_stages::StageError;
@@ -172,4 +172,53 @@ pub fn check_tool_path(
         }
     }
     Ok(())
+}
+
+/// The outlines of the main-system bodies the medium touches (box walls and bottom, sleepers,
+/// tools), in the world at the current state (m). The kinematics are evaluated here from the
+/// state and the schedule's drive clocks: the main system's cache may hold another
+/// configuration right after a restore, and a pour resumed there must see what an
+/// uninterrupted one sees.
+pub fn world_outlines(sim: &Simulation) -> Vec<Vec<Vec2>> {
+    let model = sim.model();
+    let main = sim.coords(0);
+    let drives = sim.schedule().drive_values(model, sim.time());
+    let mut kin = Vec::new();
+    kinematics::compute_with_drives(model, main.q, main.v, &drives, &mut kin);
+    sim.main()
+        .contact_bodies()
+        .iter()
+        .filter_map(|cb| {
+            let frame = kin.get(cb.body.0)?.frame;
+            Some(
+                cb.outline
+                    .vertices()
+                    .iter()
+                    .map(|&v| frame.transform_point(v))
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// True when the disk of radius `r` (m) about `c` (m) lies outside the polygon `poly` (world
+/// vertices, m) and does not reach its edges; an empty polygon is clear of everything.
+pub fn clear_of(poly: &[Vec2], c: Vec2, r: f64) -> bool {
+    if poly.is_empty() {
+        return true;
+    }
+    if mbs_core::geometry::point_in_polygon(poly, c) {
+        return false;
+    }
+    let n = poly.len();
+    (0..n).all(|k| {
+        let (a, b) = (poly[k], poly[(k + 1) % n]);
+        let d = b - a;
+        let s = if d.norm_squared() > 0.0 {
+            ((c - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + d * s - c).norm() >= r
+    })
 }
