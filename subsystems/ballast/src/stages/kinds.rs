@@ -1,6 +1,7 @@
 //! The Ballast subsystem's stage kinds for a chain of stages in a model file: `fill`,
-//! `vibrocompaction`, `run`, `insert`, `load`, `tamping`, and the manual's tools
-//! `add_particles` and `shift_particles` ([`super::tools`]) ([`kinds`] registers them).
+//! `vibrocompaction`, `run`, `insert`, `load`, `tamping`, `pour` ([`super::pour`]), and the
+//! manual's tools `add_particles` and `shift_particles` ([`super::tools`]) ([`kinds`]
+//! registers them).
 //! Each compiles its `[[stages]]` entry, checked against the model, into a plan that the
 //! chain runner ([`mbs_stages::run_chain`]) runs; every kind but the fill runs a
 //! [`MediumStage`].
@@ -34,6 +35,7 @@ pub fn kinds() -> StageKinds {
         .with(TampingKind)
         .with(super::tools::AddParticlesKind)
         .with(super::tools::ShiftParticlesKind)
+        .with(super::pour::PourKind)
 }
 
 pub(super) fn invalid(raw: &RawStage, key: &str, message: impl Into<String>) -> ModelError {
