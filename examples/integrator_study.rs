@@ -68,12 +68,7 @@ fn run(
     let medium = sim.find::<Ballast>().expect("the scene's medium");
     let (b, x) = sim.with_coords(medium);
     let p = b.params();
-    let s = metrics::structure(
-        b,
-        x.q,
-        p.box_.shift - 0.5 * p.box_.width,
-        p.box_.shift + 0.5 * p.box_.width,
-    );
+    let s = metrics::structure(b, x.q, p.interior().u_lo, p.interior().u_hi);
     Row {
         method: method.name().into(),
         jacobian: match method.is_explicit() {

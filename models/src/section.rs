@@ -5,14 +5,15 @@
 //! registry is an unknown key, like any other.
 //!
 //! A section compiles to a [`CompiledSection`], which may add main-system parts (the Ballast
-//! subsystem's hard box), propose integrator defaults for the model, and builds its subsystem
+//! subsystem's hard box), propose integrator defaults for the model, check the compiled model
+//! against the bodies it names (the Ballast subsystem's container), and builds its subsystem
 //! for a simulation. The surface tags a subsystem knows (`contact = "external"` on a body) are
 //! declared by its compiler; a body's tag that no registered compiler knows is an error that
 //! names the body.
 
 use crate::error::ModelError;
 use crate::loaded::RawSection;
-use mbs_core::{Body, Joint, Method, NamedDrive, Subsystem};
+use mbs_core::{Body, Joint, Method, Model, NamedDrive, Subsystem};
 use std::any::Any;
 use std::fmt;
 use std::path::Path;
@@ -76,6 +77,14 @@ pub trait CompiledSection: Any + Send + Sync + fmt::Debug {
     /// The integrator defaults the section proposes.
     fn integrator_defaults(&self) -> Option<IntegratorDefaults> {
         None
+    }
+
+    /// Checks the section against the compiled main-system `model` (the file's bodies, those
+    /// of its URDF includes and the sections' parts), for a section that names bodies of the
+    /// file (the Ballast subsystem's container); errors are located in the section. Called
+    /// after every compile of the model, the model of each stage included.
+    fn check_model(&self, _model: &Model) -> Result<(), ModelError> {
+        Ok(())
     }
 
     /// The subsystem at the model's initial state.

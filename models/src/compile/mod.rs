@@ -154,6 +154,9 @@ impl Compiler<'_> {
         } = structure;
         parts.forces = forces;
         let model = Model::build(parts).map_err(|e| self.build_error(e, &dof_path))?;
+        for section in self.sections {
+            section.check_model(&model)?;
+        }
         let output = self.output(&model, &dof_index)?;
         Ok((model, options, imported, output))
     }

@@ -1,11 +1,15 @@
-//! Ballast parameters: the box, the infill, feeding, the ground layer, contact constants and
-//! compaction. They are what a `.blt` file (TOML) holds, and what a model's `[ballast]`
-//! section holds inline or by reference; the geometry statistics come from a `.bst` file.
+//! Ballast parameters: the box (or a container of the model's bodies), the infill, feeding,
+//! the ground layer, contact constants and compaction. They are what a `.blt` file (TOML)
+//! holds, and what a model's `[ballast]` section holds inline or by reference; the geometry
+//! statistics come from a `.bst` file.
 //!
 //! Coordinates: the box interior spans `u` in `[shift - width/2, shift + width/2]` and `w` in
 //! `[0, height]`; the walls are `wall_thickness` thick outside it and the bottom's top face is
-//! at `w = 0`. The infill is centred at `u = 0`.
+//! at `w = 0`. The infill is centred at `u = 0`. A container ([`crate::container`]) gives its
+//! interior `[u_lo, u_hi] x [bottom, top]` itself; its infill is centred on the interior and
+//! its heights count from the interior's bottom.
 
+pub use crate::container::{ContainerConfig, Interior};
 use crate::law::{PairConstants, automatic_constants};
 use mbs_core::SurfaceTag;
 use serde::{Deserialize, Serialize};
@@ -75,14 +79,14 @@ pub enum ConfigError {
     },
 }
 
-fn invalid(path: &str, message: impl Into<String>) -> ConfigError {
+pub(crate) fn invalid(path: &str, message: impl Into<String>) -> ConfigError {
     ConfigError::Invalid {
         path: path.into(),
         message: message.into(),
     }
 }
 
-fn positive(path: &str, x: f64) -> Result<(), ConfigError> {
+pub(crate) fn positive(path: &str, x: f64) -> Result<(), ConfigError> {
     if x > 0.0 && x.is_finite() {
         Ok(())
     } else {
@@ -139,13 +143,15 @@ pub struct InfillConfig {
     pub method: InfillMethod,
     /// Number of particles `m`.
     pub count: usize,
-    /// Width `a` of the infill, centred at `u = 0` (m).
+    /// Width `a` of the infill, centred at `u = 0` in a box, on the interior's centre line in
+    /// a container (m).
     pub width: f64,
-    /// Initial height `b` of the lowest particles above the bottom (m).
+    /// Initial height `b` of the lowest particles above the bottom (`w = 0` in a box, the
+    /// interior's bottom in a container) (m).
     #[serde(default)]
     pub bottom: f64,
-    /// Top of the infill area above the bottom (m); default: unbounded (particles above the
-    /// box are fed from above).
+    /// Top of the infill area above the bottom (m); default: unbounded in a box (particles
+    /// above the box are fed from above), the interior's top in a container.
     #[serde(default)]
     pub top: Option<f64>,
     /// Space between neighbouring bounding boxes (m).
@@ -387,9 +393,12 @@ pub struct BallastParams {
     /// Seed of the random generator (particle shapes, orientations).
     #[serde(default = "one_u64")]
     pub seed: u64,
-    /// The hard box.
-    #[serde(rename = "box")]
-    pub box_: BoxConfig,
+    /// The hard box (`[box]`); exactly one of it and `container` is given.
+    #[serde(rename = "box", default, skip_serializing_if = "Option::is_none")]
+    pub box_: Option<BoxConfig>,
+    /// A container of the model's bodies (`[container]`), instead of the box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub container: Option<ContainerConfig>,
     /// The initial placement.
     pub infill: InfillConfig,
     /// Feeding from above (optional).
@@ -439,11 +448,28 @@ impl BallastParams {
             ));
         }
         positive("thickness", self.thickness)?;
-        positive("box.width", self.box_.width)?;
-        positive("box.height", self.box_.height)?;
-        positive("box.wall_thickness", self.box_.wall_thickness)?;
-        if !self.box_.shift.is_finite() {
-            return Err(invalid("box.shift", "must be finite"));
+        match (&self.box_, &self.container) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    "container",
+                    "give either [box] (the hard box) or [container] (bodies of the model), not both",
+                ));
+            }
+            (None, None) => {
+                return Err(invalid(
+                    "box",
+                    "missing: give [box] (the hard box: width, height, wall_thickness) or [container] (bodies of the model and the interior)",
+                ));
+            }
+            (Some(b), None) => {
+                positive("box.width", b.width)?;
+                positive("box.height", b.height)?;
+                positive("box.wall_thickness", b.wall_thickness)?;
+                if !b.shift.is_finite() {
+                    return Err(invalid("box.shift", "must be finite"));
+                }
+            }
+            (None, Some(c)) => c.validate(self)?,
         }
         let i = &self.infill;
         positive("infill.width", i.width)?;

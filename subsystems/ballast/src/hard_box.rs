@@ -71,14 +71,21 @@ impl BoxVibration {
 
 /// The box for `params`, moved by the `[ballast.compaction]` drives (on model time) and by
 /// the drives of its vibrocompaction stages (each held until its stage runs it: the chain's
-/// schedule); body indices start at `first_body`, drive indices at `first_drive`.
+/// schedule); body indices start at `first_body`, drive indices at `first_drive`. Parameters
+/// with a container instead of a box give no parts.
 pub fn hard_box(
     params: &BallastParams,
     vibrations: &[BoxVibration],
     first_body: usize,
     first_drive: usize,
 ) -> BoxParts {
-    let b = &params.box_;
+    let Some(b) = &params.box_ else {
+        return BoxParts {
+            bodies: Vec::new(),
+            joints: Vec::new(),
+            drives: Vec::new(),
+        };
+    };
     let (l, r) = (b.shift - 0.5 * b.width, b.shift + 0.5 * b.width);
     let d = b.wall_thickness;
     let outlines = [

@@ -91,16 +91,19 @@ pub fn place(
     particles: Vec<GeneratedParticle>,
 ) -> Result<Vec<NewParticle>, BallastError> {
     let inf = &params.infill;
-    let left = -0.5 * inf.width;
-    let right = 0.5 * inf.width;
+    // the box's infill is centred at u = 0 above w = 0, a container's on its interior
+    let origin = params.infill_origin();
+    let left = origin.x - 0.5 * inf.width;
+    let right = origin.x + 0.5 * inf.width;
+    let floor = origin.y + inf.bottom;
     if particles.is_empty() {
         return Ok(Vec::new());
     }
     let boundary = |u: f64| match inf.method {
-        InfillMethod::Rectangle => inf.bottom,
+        InfillMethod::Rectangle => floor,
         InfillMethod::Sinusoidal => {
             let l = inf.wavelength.unwrap_or(1.0);
-            inf.bottom + inf.amplitude * 0.5 * (1.0 + (2.0 * std::f64::consts::PI * u / l).sin())
+            floor + inf.amplitude * 0.5 * (1.0 + (2.0 * std::f64::consts::PI * u / l).sin())
         }
     };
     // the lower boundary as a staircase that never lies below the curve: each of a few
@@ -124,15 +127,16 @@ pub fn place(
             .collect(),
         right,
     };
-    let top = inf.top.unwrap_or(f64::INFINITY);
+    let top = origin.y + params.infill_top();
     let feed = params.feeding.as_ref();
+    let drop = params.drop_level();
     let requested = particles.len();
     let too_small = |fitted: usize| BallastError::InfillTooSmall {
         requested,
         fitted,
         width: inf.width,
         bottom: inf.bottom,
-        top,
+        top: params.infill_top(),
     };
     let mut out = Vec::with_capacity(requested);
     let mut cursor = left;
@@ -165,7 +169,7 @@ pub fn place(
             sky.raise(cursor + w, end, base + height);
         }
         let centre = Vec2::new(cursor - lo.x, base - lo.y + inf.vertical_translation);
-        let falling = feed.is_some_and(|f| centre.y > f.drop_height);
+        let falling = drop.is_some_and(|d| centre.y > d);
         let speed = if falling {
             feed.map_or(0.0, |f| f.feed_speed)
         } else {

@@ -7,6 +7,7 @@ pub mod bst;
 pub mod buffers;
 pub mod config;
 pub mod contact;
+pub mod container;
 pub mod dual;
 pub mod error;
 pub mod generate;

@@ -29,7 +29,7 @@ pub fn draw_particle(canvas: &mut Canvas, shape: &Shape, pose: Pose2, color: Rgb
 }
 
 /// A PNG of the medium `width` pixels wide: the window is the medium's extent with the box
-/// around it, the particles are coloured by their force factor (the sum of their contact
+/// (or the container's interior and outlines) around it, the particles are coloured by their force factor (the sum of their contact
 /// force magnitudes, over its largest value), and main-system bodies are grey.
 pub fn medium_picture(
     sim: &Simulation,
@@ -39,12 +39,26 @@ pub fn medium_picture(
     let (b, x) = sim.with_coords(ballast);
     let q = x.q;
     let p = b.params();
-    let (lo_u, hi_u) = (
-        p.box_.shift - 0.5 * p.box_.width - p.box_.wall_thickness,
-        p.box_.shift + 0.5 * p.box_.width + p.box_.wall_thickness,
-    );
+    // the box with its walls, or the container's interior with its outlines
+    let (lo_u, hi_u, floor, height) = match &p.box_ {
+        Some(bx) => (
+            bx.shift - 0.5 * bx.width - bx.wall_thickness,
+            bx.shift + 0.5 * bx.width + bx.wall_thickness,
+            -bx.wall_thickness,
+            bx.height,
+        ),
+        None => {
+            let i = p.interior();
+            let (mut l, mut r, mut f) = (i.u_lo, i.u_hi, i.bottom);
+            for w in crate::metrics::container_outlines(sim, ballast) {
+                let (a, c) = mbs_core::geometry::bounds(&w);
+                (l, r, f) = (l.min(a.x), r.max(c.x), f.min(a.y));
+            }
+            (l, r, f, i.top)
+        }
+    };
     // the window: the medium's extent, the box around it
-    let mut lo = Vec2::new(f64::INFINITY, -p.box_.wall_thickness);
+    let mut lo = Vec2::new(f64::INFINITY, floor);
     let mut hi = Vec2::new(f64::NEG_INFINITY, 0.0);
     for i in 0..b.len() {
         let r = b.shapes()[i].radius;
@@ -55,12 +69,17 @@ pub fn medium_picture(
     if !lo.x.is_finite() {
         lo.x = lo_u;
         hi.x = hi_u;
-        hi.y = p.box_.height;
+        hi.y = height;
+    }
+    // a container is drawn whole
+    if p.box_.is_none() {
+        lo.x = lo.x.min(lo_u);
+        hi.x = hi.x.max(hi_u);
     }
     let pad = 0.05 * (hi.x - lo.x).max(hi.y - lo.y);
     lo.x = (lo.x - pad).max(lo_u - pad);
     hi.x = (hi.x + pad).min(hi_u + pad);
-    hi.y = hi.y.max(p.box_.height.min(hi.y * 1.5)) + pad;
+    hi.y = hi.y.max(height.min(hi.y * 1.5)) + pad;
     lo.y -= pad;
     let mut canvas = Canvas::new(lo, hi, width).ok_or_else(|| IoError::Picture {
         message: format!("a picture {width} pixels wide of an empty window"),

@@ -82,12 +82,13 @@ impl PileScene {
             geometry: None,
             thickness: 1.0,
             seed: 2024,
-            box_: BoxConfig {
+            box_: Some(BoxConfig {
                 width,
                 height: 0.02 * (self.n / self.per_row + 2) as f64,
                 wall_thickness: 0.05,
                 shift: 0.0,
-            },
+            }),
+            container: None,
             infill: InfillConfig {
                 method: InfillMethod::Rectangle,
                 count: 0,

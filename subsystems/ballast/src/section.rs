@@ -13,16 +13,21 @@
 //! ```
 //!
 //! Without `parameters` every key is inline. The box (three bodies `box.left`, `box.right`,
-//! `box.bottom`, moved by the compaction drives) is added to the main system. A model with a
+//! `box.bottom`, moved by the compaction drives) is added to the main system; a
+//! `[ballast.container]` instead names bodies of the model file that hold the medium
+//! ([`crate::container`]), and the section adds none (checked against the compiled model by
+//! [`CompiledSection::check_model`]). A model's `[ballast.box]` replaces a `[container]` of
+//! its `.blt` file and a model's `[ballast.container]` a `[box]`. A model with a
 //! `[ballast]` section runs velocity Verlet at half its stable step unless its
 //! `[integrator]` section says otherwise (the implicit methods reject many steps at impacts
 //! and were two to three times slower at the same accuracy: docs/integrator-study.md).
 
 use crate::bst::GeometryStats;
 use crate::config::{ConfigError, SurfaceRole};
+use crate::container::{ContainerError, check_container};
 use crate::hard_box::{BOX_BODIES, BoxVibration, hard_box};
 use crate::{Ballast, BallastError, BallastParams};
-use mbs_core::{Method, Subsystem};
+use mbs_core::{Method, Model, Subsystem};
 use mbs_models::{
     CompiledSection, ElemPath, IntegratorDefaults, MainParts, ModelError, RawSection,
     SectionCompiler, Source,
@@ -62,7 +67,10 @@ impl CompiledSection for BallastSetup {
     }
 
     fn reserved_bodies(&self) -> &'static [&'static str] {
-        &BOX_BODIES
+        match self.params.box_ {
+            Some(_) => &BOX_BODIES,
+            None => &[],
+        }
     }
 
     fn main_parts(&self, nbody: usize, ndrive: usize) -> MainParts {
@@ -72,6 +80,20 @@ impl CompiledSection for BallastSetup {
             joints: bx.joints,
             drives: bx.drives,
         }
+    }
+
+    fn check_model(&self, model: &Model) -> Result<(), ModelError> {
+        check_container(&self.params, model).map_err(|e| {
+            let key = match &e {
+                ContainerError::UnknownBody { index, .. }
+                | ContainerError::NoOutline { index, .. } => format!("container.bodies[{index}]"),
+                ContainerError::InfillInside { .. } => "infill.bottom".into(),
+            };
+            ModelError::InvalidValue {
+                at: self.locate_key(&key),
+                message: e.to_string(),
+            }
+        })
     }
 
     fn integrator_defaults(&self) -> Option<IntegratorDefaults> {
@@ -117,6 +139,17 @@ pub struct BallastSetup {
     pub vibrations: Vec<BoxVibration>,
     // the section as written, to locate the errors of building the medium
     raw: Option<RawSection>,
+    // where each key of the parameters was written, to locate the errors of checking them
+    // against the model
+    origins: Origins,
+}
+
+// the documents the parameters were merged from
+#[derive(Clone, Debug)]
+struct Origins {
+    model: Arc<Source>,
+    overlay: toml::Table,
+    blt: Option<(Arc<Source>, toml::Table)>,
 }
 
 impl BallastSetup {
@@ -137,6 +170,19 @@ impl BallastSetup {
             at,
             message: e.to_string(),
         }
+    }
+
+    // the location of a dotted key path of the parameters (`container.bodies[1]`), in the
+    // model file or in its .blt file, whichever holds it
+    fn locate_key(&self, path: &str) -> mbs_models::Location {
+        let o = &self.origins;
+        let origin = Origin {
+            model: &o.model,
+            overlay: &o.overlay,
+            blt: o.blt.as_ref().map(|(s, t)| (&**s, t)),
+        };
+        let (src, p) = origin.locate(&split_path(path));
+        src.locate(&p)
     }
 
     /// A medium generated and placed from the parameters (the state at t = 0).
@@ -167,11 +213,25 @@ impl BallastSetup {
         if let Some(f) = &self.parameters_file {
             let _ = writeln!(s, "  parameters   {}", f.display());
         }
-        let _ = writeln!(
-            s,
-            "  box          width {} m, height {} m, walls {} m, shift {} m",
-            p.box_.width, p.box_.height, p.box_.wall_thickness, p.box_.shift
-        );
+        if let Some(b) = &p.box_ {
+            let _ = writeln!(
+                s,
+                "  box          width {} m, height {} m, walls {} m, shift {} m",
+                b.width, b.height, b.wall_thickness, b.shift
+            );
+        }
+        if let Some(c) = &p.container {
+            let i = &c.interior;
+            let _ = writeln!(
+                s,
+                "  container    bodies {}; interior u {} to {} m, w {} to {} m",
+                c.bodies.join(", "),
+                i.u_lo,
+                i.u_hi,
+                i.bottom,
+                i.top
+            );
+        }
         let _ = writeln!(
             s,
             "  infill       {:?}: {} particles, {} m wide from {} m, gap {} m, seed {}",
@@ -344,6 +404,12 @@ pub fn resolve(
         Some((_, t, _)) => t.clone(),
         None => toml::Table::new(),
     };
+    // the model's box replaces the .blt file's container, and its container the box
+    for (given, replaced) in [("box", "container"), ("container", "box")] {
+        if overlay.contains_key(given) && !overlay.contains_key(replaced) {
+            merged.remove(replaced);
+        }
+    }
     merge(&mut merged, &overlay);
     let origin = Origin {
         model,
@@ -415,6 +481,13 @@ pub fn resolve(
             });
         }
     };
+    let origins = Origins {
+        model: model.clone(),
+        overlay: overlay.clone(),
+        blt: blt
+            .as_ref()
+            .map(|(s, t, _)| (Arc::new(s.clone()), t.clone())),
+    };
     Ok(BallastSetup {
         params,
         stats,
@@ -422,5 +495,6 @@ pub fn resolve(
         geometry_file,
         vibrations: Vec::new(),
         raw: None,
+        origins,
     })
 }

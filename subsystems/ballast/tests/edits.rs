@@ -17,12 +17,12 @@ use std::sync::Arc;
 // a box 0.2 m wide with 50 pentagons falling into it
 fn box_params() -> BallastParams {
     let mut p = params(PairConfig::automatic(200.0, 0.4, 0.5));
-    p.box_ = BoxConfig {
+    p.box_ = Some(BoxConfig {
         width: 0.2,
         height: 0.3,
         wall_thickness: 0.05,
         shift: 0.0,
-    };
+    });
     p.infill.count = 50;
     p.infill.width = 0.18;
     p.infill.bottom = 0.005;

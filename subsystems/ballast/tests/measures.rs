@@ -16,7 +16,7 @@ use std::sync::Arc;
 // a box 1 m wide and 1 m high whose centre line is at u = 0.1
 fn box_params() -> BallastParams {
     let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
-    p.box_.shift = 0.1;
+    p.box_.as_mut().unwrap().shift = 0.1;
     p
 }
 
@@ -115,10 +115,7 @@ fn a_vertically_moved_box_shows_no_shrinkage_of_a_medium_moved_with_it() {
     let (b, x) = rest.with_coords(medium);
     let s0 = metrics::structure_in_box(&rest, medium);
     // at rest the measure in the box is the world's, bit for bit
-    let (lo, hi) = (
-        p.box_.shift - 0.5 * p.box_.width,
-        p.box_.shift + 0.5 * p.box_.width,
-    );
+    let (lo, hi) = (p.interior().u_lo, p.interior().u_hi);
     assert_eq!(s0, metrics::structure(b, x.q, lo, hi));
     let h0 = s0.top_level;
     let middle0 =
@@ -204,7 +201,7 @@ fn the_box_offset_is_the_displacement_of_the_vibrating_bottom() {
     );
     assert_eq!(
         metrics::box_frame(&bare, common::medium(&bare)),
-        BoxFrame::at_rest(&box_params().box_)
+        BoxFrame::at_rest(&box_params().interior())
     );
 }
 
@@ -212,7 +209,7 @@ fn the_box_offset_is_the_displacement_of_the_vibrating_bottom() {
 fn local_porosity_of_a_window_full_of_one_square_is_zero() {
     // a square of 4 cm on the box's centre line (u = 0.1), on the bottom
     let (b, q) = medium_of(vec![at(square(0.04), 0.1, 0.02, 0.0)]);
-    let frame = BoxFrame::at_rest(&box_params().box_);
+    let frame = BoxFrame::at_rest(&box_params().interior());
     let window = |xb, xe, yb, ye| Window {
         name: "core".into(),
         xb,
@@ -230,7 +227,7 @@ fn local_porosity_of_a_window_full_of_one_square_is_zero() {
 #[test]
 fn a_window_that_is_not_a_rectangle_is_refused_naming_it() {
     let (b, q) = medium_of(vec![at(square(0.04), 0.1, 0.02, 0.0)]);
-    let frame = BoxFrame::at_rest(&box_params().box_);
+    let frame = BoxFrame::at_rest(&box_params().interior());
     let good = Window {
         name: "left".into(),
         xb: -0.2,
@@ -298,7 +295,7 @@ fn local_porosity_window_moves_with_the_box() {
         let porosity = metrics::local_porosity_in_box(&moved, m, &window).unwrap();
         assert!((porosity - at_rest).abs() < 1e-12, "{offset:?}: {porosity}");
         // the window left where the box was at rest sees the square elsewhere
-        let (lo, hi) = window.world(&BoxFrame::at_rest(&p.box_));
+        let (lo, hi) = window.world(&BoxFrame::at_rest(&p.interior()));
         let (b, x) = moved.with_coords(m);
         let fixed = metrics::local_porosity(b, x.q, lo, hi);
         assert!((fixed - at_rest).abs() > 0.025, "{offset:?}: {fixed}");

@@ -304,12 +304,12 @@ fn selected_particles_shift_by_id_and_by_rectangle() {
 #[test]
 fn the_box_walls_follow_width_height_thickness_and_shift() {
     let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
-    p.box_ = BoxConfig {
+    p.box_ = Some(BoxConfig {
         width: 0.6,
         height: 0.5,
         wall_thickness: 0.05,
         shift: 0.2,
-    };
+    });
     let parts = mbs_ballast::hard_box::hard_box(&p, &[], 0, 0);
     let (l, r, d, h) = (0.2 - 0.3, 0.2 + 0.3, 0.05, 0.5);
     // (name, role, lower-left, upper-right) of each outline, in world coordinates

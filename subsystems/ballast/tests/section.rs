@@ -127,7 +127,10 @@ fn parameters_from_a_blt_file_are_overridden_by_the_model_and_errors_name_their_
     );
     let m = load(&text).unwrap();
     let p = &m.section::<BallastSetup>().unwrap().params;
-    assert_eq!((p.seed, p.infill.count, p.box_.width), (9, 5, 1.0));
+    assert_eq!(
+        (p.seed, p.infill.count, p.box_.as_ref().unwrap().width),
+        (9, 5, 1.0)
+    );
     // an error in a key that only the .blt file holds names that file and line
     std::fs::write(&blt, blt_text.replace("height = 1.0", "height = -1.0")).unwrap();
     let e = load(&text).unwrap_err().to_string();

@@ -34,7 +34,7 @@ fn manual(stiffness: f64, friction: f64) -> PairConfig {
 
 fn params(external_friction: f64) -> BallastParams {
     let mut p = common::params(manual(1.0e6, 0.5));
-    p.box_.height = 0.6;
+    p.box_.as_mut().unwrap().height = 0.6;
     p.contact.horizontal_wall = Some(manual(C_FLOOR, 0.9));
     p.contact.external = Some(manual(C_SLEEPER, external_friction));
     p

@@ -242,7 +242,7 @@ impl Ballast {
     ) {
         self.poses.invalidate();
         let thickness = self.model.params.thickness;
-        let drop = self.model.params.feeding.as_ref().map(|f| f.drop_height);
+        let drop = self.model.params.drop_level();
         // a first batch takes exactly its size; later ones grow as usual
         let k = new.len();
         q.reserve(3 * k);

@@ -131,8 +131,8 @@ impl Subsystem for Ballast {
         _env: &dyn Contactable,
     ) -> Result<(), CoreError> {
         self.commit_histories();
-        if let Some(feed) = &self.model.params.feeding {
-            self.particles.feed_below(x.q, feed.drop_height);
+        if let Some(drop) = self.model.params.drop_level() {
+            self.particles.feed_below(x.q, drop);
         }
         Ok(())
     }

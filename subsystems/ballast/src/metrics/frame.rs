@@ -1,16 +1,19 @@
-//! Where the box is now, and the structure of the medium measured in it.
+//! Where the box (or the container) is now, and the structure of the medium measured in it.
 //!
 //! The box's three bodies share one chain of driven translations (`hard_box.rs`) and their
 //! frames coincide with the world at rest, so the origin of `box.bottom`'s frame is the box's
-//! displacement from its rest pose. Measures relative to the box take the interior's faces and
-//! the bottom's level where they are now.
+//! displacement from its rest pose. A container ([`crate::container`]) moves with its first
+//! body: its displacement is that of the body's frame origin from where it is at the model's
+//! initial configuration. Measures relative to the box take the interior's faces and the
+//! bottom's level where they are now; in a container they also leave out the area of its
+//! outlines under the top surface ([`super::structure_with_solids`]).
 
 use super::MeasureError;
-use super::surface::{Structure, structure_above, top_level_between};
+use super::surface::{Structure, structure_with_solids, top_level_between};
 use crate::ballast::Ballast;
-use crate::config::BoxConfig;
+use crate::config::Interior;
 use crate::hard_box::BOX_BODIES;
-use mbs_core::{Handle, Simulation, Vec2};
+use mbs_core::{Contactable, Handle, Model, Simulation, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// The box's current placement: its displacement and velocity, and where its interior is.
@@ -35,21 +38,22 @@ pub struct BoxFrame {
 }
 
 impl BoxFrame {
-    /// The box of `config` at rest.
-    pub fn at_rest(config: &BoxConfig) -> BoxFrame {
-        BoxFrame::moved(config, Vec2::zeros(), Vec2::zeros())
+    /// The box (or container) of the interior `interior` at rest
+    /// ([`crate::BallastParams::interior`], [`crate::config::BoxConfig::interior`]).
+    pub fn at_rest(interior: &Interior) -> BoxFrame {
+        BoxFrame::moved(interior, Vec2::zeros(), Vec2::zeros())
     }
 
-    /// The box of `config` displaced by `offset` (m) from its rest pose and moving at
-    /// `velocity` (m/s).
-    pub fn moved(config: &BoxConfig, offset: Vec2, velocity: Vec2) -> BoxFrame {
+    /// The box (or container) of the interior `interior` displaced by `offset` (m) from its
+    /// rest pose and moving at `velocity` (m/s).
+    pub fn moved(interior: &Interior, offset: Vec2, velocity: Vec2) -> BoxFrame {
         BoxFrame {
             offset,
             velocity,
-            centre: config.shift + offset.x,
-            u_lo: config.shift - 0.5 * config.width + offset.x,
-            u_hi: config.shift + 0.5 * config.width + offset.x,
-            bottom: offset.y,
+            centre: interior.centre + offset.x,
+            u_lo: interior.u_lo + offset.x,
+            u_hi: interior.u_hi + offset.x,
+            bottom: interior.bottom + offset.y,
         }
     }
 
@@ -60,19 +64,26 @@ impl BoxFrame {
 }
 
 /// The current placement of the box of the medium `ballast` in `sim` (its width and shift
-/// from the medium's parameters), from the main system's kinematics at the current time and
-/// coordinates.
+/// from the medium's parameters, or its container's interior), from the main system's
+/// kinematics at the current time and coordinates.
 ///
 /// The kinematics are evaluated here rather than read from the main system's cache, which a
 /// restore or a model extension leaves at the model's initial configuration until the next
-/// step. A model without a body named `box.bottom` gives the box at rest.
+/// step. A model without a body named `box.bottom` (or without the container's first body)
+/// gives the box at rest.
 ///
 /// # Panics
 /// As [`Simulation::get`], for a handle of another simulation.
 pub fn box_frame(sim: &Simulation, ballast: Handle<Ballast>) -> BoxFrame {
-    let config = &sim.get(ballast).params().box_;
-    let Some(id) = sim.model().body_id(BOX_BODIES[2]) else {
-        return BoxFrame::at_rest(config);
+    let params = sim.get(ballast).params();
+    let interior = params.interior();
+    let container = params.container.as_ref().filter(|_| params.box_.is_none());
+    let name = match container {
+        Some(c) => c.bodies.first().map(String::as_str),
+        None => Some(BOX_BODIES[2]),
+    };
+    let Some(id) = name.and_then(|n| sim.model().body_id(n)) else {
+        return BoxFrame::at_rest(&interior);
     };
     let main = sim.coords(0);
     let mut kin = Vec::new();
@@ -80,10 +91,54 @@ pub fn box_frame(sim: &Simulation, ballast: Handle<Ballast>) -> BoxFrame {
     // its start)
     let drives = sim.schedule().drive_values(sim.model(), sim.time());
     mbs_core::kinematics::compute_with_drives(sim.model(), main.q, main.v, &drives, &mut kin);
-    match kin.get(id.0) {
-        Some(k) => BoxFrame::moved(config, k.frame.pos, k.vel),
-        None => BoxFrame::at_rest(config),
-    }
+    let Some(k) = kin.get(id.0) else {
+        return BoxFrame::at_rest(&interior);
+    };
+    // the box's frames are the world's at rest; a container's body is where the model starts
+    let rest = match container {
+        None => Vec2::zeros(),
+        Some(_) => initial_origin(sim.model(), id.0),
+    };
+    BoxFrame::moved(&interior, k.frame.pos - rest, k.vel)
+}
+
+// the origin of body `i`'s frame at the model's initial configuration (dofs at their initial
+// values, drives at t = 0)
+fn initial_origin(model: &Model, i: usize) -> Vec2 {
+    let q: Vec<f64> = model.dofs.iter().map(|d| d.initial_value).collect();
+    let v = vec![0.0; q.len()];
+    let mut kin = Vec::new();
+    mbs_core::kinematics::compute(model, &q, &v, 0.0, &mut kin);
+    kin.get(i).map_or(Vec2::zeros(), |k| k.frame.pos)
+}
+
+/// The world outlines (m, counter-clockwise) of the container's bodies of the medium
+/// `ballast` in `sim` where they are now, in the order of `container.bodies`; none for the
+/// box (whose bodies lie outside its interior).
+///
+/// # Panics
+/// As [`Simulation::get`], for a handle of another simulation.
+pub fn container_outlines(sim: &Simulation, ballast: Handle<Ballast>) -> Vec<Vec<Vec2>> {
+    let params = sim.get(ballast).params();
+    let Some(c) = params.container.as_ref().filter(|_| params.box_.is_none()) else {
+        return Vec::new();
+    };
+    let model = sim.model();
+    let bodies = sim.main().contact_bodies();
+    c.bodies
+        .iter()
+        .filter_map(|name| {
+            let id = model.body_id(name)?;
+            let cb = bodies.iter().find(|cb| cb.body == id)?;
+            Some(
+                cb.outline
+                    .vertices()
+                    .iter()
+                    .map(|p| cb.frame.transform_point(*p))
+                    .collect(),
+            )
+        })
+        .collect()
 }
 
 /// The displacement (m) of `box.bottom` from its rest pose in `sim`: [`box_frame`]'s offset.
@@ -95,21 +150,35 @@ pub fn box_offset(sim: &Simulation, ballast: Handle<Ballast>) -> Vec2 {
 }
 
 /// Top level and global porosity of the particles at `q` in the box placed at `frame`: over
-/// the interior where it is now, above the bottom where it is now ([`structure_above`]). For
-/// a box at rest it is [`super::structure`] over the interior, bit for bit.
+/// the interior where it is now, above the bottom where it is now
+/// ([`super::structure_above`]). For a box at rest it is [`super::structure`] over the
+/// interior, bit for bit.
 pub fn structure_in(b: &Ballast, q: &[f64], frame: &BoxFrame) -> Structure {
-    structure_above(b, q, frame.u_lo, frame.u_hi, frame.bottom)
+    structure_in_among(b, q, frame, &[])
 }
 
-/// Top level and global porosity of the medium `ballast` of `sim` in its box where the box is
-/// now ([`structure_in`] at [`box_frame`]).
+/// [`structure_in`] with the area of the world outlines `solids` (m; a container's,
+/// [`container_outlines`]) under the top surface left out of `S`
+/// ([`super::structure_with_solids`]); without solids it is [`structure_in`], bit for bit.
+pub fn structure_in_among(
+    b: &Ballast,
+    q: &[f64],
+    frame: &BoxFrame,
+    solids: &[Vec<Vec2>],
+) -> Structure {
+    structure_with_solids(b, q, (frame.u_lo, frame.u_hi), frame.bottom, solids)
+}
+
+/// Top level and global porosity of the medium `ballast` of `sim` in its box (or container)
+/// where it is now ([`structure_in_among`] at [`box_frame`], among the container's outlines).
 ///
 /// # Panics
 /// As [`Simulation::get`], for a handle of another simulation.
 pub fn structure_in_box(sim: &Simulation, ballast: Handle<Ballast>) -> Structure {
     let frame = box_frame(sim, ballast);
+    let solids = container_outlines(sim, ballast);
     let (b, x) = sim.with_coords(ballast);
-    structure_in(b, x.q, &frame)
+    structure_in_among(b, x.q, &frame, &solids)
 }
 
 /// The top middle level (m above the box's current bottom) over the box-coordinate interval

@@ -18,7 +18,10 @@
 //! of `box.bottom` from its rest pose), and [`structure_in_box`], [`top_level_in`] and
 //! [`local_porosity_in_box`] measure above its current bottom, so that a box vibrating by
 //! `+-2 mm` does not show `+-2 mm` of shrinkage. [`structure`] and [`local_porosity`] measure
-//! in the world, above `w = 0`.
+//! in the world, above `w = 0`. A container of the model's outlines ([`crate::container`]) is
+//! measured over its interior, above its bottom, and the area of its outlines under the top
+//! surface (a track bed's shoulders) is no pore space ([`structure_with_solids`],
+//! [`container_outlines`]).
 //!
 //! | file | what it holds |
 //! |------|---------------|
@@ -40,10 +43,14 @@ mod window;
 
 pub use area::{clipped_area, world_polygon};
 pub use error::MeasureError;
-pub use frame::{BoxFrame, box_frame, box_offset, structure_in, structure_in_box, top_level_in};
+pub use frame::{
+    BoxFrame, box_frame, box_offset, container_outlines, structure_in, structure_in_among,
+    structure_in_box, top_level_in,
+};
 pub use kinematics::{Kinematics, kinematics};
 pub use segregation::{Along, Segregation, SegregationBin, Small, segregation, small_grains};
 pub use surface::{
-    Structure, shrinkage, structure, structure_above, surface_under, top_level_between,
+    Structure, shrinkage, structure, structure_above, structure_with_solids, surface_under,
+    top_level_between,
 };
 pub use window::{Window, local_porosity, local_porosity_in, local_porosity_in_box};

@@ -108,6 +108,21 @@ pub fn structure(b: &Ballast, q: &[f64], u_lo: f64, u_hi: f64) -> Structure {
 /// between `bottom` and the envelope, `S1` the particles' area in those columns above
 /// `bottom`. With `bottom = 0` it is [`structure`], bit for bit.
 pub fn structure_above(b: &Ballast, q: &[f64], u_lo: f64, u_hi: f64, bottom: f64) -> Structure {
+    structure_with_solids(b, q, (u_lo, u_hi), bottom, &[])
+}
+
+/// [`structure_above`] over `[u_lo, u_hi]` (m, world) above `bottom` (m, world) in a
+/// container whose outlines (`solids`: convex or simple world polygons, m, counter-clockwise)
+/// reach into the interior, such as a track bed's sloped shoulders: the area of the outlines
+/// under the envelope, column by column, is no pore space and leaves `S`. Without solids it is
+/// [`structure_above`], bit for bit.
+pub fn structure_with_solids(
+    b: &Ballast,
+    q: &[f64],
+    (u_lo, u_hi): (f64, f64),
+    bottom: f64,
+    solids: &[Vec<Vec2>],
+) -> Structure {
     let n = b.len();
     let Some(width) = column_width(b.shapes()) else {
         return Structure::default();
@@ -130,7 +145,10 @@ pub fn structure_above(b: &Ballast, q: &[f64], u_lo: f64, u_hi: f64, bottom: f64
         .enumerate()
         .map(|(k, &e)| (lo + (k as f64 + 0.5) * dx, e.max(0.0)))
         .collect();
-    let occupied: f64 = surface.iter().map(|s| s.1).sum::<f64>() * dx;
+    let mut occupied: f64 = surface.iter().map(|s| s.1).sum::<f64>() * dx;
+    if !solids.is_empty() {
+        occupied = (occupied - solid_area_under(solids, &surface, dx, bottom)).max(0.0);
+    }
     let top_level = surface.iter().map(|s| s.1).sum::<f64>() / ncol as f64;
     // particles inside the occupied region: clip to the columns' u-range and above the bottom
     let window = (Vec2::new(lo, bottom), Vec2::new(hi, f64::MAX / 4.0));
@@ -148,6 +166,35 @@ pub fn structure_above(b: &Ballast, q: &[f64], u_lo: f64, u_hi: f64, bottom: f64
         particle_area,
         surface,
     }
+}
+
+// the area of the solids inside the columns of width `dx` centred at the surface's `u`, between
+// `bottom` and the envelope
+fn solid_area_under(solids: &[Vec<Vec2>], surface: &[(f64, f64)], dx: f64, bottom: f64) -> f64 {
+    let mut area = 0.0;
+    for solid in solids {
+        if solid.len() < 3 {
+            continue;
+        }
+        let (lo, hi) = mbs_core::geometry::bounds(solid);
+        for &(u, h) in surface {
+            let (a, c) = (u - 0.5 * dx, u + 0.5 * dx);
+            if h <= 0.0 || c <= lo.x || a >= hi.x || bottom + h <= lo.y || bottom >= hi.y {
+                continue;
+            }
+            let rect = [
+                Vec2::new(a, bottom),
+                Vec2::new(c, bottom),
+                Vec2::new(c, bottom + h),
+                Vec2::new(a, bottom + h),
+            ];
+            let clipped = crate::narrow::oracle::clip_convex(solid, &rect);
+            if clipped.len() >= 3 {
+                area += mbs_core::geometry::signed_area(&clipped).abs();
+            }
+        }
+    }
+    area
 }
 
 /// The top level over the interval `[u0, u1]` (m, world): the mean height of the envelope

@@ -48,7 +48,8 @@ pub struct FillReport {
     pub area: f64,
     /// Kinematics at the end.
     pub kinematics: Kinematics,
-    /// Top level and global porosity at the end.
+    /// Top level and global porosity at the end, over the interior at rest (a container's
+    /// outlines under the top surface are no pore space).
     pub structure: Structure,
     /// Loaded contact points at the end.
     pub contacts: usize,
@@ -266,8 +267,19 @@ pub fn report(
 ) -> FillReport {
     let (b, c) = sim.with_coords(ballast);
     let p = b.params();
-    let lo = p.box_.shift - 0.5 * p.box_.width;
-    let hi = p.box_.shift + 0.5 * p.box_.width;
+    // over the interior at rest: the box's, or the container's less its outlines' area
+    let structure = match &p.box_ {
+        Some(bx) => {
+            let lo = bx.shift - 0.5 * bx.width;
+            let hi = bx.shift + 0.5 * bx.width;
+            metrics::structure(b, c.q, lo, hi)
+        }
+        None => {
+            let i = p.interior();
+            let solids = metrics::container_outlines(sim, ballast);
+            metrics::structure_with_solids(b, c.q, (i.u_lo, i.u_hi), i.bottom, &solids)
+        }
+    };
     FillReport {
         stop,
         time: sim.time(),
@@ -276,7 +288,7 @@ pub fn report(
         mass: b.masses().iter().sum(),
         area: b.shapes().iter().map(|s| s.area).sum(),
         kinematics: metrics::kinematics(b, c.v),
-        structure: metrics::structure(b, c.q, lo, hi),
+        structure,
         contacts: b.loaded_contacts(),
         coordination: b.coordination().1,
     }

@@ -167,8 +167,15 @@ impl StageKind for VibrocompactionKind {
         raw: &RawStage,
         cx: &ChainContext<'_>,
     ) -> Result<Option<Box<dyn StagePlan>>, ModelError> {
-        if cx.loaded.section::<BallastSetup>().is_none() {
+        let Some(setup) = cx.loaded.section::<BallastSetup>() else {
             return Ok(None);
+        };
+        if setup.params.box_.is_none() {
+            return Err(invalid(
+                raw,
+                "",
+                "a vibrocompaction stage moves the hard box, and this medium lies in a [ballast.container] of the model's own bodies: move them by their joints and drives in a `run` stage instead",
+            ));
         }
         let k: VibroKeys = raw.deserialize()?;
         let motion = MotionKeys {

@@ -99,7 +99,8 @@ pub fn box_structure(
 ) -> (f64, f64, Vec<f64>) {
     let (b, x) = sim.with_coords(ballast);
     let frame = metrics::box_frame(sim, ballast);
-    let s = metrics::structure_in(b, x.q, &frame);
+    let solids = metrics::container_outlines(sim, ballast);
+    let s = metrics::structure_in_among(b, x.q, &frame, &solids);
     let w = windows
         .iter()
         .map(|w| metrics::local_porosity_in(b, x.q, &frame, w).unwrap_or(f64::NAN))

@@ -15,12 +15,13 @@ pub fn params(pair: PairConfig) -> BallastParams {
         geometry: None,
         thickness: 1.0,
         seed: 7,
-        box_: BoxConfig {
+        box_: Some(BoxConfig {
             width: 1.0,
             height: 1.0,
             wall_thickness: 0.1,
             shift: 0.0,
-        },
+        }),
+        container: None,
         infill: InfillConfig {
             method: InfillMethod::Rectangle,
             count: 0,
