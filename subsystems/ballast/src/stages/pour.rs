@@ -265,12 +265,13 @@ fn check_source(raw: &RawStage, setup: &BallastSetup, k: &PourKeys) -> Result<()
         ));
     }
     let r = largest_grain_radius(&setup.stats);
-    let bx = &setup.params.box_;
-    let half = 0.5 * bx.width;
+    let interior = setup.params.interior();
+    let half = 0.5 * (interior.u_hi - interior.u_lo);
+    let height = interior.top - interior.bottom;
     let (u0, u1) = (s.u - 0.5 * s.width - r, s.u + 0.5 * s.width + r);
     let (key, inside) = if u0 < -half || u1 > half {
         ("source.u", false)
-    } else if s.w - r < 0.0 || s.w + r > bx.height {
+    } else if s.w - r < 0.0 || s.w + r > height {
         ("source.w", false)
     } else {
         ("", true)
@@ -287,7 +288,7 @@ fn check_source(raw: &RawStage, setup: &BallastSetup, k: &PourKeys) -> Result<()
             s.u + 0.5 * s.width,
             s.w,
             -half,
-            bx.height
+            height
         ),
     ))
 }

@@ -245,8 +245,8 @@ impl StageKind for AddParticlesKind {
         k.region
             .validate()
             .and_then(|()| {
-                let b = &setup.params.box_;
-                k.region.check_inside(b.width, b.height)
+                let i = setup.params.interior();
+                k.region.check_inside(i.u_hi - i.u_lo, i.top - i.bottom)
             })
             .map_err(|m| invalid(raw, "region", m))?;
         let gap = k.gap.unwrap_or(setup.params.infill.gap);
