@@ -103,6 +103,18 @@ fn stages_from_only_and_resume_continue_a_chain_to_the_bits_of_a_whole_run() {
     for s in ["01-fill", "02-shake", "03-rest"] {
         assert_eq!(hash(&whole, s), hash(&parts, s), "{s}");
     }
+    // a stage run afresh makes the later results stale: they are no longer marked done
+    ok(&[
+        "stages",
+        &arg(&model),
+        "--out",
+        &arg(&parts),
+        "--only",
+        "shake",
+        "-q",
+    ]);
+    assert!(!parts.join("03-rest/summary.json").exists());
+    assert!(parts.join("01-fill/summary.json").exists());
 }
 
 #[test]

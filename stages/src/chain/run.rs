@@ -227,12 +227,25 @@ pub fn run_chain(
     let (mut sim, mut record) = starting_state(loaded, plan, cfg, first)?;
     for k in first..=last {
         if record.is_none() {
+            forget_later(plan, cfg, k)?;
             enter(&mut sim, plan, k)?;
         }
         let summary = run_one(loaded, plan, cfg, hooks, &mut sim, k, record.take())?;
         report.stages.push(summary);
     }
     Ok(report)
+}
+
+// a stage run afresh makes the results of the stages after it stale: their summaries (the
+// marks of being done) go, so that `--resume` runs them again
+fn forget_later(plan: &ChainPlan, cfg: &ChainConfig, k: usize) -> Result<(), StageError> {
+    for st in &plan.stages[k + 1..] {
+        let p = stage_dir(cfg, st).join(SUMMARY_FILE);
+        if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| IoError::file("removing", &p, e))?;
+        }
+    }
+    Ok(())
 }
 
 fn stage_dir(cfg: &ChainConfig, st: &PlannedStage) -> PathBuf {
