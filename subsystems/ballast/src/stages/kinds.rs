@@ -327,6 +327,11 @@ impl StagePlan for MediumPlan {
             });
         }
         if let Some(tool) = &self.tool {
+            s.tool = Some(
+                sim.model()
+                    .body_id(tool)
+                    .ok_or_else(|| StageError::Config(format!("no tool \"{tool}\"")))?,
+            );
             s.extra.insert("tool".into(), serde_json::json!(tool));
         }
         Ok(Box::new(s))
@@ -675,8 +680,10 @@ impl StagePlan for LoadPlan {
 
 /// `kind = "tamping"`: a phase of a tamping cycle (penetration, squeeze, vibration, lift):
 /// the stage's drives move the `tool`, checked before anything runs to stay
-/// `floor_clearance` (m, default 1 cm) above the box floor. Keys: `tool`, `floor_clearance`,
-/// `windows`; `duration` is required.
+/// `floor_clearance` (m, default 1 cm) above the box floor. The stage records the largest
+/// contact force of the medium on the tool and reports it as `tool_peak_force_N` (with
+/// `tool_peak_at_s`, when it occurred). Keys: `tool`, `floor_clearance`, `windows`;
+/// `duration` is required.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TampingKind;
 

@@ -16,6 +16,10 @@
 //! * carried weight: the medium carries at least `fraction` of the weight of the given
 //!   bodies (with rest, when both are given);
 //! * a load's displacement beyond `max_displacement` (see [`LoadProbe`]).
+//!
+//! A stage may track a tool (a tamping tine, see [`MediumStage::tool`]): the largest
+//! magnitude of the medium's total contact force on it over the stage is kept in the record
+//! and reported as `tool_peak_force_N`, with the time it occurred.
 
 use crate::ballast::Ballast;
 use crate::config::RestConfig;
@@ -68,6 +72,9 @@ pub struct MediumRecord {
     /// The load's samples: time (s), applied load (N), displacement (m), resistance (N),
     /// contact points on the body; one per 1/400 of the load's ramp time.
     pub load_samples: Vec<[f64; 5]>,
+    /// The largest magnitude of the medium's contact force on the tracked tool so far (N,
+    /// per thickness), and the time it occurred (s); zero before anything touched it.
+    pub tool_peak: [f64; 2],
 }
 
 /// A stage of the settled medium; see the module's text.
@@ -84,6 +91,9 @@ pub struct MediumStage {
     pub carried: Option<CarriedWeight>,
     /// The load of a stiffness experiment.
     pub load: Option<LoadProbe>,
+    /// A tool whose peak contact force the stage records (a tamping tine: a main-system
+    /// body with a contact outline).
+    pub tool: Option<BodyId>,
     /// Extra results of the stage's kind (the vibration's peak acceleration), merged into
     /// its results.
     pub extra: serde_json::Map<String, serde_json::Value>,
@@ -123,6 +133,7 @@ impl MediumStage {
             rest: None,
             carried: None,
             load: None,
+            tool: None,
             extra: serde_json::Map::new(),
             record: MediumRecord {
                 h0,
@@ -173,6 +184,16 @@ impl MediumStage {
         let p = sim.main().kinematics()[l.body.0].com;
         let d = (p - Vec2::new(self.record.body0[0], self.record.body0[1])).dot(&l.direction);
         Some((applied, d, -reaction.dot(&l.direction), contacts))
+    }
+
+    /// The magnitude of the medium's total contact force on the tracked tool now (N, per
+    /// thickness); `None` without a tool or when it has no contact outline.
+    pub fn tool_force(&self, sim: &Simulation) -> Option<f64> {
+        let tool = self.tool?;
+        let k = Self::contact_index(sim, tool)?;
+        let (b, _) = sim.with_coords(self.ballast);
+        let n = sim.main().contact_bodies().len();
+        Some(b.body_reactions(n)[k].force.norm())
     }
 
     // the fraction of the carried bodies' weight the medium carries now
@@ -260,6 +281,11 @@ impl Stage for MediumStage {
 
     fn after_step(&mut self, sim: &Simulation, _: &StepStats) -> Flow {
         let t = sim.time();
+        if let Some(f) = self.tool_force(sim)
+            && f > self.record.tool_peak[0]
+        {
+            self.record.tool_peak = [f, t];
+        }
         if let (Some(l), Some((f, d, r, n))) = (&self.load, self.load_values(sim)) {
             let next = self
                 .record
@@ -338,6 +364,10 @@ impl Stage for MediumStage {
                 r.windows0.get(i).copied().unwrap_or(f64::NAN),
             );
             put(&format!("porosity_{}_end", w.name), windows[i]);
+        }
+        if self.tool.is_some() {
+            put("tool_peak_force_N", r.tool_peak[0]);
+            put("tool_peak_at_s", r.tool_peak[1]);
         }
         if let Some(l) = &self.load {
             let s = crate::stages::stiffness::Stiffness::of(&self.record.load_samples, l.magnitude);
