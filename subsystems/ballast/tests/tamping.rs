@@ -132,12 +132,12 @@ fn measure(loaded: &LoadedModel, plan: &ChainPlan, out: &Path, report: ChainRepo
         let sim = end_of(loaded, plan, out, k);
         let h = sim.find::<Ballast>().unwrap();
         let (b, x) = sim.with_coords(h);
-        let bx = &b.params().box_;
-        let (u_lo, u_hi) = (bx.shift - bx.width / 2.0, bx.shift + bx.width / 2.0);
+        let bx = b.params().interior();
+        let (u_lo, u_hi) = (bx.u_lo, bx.u_hi);
         grains.push(b.len());
         for i in 0..b.len() {
             let (u, w) = (x.q[3 * i], x.q[3 * i + 1]);
-            if !(u > u_lo && u < u_hi && w > 0.0 && w < bx.height) {
+            if !(u > u_lo && u < u_hi && w > bx.bottom && w < bx.top) {
                 outside.push((st.name.clone(), i, u, w));
             }
         }
