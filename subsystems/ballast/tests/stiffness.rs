@@ -189,6 +189,9 @@ fn row(r: f64, squares: bool) -> Vec<NewParticle> {
 }
 
 // settles `model` with the probe off for 0.3 s, then runs the load stage for `duration`
+// a directory of its own for every experiment (tests run them side by side)
+static RUN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
 fn experiment(
     p: BallastParams,
     model: Arc<Model>,
@@ -196,6 +199,7 @@ fn experiment(
     probe: LoadProbe,
     duration: f64,
     threads: usize,
+    tag: &str,
 ) -> Stiffness {
     let mut b = Ballast::new(p).unwrap();
     b.place_particles(grains);
@@ -221,9 +225,9 @@ fn experiment(
         let mut stage =
             MediumStage::new("load", &sim, medium, Vec::new()).with_load(&sim, probe.clone());
         let dir = std::env::temp_dir().join(format!(
-            "mbs-stiffness-{}-{threads}-{}",
+            "mbs-stiffness-{}-{threads}-{tag}-{}",
             std::process::id(),
-            probe.direction.x
+            RUN.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
         ));
         let cfg = StageConfig {
             name: "load".into(),
@@ -265,7 +269,7 @@ fn vertical(threads: usize) -> Stiffness {
         },
         max_displacement: None,
     };
-    experiment(p, m, row(r, false), probe, 2.2, threads)
+    experiment(p, m, row(r, false), probe, 2.2, threads, "vertical")
 }
 
 #[test]
@@ -315,7 +319,7 @@ fn a_pressed_sleeper_pushed_sideways_resists_with_mu_times_its_normal_load_once_
         control: LoadControl::Force { magnitude: push },
         max_displacement: Some(0.01),
     };
-    let s = experiment(p, m, row(r, true), probe, 2.0, 1);
+    let s = experiment(p, m, row(r, true), probe, 2.0, 1, "push-force");
     let expected = mu * normal;
     eprintln!(
         "push: peak {:.3} N at {:.4e} m, mu (W + F_v) = {expected:.3} N",
@@ -355,7 +359,7 @@ fn a_pressed_sleeper_pushed_by_displacement_resists_with_mu_times_its_normal_loa
         control: LoadControl::Displacement(control),
         max_displacement: None,
     };
-    let s = experiment(p, m, row(r, true), probe, 2.0, 1);
+    let s = experiment(p, m, row(r, true), probe, 2.0, 1, "push-displacement");
     let expected = mu * normal;
     eprintln!(
         "push by displacement: peak {:.3} N at {:.4e} m, end {:?}, mu (W + F_v) = {expected:.3} N",
