@@ -2,101 +2,33 @@
 //! vibrocompaction's shrinkage and porosity against the peak acceleration, the ramped start,
 //! and an interrupted chain resuming to the bits of an uninterrupted one.
 
-use mbs_ballast::BallastSection;
-use mbs_models::{LoadOptions, LoadedModel, SectionRegistry};
-use mbs_stages::chain::{ChainConfig, ChainHooks, ChainProgress, ChainReport, StageSummary};
-use mbs_stages::{compile_chain, run_chain};
+mod chains;
+use chains::{config, run_with};
+use mbs_models::LoadedModel;
+use mbs_stages::chain::{ChainConfig, ChainReport, StageSummary};
+use mbs_stages::compile_chain;
 use std::path::{Path, PathBuf};
 
-// a box of 100 test1 pentagons, filled, then `stages`
+// the box of 100 test1 pentagons, filled, then `stages`
 fn model(stages: &str) -> String {
-    format!(
-        r#"version = 1
-[model]
-name = "chain"
-[integrator]
-end_time = 4.0
-[output]
-every = 50
-[ballast]
-geometry_file = "{lib}/test1.bst"
-seed = 1
-[ballast.box]
-width = 1.0
-height = 2.0
-wall_thickness = 0.2
-[ballast.infill]
-count = 100
-width = 0.95
-bottom = 0.02
-gap = 0.01
-[ballast.feeding]
-drop_height = 1.2
-feed_speed = 1.0
-[ballast.contact.particle]
-frequency = 100.0
-damping_ratio = 0.3
-friction = 0.5
-[ballast.rest]
-max_speed = 0.01
-hold_time = 0.2
-[[stages]]
-name = "fill"
-kind = "fill"
-{stages}
-"#,
-        lib = library().display()
-    )
+    chains::box_model("chain", &format!("{FILL}{stages}"))
 }
 
-fn library() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/library")
-}
+const FILL: &str = "[[stages]]\nname = \"fill\"\nkind = \"fill\"\n";
 
 fn load(text: &str) -> LoadedModel {
-    let options = LoadOptions {
-        sections: SectionRegistry::new().with(BallastSection),
-        ..Default::default()
-    };
-    mbs_models::load_str(text, &library().join("chain.toml"), &options).unwrap()
+    chains::try_load(text, "chain.toml").unwrap()
 }
 
 fn out(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mbs-stages-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    chains::out_dir("stages", name)
 }
 
 fn run(loaded: &LoadedModel, cfg: &ChainConfig) -> ChainReport {
     run_with(loaded, cfg, &mut |_| {})
 }
 
-fn run_with(
-    loaded: &LoadedModel,
-    cfg: &ChainConfig,
-    progress: &mut dyn FnMut(&ChainProgress<'_>),
-) -> ChainReport {
-    let plan = compile_chain(loaded, &mbs_ballast::stages::kinds()).unwrap();
-    let mut hooks = ChainHooks {
-        picture: &|_| Ok(None),
-        progress,
-        plots: &|_, _| Ok(Vec::new()),
-    };
-    run_chain(loaded, &plan, cfg, &mut hooks).unwrap()
-}
-
-fn config(out: &Path) -> ChainConfig {
-    ChainConfig {
-        out: out.to_path_buf(),
-        from: None,
-        only: None,
-        resume: false,
-        checkpoint_every: 0.25,
-    }
-}
-
 fn result(s: &StageSummary, key: &str) -> f64 {
-    eprintln!("{} {key} = {}", s.name, s.results[key]);
     s.results[key]
         .as_f64()
         .unwrap_or_else(|| panic!("{key} in {}", s.results))

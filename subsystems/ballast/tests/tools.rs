@@ -3,50 +3,19 @@
 //! the keys' errors are located in the model file, and a chain interrupted after an addition
 //! resumes to the bits of one that was not.
 
-use mbs_ballast::{Ballast, BallastSection};
+mod chains;
+use chains::{config, run_with};
+use mbs_ballast::Ballast;
 use mbs_core::Simulation;
-use mbs_models::{LoadOptions, LoadedModel, ModelError, SectionRegistry};
-use mbs_stages::chain::{ChainConfig, ChainHooks, ChainPlan, ChainProgress, ChainReport};
-use mbs_stages::{compile_chain, run_chain};
+use mbs_models::{LoadedModel, ModelError};
+use mbs_stages::chain::ChainPlan;
+use mbs_stages::compile_chain;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-// a box 1 m wide and 2 m high with 100 test1 pentagons, then `stages`
+// the box of 100 test1 pentagons, filled, then `stages`
 fn model(stages: &str) -> String {
-    format!(
-        r#"version = 1
-[model]
-name = "tools"
-[integrator]
-end_time = 4.0
-[output]
-every = 50
-[ballast]
-geometry_file = "{lib}/test1.bst"
-seed = 1
-[ballast.box]
-width = 1.0
-height = 2.0
-wall_thickness = 0.2
-[ballast.infill]
-count = 100
-width = 0.95
-bottom = 0.02
-gap = 0.01
-[ballast.feeding]
-drop_height = 1.2
-feed_speed = 1.0
-[ballast.contact.particle]
-frequency = 100.0
-damping_ratio = 0.3
-friction = 0.5
-[ballast.rest]
-max_speed = 0.01
-hold_time = 0.2
-{stages}
-"#,
-        lib = library().display()
-    )
+    chains::box_model("tools", stages)
 }
 
 const FILL: &str = r#"[[stages]]
@@ -64,16 +33,8 @@ rest = { max_speed = 0.01, hold_time = 0.1 }
 duration = 2.5
 "#;
 
-fn library() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/library")
-}
-
 fn try_load(text: &str) -> Result<LoadedModel, ModelError> {
-    let options = LoadOptions {
-        sections: SectionRegistry::new().with(BallastSection),
-        ..Default::default()
-    };
-    mbs_models::load_str(text, &library().join("tools.toml"), &options)
+    chains::try_load(text, "tools.toml")
 }
 
 fn load(text: &str) -> LoadedModel {
@@ -85,33 +46,7 @@ fn compile(loaded: &LoadedModel) -> Result<ChainPlan, ModelError> {
 }
 
 fn out(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mbs-tools-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn config(out: &Path) -> ChainConfig {
-    ChainConfig {
-        out: out.to_path_buf(),
-        from: None,
-        only: None,
-        resume: false,
-        checkpoint_every: 0.25,
-    }
-}
-
-fn run_with(
-    loaded: &LoadedModel,
-    cfg: &ChainConfig,
-    progress: &mut dyn FnMut(&ChainProgress<'_>),
-) -> ChainReport {
-    let plan = compile(loaded).unwrap();
-    let mut hooks = ChainHooks {
-        picture: &|_| Ok(None),
-        progress,
-        plots: &|_, _| Ok(Vec::new()),
-    };
-    run_chain(loaded, &plan, cfg, &mut hooks).unwrap()
+    chains::out_dir("tools", name)
 }
 
 // the simulation at the end of stage `k` of a chain run into `dir`, from its checkpoint
