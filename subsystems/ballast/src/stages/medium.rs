@@ -318,6 +318,7 @@ impl Stage for MediumStage {
         {
             self.record.tool_peak = [f, t];
         }
+        // the load's values once per step: a sample every 1/400 of its ramp, and its limit
         if let (Some(l), Some((f, d, r, n))) = (&self.load, self.load_values(sim)) {
             let next = self
                 .record
@@ -327,31 +328,28 @@ impl Stage for MediumStage {
             if t >= next {
                 self.record.load_samples.push([t, f, d, r, n as f64]);
             }
+            if l.max_displacement.is_some_and(|limit| d.abs() >= limit) {
+                return ControlFlow::Break(Stop::Done(format!(
+                    "the load's displacement reached {d:.6e} m at t = {t:.6} s"
+                )));
+            }
         }
-        let (b, x) = sim.with_coords(self.ballast);
-        let max_speed = metrics::kinematics(b, x.v).max_speed;
-        if let Some(l) = &self.load
-            && let Some(limit) = l.max_displacement
-            && let Some((_, d, _, _)) = self.load_values(sim)
-            && d.abs() >= limit
-        {
-            return ControlFlow::Break(Stop::Done(format!(
-                "the load's displacement reached {d:.6e} m at t = {t:.6} s"
-            )));
-        }
-        let carried_ok = self
+        let carried = self
             .carried
             .as_ref()
-            .is_none_or(|c| self.carried_fraction(sim, c) >= c.fraction);
+            .map(|c| (self.carried_fraction(sim, c), c.fraction));
+        let carried_ok = carried.is_none_or(|(now, wanted)| now >= wanted);
         let Some(rest) = &self.rest else {
-            return match (&self.carried, carried_ok) {
-                (Some(c), true) => ControlFlow::Break(Stop::Done(format!(
+            return match (carried, carried_ok) {
+                (Some((now, _)), true) => ControlFlow::Break(Stop::Done(format!(
                     "the medium carries {:.1} % of the weight at t = {t:.6} s",
-                    100.0 * self.carried_fraction(sim, c)
+                    100.0 * now
                 ))),
                 _ => ControlFlow::Continue(()),
             };
         };
+        let (b, x) = sim.with_coords(self.ballast);
+        let max_speed = metrics::kinematics(b, x.v).max_speed;
         let at_rest = max_speed < rest.max_speed && carried_ok;
         self.record.rest_since = match (at_rest, self.record.rest_since) {
             (false, _) => None,

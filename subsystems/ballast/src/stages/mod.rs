@@ -13,7 +13,8 @@ pub mod tools;
 pub mod vibration;
 
 pub use fill::{Fill, FillReport, FillStop, fill};
+pub use kinds::PourKind;
 pub use kinds::kinds;
 pub use medium::{CarriedWeight, LoadControl, LoadProbe, MediumStage};
-pub use pour::{Pour, PourKind, PourRecord, PourSource, PourStage};
+pub use pour::{Pour, PourRecord, PourSource, PourStage};
 pub use vibration::box_vibrations;

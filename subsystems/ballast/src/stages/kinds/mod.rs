@@ -26,6 +26,7 @@ use std::sync::Arc;
 mod fill;
 mod insert;
 mod load;
+mod pour;
 mod run;
 mod tamping;
 mod vibrocompaction;
@@ -33,6 +34,7 @@ mod vibrocompaction;
 pub use fill::FillKind;
 pub use insert::InsertKind;
 pub use load::LoadKind;
+pub use pour::PourKind;
 use run::MediumPlan;
 pub use run::MediumRunKind;
 pub use tamping::TampingKind;
@@ -50,7 +52,7 @@ pub fn kinds() -> StageKinds {
         .with(TampingKind)
         .with(crate::stages::tools::AddParticlesKind)
         .with(crate::stages::tools::ShiftParticlesKind)
-        .with(crate::stages::pour::PourKind)
+        .with(PourKind)
 }
 
 pub(super) fn invalid(raw: &RawStage, key: &str, message: impl Into<String>) -> ModelError {
