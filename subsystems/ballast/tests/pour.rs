@@ -3,12 +3,14 @@
 //! threads), the library's heap against the wall with its segregation in the summary, and a
 //! source outside the box refused with its location.
 
+mod chains;
 use mbs_ballast::stages::{Pour, PourSource, PourStage};
 use mbs_ballast::{Ballast, BallastSection, BallastSetup};
+
 use mbs_core::Simulation;
 use mbs_models::{LoadOptions, LoadedModel, ModelError, SectionRegistry};
-use mbs_stages::chain::{ChainConfig, ChainHooks, ChainProgress, ChainReport, StageSummary};
-use mbs_stages::{StageConfig, compile_chain, run_chain, run_stage};
+use mbs_stages::chain::{ChainConfig, ChainReport, StageSummary};
+use mbs_stages::{StageConfig, compile_chain, run_stage};
 use std::path::{Path, PathBuf};
 
 // the library's narrow box of test2 squares and disks with `infill` grains to start with,
@@ -46,9 +48,7 @@ friction = 0.4
     )
 }
 
-fn library() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/library")
-}
+use chains::{library, run_with};
 
 fn options() -> LoadOptions {
     LoadOptions {
@@ -58,37 +58,19 @@ fn options() -> LoadOptions {
 }
 
 fn load(text: &str) -> LoadedModel {
-    mbs_models::load_str(text, &library().join("pour.toml"), &options()).unwrap()
+    chains::try_load(text, "pour.toml").unwrap()
 }
 
 fn out(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mbs-pour-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    chains::out_dir("pour", name)
 }
 
+// a whole chain, with a checkpoint every 0.05 s (the pour lasts under a second)
 fn config(out: &Path) -> ChainConfig {
     ChainConfig {
-        out: out.to_path_buf(),
-        from: None,
-        only: None,
-        resume: false,
         checkpoint_every: 0.05,
+        ..chains::config(out)
     }
-}
-
-fn run_with(
-    loaded: &LoadedModel,
-    cfg: &ChainConfig,
-    progress: &mut dyn FnMut(&ChainProgress<'_>),
-) -> ChainReport {
-    let plan = compile_chain(loaded, &mbs_ballast::stages::kinds()).unwrap();
-    let mut hooks = ChainHooks {
-        picture: &|_| Ok(None),
-        progress,
-        plots: &|_, _| Ok(Vec::new()),
-    };
-    run_chain(loaded, &plan, cfg, &mut hooks).unwrap()
 }
 
 fn run(loaded: &LoadedModel, cfg: &ChainConfig) -> ChainReport {
