@@ -42,6 +42,10 @@ pub enum Command {
     /// tamping, add_particles, shift_particles, run): each stage writes DIR/NN-name/ with its checkpoint, series, plots,
     /// picture and summary, and starts from the end of the one before.
     Stages(StagesArgs),
+    /// Linear analysis: the lowest eigenfrequencies and modes of a state (a checkpoint, or a
+    /// model's initial state), the manual's resonance check against the planned
+    /// vibrocompaction, frequencies.csv, a summary and a picture per mode.
+    Modes(ModesArgs),
     /// Generate particles from geometry statistics (.bst) and compare the realized statistics
     /// with the requested ones; write a sheet of sample particles.
     Geometry(GeometryArgs),
@@ -139,6 +143,41 @@ pub struct StagesArgs {
     /// Integrator overrides.
     #[command(flatten)]
     pub integrator: IntegratorArgs,
+}
+
+/// `ballast modes`.
+#[derive(Debug, Args, Clone)]
+pub struct ModesArgs {
+    /// A checkpoint (.mbs, with --model) or a model file (.toml: its initial state).
+    pub target: PathBuf,
+    /// The model a checkpoint belongs to.
+    #[arg(long, value_name = "MODEL")]
+    pub model: Option<PathBuf>,
+    /// Number of elastic modes, lowest first.
+    #[arg(long, default_value_t = 20)]
+    pub count: usize,
+    /// Eigensolver: auto (dense up to 2,000 dofs), dense or sparse.
+    #[arg(long, default_value = "auto")]
+    pub solver: String,
+    /// Also the damped modes from the state-space form (up to 1,000 dofs).
+    #[arg(long)]
+    pub damped: bool,
+    /// Pictures of the lowest modes (default: up to 4).
+    #[arg(long)]
+    pub pictures: Option<usize>,
+    /// The planned vibrocompaction frequency (Hz) for the resonance check (default: the
+    /// model's compaction and vibrocompaction stages).
+    #[arg(long, value_name = "HZ")]
+    pub vibration_frequency: Option<f64>,
+    /// Output directory.
+    #[arg(long, default_value = "out/modes")]
+    pub out: PathBuf,
+    /// Width of the pictures (pixels).
+    #[arg(long, default_value_t = 1200)]
+    pub width: u32,
+    /// Directories searched for plugin libraries given by bare name.
+    #[arg(long = "plugin-dir", value_name = "DIR")]
+    pub plugin_dirs: Vec<PathBuf>,
 }
 
 /// `ballast geometry`.

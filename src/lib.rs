@@ -49,6 +49,7 @@ fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
         Run(a) => commands::run(a, cli.quiet).map(|s| s.to_string()),
         Fill(a) => commands::fill(a, cli.quiet).map(|s| s.to_string()),
         Stages(a) => commands::stages(a, cli.quiet).map(|s| s.to_string()),
+        Modes(a) => commands::modes(a).map(|s| s.to_string()),
         Geometry(a) => commands::geometry(a),
         Export(a) => commands::export(a),
         Bench(a) => commands::bench(a, cli.threads),

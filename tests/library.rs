@@ -69,9 +69,19 @@ fn the_box_test1_chain_runs_to_its_end_with_the_figures_of_a_ballast_bed() {
             .as_f64()
             .unwrap_or_else(|| panic!("{stage}: {key} in {}", s["results"]))
     };
-    // the fill comes to rest; both vibrations compact the medium
+    // the fill comes to rest; its eigenfrequencies lie between the 25 Hz vibration and the
+    // 400 Hz contacts, as the manual asks
     assert_eq!(stage_summary(&dir, "01-fill")["results"]["at_rest"], true);
-    for v in ["02-vertical", "03-combined"] {
+    let modes = &stage_summary(&dir, "02-modes")["results"];
+    assert_eq!(
+        modes["resonance"]["holds"], true,
+        "{}",
+        modes["resonance"]["verdict"]
+    );
+    assert_eq!(modes["analysis"]["modes"].as_array().unwrap().len(), 20);
+    assert!(dir.join("02-modes/frequencies.csv").exists());
+    // both vibrations compact the medium
+    for v in ["03-vertical", "04-combined"] {
         assert!(r(v, "shrinkage") > 0.0, "{v}");
         assert!(r(v, "porosity_end") < r(v, "porosity_start"), "{v}");
         assert!(
@@ -81,25 +91,25 @@ fn the_box_test1_chain_runs_to_its_end_with_the_figures_of_a_ballast_bed() {
     }
     // the sleeper is carried at rest
     assert!(
-        stage_summary(&dir, "05-sleeper")["stopped"]
+        stage_summary(&dir, "06-sleeper")["stopped"]
             .as_str()
             .unwrap()
             .contains("at rest")
     );
     // the bed's vertical stiffness per metre of sleeper is of the order of a real bed's
     // (5e7 N/m per metre), softer by the coarse test1 grains
-    let k = r("06-press", "secant_stiffness_N_m");
+    let k = r("07-press", "secant_stiffness_N_m");
     assert!((1e6..1e8).contains(&k), "vertical stiffness {k} N/m");
     // the lateral resistance of the pressed sleeper is at least its base friction
     let (w, fv, mu) = (115.0 * 9.81, 20_000.0, 0.4);
-    let peak = r("08-push", "peak_resistance_N");
+    let peak = r("09-push", "peak_resistance_N");
     assert!(
         peak > 0.9 * mu * (w + fv) && peak < 3.0 * mu * (w + fv),
         "peak {peak} N"
     );
-    assert!(dir.join("08-push/force-displacement.csv").exists());
+    assert!(dir.join("09-push/force-displacement.csv").exists());
     assert!(
-        stage_summary(&dir, "07-hold")["stopped"]
+        stage_summary(&dir, "08-hold")["stopped"]
             .as_str()
             .unwrap()
             .contains("at rest")

@@ -7,7 +7,7 @@
 //! | `detect_all` | `(q, v) =>` the frozen contact set (once per attempt at a step) |
 //! | `forces` | `(q, v) => f`, reactions into the body loads, main system last |
 //! | `accelerations` | `(q, v) => a = M^-1 f` (explicit methods, one pass where possible) |
-//! | `jacobian` | `(q, v) =>` the factorized `c_m M + c_r R + c_k K` |
+//! | `jacobian` | `(q, v) =>` the factorized `c_m M + c_r R + c_k K` (`assemble` collects it) |
 //! | `accept` | workspace `(q, v) =>` state, history shift, `end_step` of every subsystem |
 
 use crate::assembly::KrmCoeffs;
@@ -161,8 +161,25 @@ impl Simulation {
         v: &[f64],
         c: KrmCoeffs,
     ) -> Result<(), CoreError> {
-        let ws = &mut self.ws;
-        ws.sink.clear();
+        let mut sink = std::mem::take(&mut self.ws.sink);
+        let assembled = self.assemble(ctx, q, v, c, &mut sink);
+        self.ws.sink = sink;
+        assembled?;
+        self.ws.solver.factor(&self.ws.sink)
+    }
+
+    // (q, v) => c_m M + c_r R + c_k K + c_s S into `sink` (cleared first), after `forces` at
+    // the same point
+    pub(crate) fn assemble(
+        &mut self,
+        ctx: &StepContext,
+        q: &[f64],
+        v: &[f64],
+        c: KrmCoeffs,
+        sink: &mut crate::assembly::JacobianSink,
+    ) -> Result<(), CoreError> {
+        let ws = &self.ws;
+        sink.clear();
         for (i, s) in self.subsystems.iter_mut().enumerate() {
             let r = ws.offsets[i + 1]..ws.offsets[i + 1] + ws.layout[i + 1];
             s.load_jacobian(
@@ -174,7 +191,7 @@ impl Simulation {
                 &self.main,
                 c,
                 r.start,
-                &mut ws.sink,
+                sink,
             )?;
         }
         let r0 = ws.offsets[0]..ws.offsets[0] + ws.layout[0];
@@ -187,9 +204,8 @@ impl Simulation {
             &(),
             c,
             r0.start,
-            &mut ws.sink,
-        )?;
-        ws.solver.factor(&ws.sink)
+            sink,
+        )
     }
 
     pub(crate) fn mass_times(&self, q: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {

@@ -210,7 +210,7 @@ pub fn write_postcard<T: Serialize + ?Sized>(
 }
 
 /// The 64-bit FNV-1a hash of the bytes that `write` writes.
-pub(crate) fn fnv1a_of(write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> u64 {
+pub fn fnv1a_of(write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> u64 {
     let mut h = Fnv1a(0xcbf2_9ce4_8422_2325);
     write(&mut h).expect("hashing takes every byte");
     h.0

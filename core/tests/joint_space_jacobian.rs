@@ -45,11 +45,7 @@ fn check(sim: Simulation) {
         &ctx,
         Coords { q: &q, v: &v },
         &(),
-        KrmCoeffs {
-            cm: 0.0,
-            cr: 0.0,
-            ck: 1.0,
-        },
+        KrmCoeffs::STIFFNESS,
         0,
         &mut sink,
     )

@@ -2,9 +2,10 @@
 //! running (its start, its end criterion's progress), so that a stage resumed from its last
 //! checkpoint continues to the bits of an uninterrupted run.
 //!
-//! The file is `MBSCHKPT`, a little-endian `u32` format version, the stage record in postcard
-//! form (`Option`: absent for a plain state), then the state as [`mbs_core::State::to_bytes`]
-//! writes it. The state streams from the simulation: a checkpoint of a large medium is never
+//! The file is `MBSCHKPT`, a little-endian `u32` format version, the stamp of the model it
+//! belongs to and the stage record in postcard form (each an `Option`: absent when unknown,
+//! and for a plain state), then the state as [`mbs_core::State::to_bytes`] writes it. Version
+//! 1 (no stamp) is still read. The state streams from the simulation: a checkpoint of a large medium is never
 //! held in memory whole.
 
 use crate::atomic::write_atomic_with;
@@ -16,7 +17,18 @@ use std::path::Path;
 /// Magic bytes at the start of a checkpoint file.
 pub const CHECKPOINT_MAGIC: &[u8; 8] = b"MBSCHKPT";
 /// Version of the checkpoint layout.
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
+
+/// Which model a checkpoint belongs to: its name and the fingerprint of its content
+/// (`mbs_models::LoadedModel::fingerprint`), so that a state is never read under another
+/// model unnoticed.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ModelStamp {
+    /// The model's name.
+    pub name: String,
+    /// The fingerprint of its content.
+    pub fingerprint: u64,
+}
 
 /// What a stage keeps in a checkpoint besides the simulation state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,13 +50,22 @@ pub struct Checkpoint {
     pub state: State,
     /// The record of the stage that was running, if any.
     pub stage: Option<StageRecord>,
+    /// The model it belongs to, when the writer knew it (version 2 on).
+    pub model: Option<ModelStamp>,
 }
 
-/// Writes a checkpoint of `sim` (and of the running stage's record) to `path`, atomically.
-pub fn write(path: &Path, sim: &Simulation, stage: Option<&StageRecord>) -> Result<(), IoError> {
+/// Writes a checkpoint of `sim` (and of the running stage's record, and the stamp of its
+/// model) to `path`, atomically.
+pub fn write(
+    path: &Path,
+    sim: &Simulation,
+    stage: Option<&StageRecord>,
+    model: Option<&ModelStamp>,
+) -> Result<(), IoError> {
     write_atomic_with(path, |w| {
         w.write_all(CHECKPOINT_MAGIC)?;
         w.write_all(&CHECKPOINT_VERSION.to_le_bytes())?;
+        mbs_core::state::write_postcard(&model, w)?;
         mbs_core::state::write_postcard(&stage, w)?;
         sim.write_state(w)
     })
@@ -82,15 +103,24 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, String> {
         return Err("not a checkpoint (bad magic bytes)".into());
     }
     let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
-    if version != CHECKPOINT_VERSION {
-        return Err(format!(
-            "checkpoint format version {version}; this program reads version {CHECKPOINT_VERSION}"
-        ));
-    }
-    let (stage, rest) = postcard::take_from_bytes::<Option<StageRecord>>(&bytes[12..])
+    let (model, rest) = match version {
+        1 => (None, &bytes[12..]),
+        CHECKPOINT_VERSION => postcard::take_from_bytes::<Option<ModelStamp>>(&bytes[12..])
+            .map_err(|e| format!("corrupt model stamp: {e}"))?,
+        _ => {
+            return Err(format!(
+                "checkpoint format version {version}; this program reads versions 1 to {CHECKPOINT_VERSION}"
+            ));
+        }
+    };
+    let (stage, rest) = postcard::take_from_bytes::<Option<StageRecord>>(rest)
         .map_err(|e| format!("corrupt stage record: {e}"))?;
     let state = State::from_bytes(rest).map_err(|e| e.to_string())?;
-    Ok(Checkpoint { state, stage })
+    Ok(Checkpoint {
+        state,
+        stage,
+        model,
+    })
 }
 
 #[cfg(test)]

@@ -83,6 +83,44 @@ impl Canvas {
         }
     }
 
+    /// An arrow from `from` to `to` (world), `width` pixels wide, its head a quarter of its
+    /// length (at most 12 pixels).
+    pub fn arrow(&mut self, from: Vec2, to: Vec2, color: Rgb, width: f32) {
+        let d = to - from;
+        let len = d.norm();
+        if !(len > 0.0) {
+            return;
+        }
+        let head = (0.25 * len).min(12.0 / self.scale as f64);
+        let back = to - d * (head / len);
+        let side = Vec2::new(-d.y, d.x) * (0.5 * head / len);
+        let mut pb = PathBuilder::new();
+        pb.move_to(from.x as f32, from.y as f32);
+        pb.line_to(back.x as f32, back.y as f32);
+        let mut paint = Paint {
+            anti_alias: true,
+            ..Default::default()
+        };
+        paint.set_color_rgba8(color[0], color[1], color[2], 255);
+        if let Some(path) = pb.finish() {
+            let stroke = Stroke {
+                width: width / self.scale,
+                ..Default::default()
+            };
+            self.pixmap
+                .stroke_path(&path, &paint, &stroke, self.transform, None);
+        }
+        let mut tip = PathBuilder::new();
+        tip.move_to(to.x as f32, to.y as f32);
+        tip.line_to((back + side).x as f32, (back + side).y as f32);
+        tip.line_to((back - side).x as f32, (back - side).y as f32);
+        tip.close();
+        if let Some(path) = tip.finish() {
+            self.pixmap
+                .fill_path(&path, &paint, FillRule::Winding, self.transform, None);
+        }
+    }
+
     fn draw(&mut self, path: &tiny_skia::Path, fill: Rgb, edge: Rgb) {
         let mut paint = Paint {
             anti_alias: true,

@@ -160,6 +160,18 @@ pub struct LoadedModel {
 }
 
 impl LoadedModel {
+    /// A fingerprint of the model's content: the FNV-1a hash of its file as parsed, in JSON (every
+    /// key and value, sections and stages included; not the comments, the layout, nor the
+    /// contents of the files it names). A checkpoint is stamped with it, so that a state is
+    /// not read under another model, or the same model with another friction, unnoticed.
+    pub fn fingerprint(&self) -> u64 {
+        mbs_core::state::fnv1a_of(|w| {
+            serde_json::to_writer(&mut *w, &self.file).map_err(std::io::Error::other)?;
+            // the subsystems' sections are kept apart from the schema's keys
+            serde_json::to_writer(w, &self.file.sections).map_err(std::io::Error::other)
+        })
+    }
+
     /// The compiled section of type `T`, if the model has one (a subsystem crate reads its
     /// own section back this way).
     pub fn section<T: CompiledSection>(&self) -> Option<&T> {

@@ -92,6 +92,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         end_time: end_time(args.until, &loaded.options),
         series_every: loaded.output.every,
         checkpoint_every: Some(args.checkpoint_every),
+        model: Some(mbs_stages::model_stamp(&loaded)),
     };
     input(cfg.validate())?;
     let mut progress = Progress::new("fill", sim.time(), cfg.end_time, quiet);

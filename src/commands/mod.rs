@@ -7,6 +7,7 @@ mod check;
 mod export;
 mod fill;
 mod geometry;
+mod modes;
 mod run;
 mod stages;
 
@@ -15,6 +16,7 @@ pub use check::check;
 pub use export::export;
 pub use fill::{FillSummary, fill};
 pub use geometry::geometry;
+pub use modes::{ModesSummary, modes};
 pub use run::{RunSummary, run};
 pub use stages::{StagesSummary, stages};
 

@@ -79,6 +79,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
         end_time: end_time(args.until, &loaded.options),
         series_every: loaded.output.every,
         checkpoint_every: None,
+        model: Some(mbs_stages::model_stamp(&loaded)),
     };
     let mut stage = PlainRun {
         dofs: loaded.output.dofs.clone(),

@@ -21,5 +21,5 @@ pub use chain::{
 };
 pub use error::StageError;
 pub use plain::PlainRun;
-pub use runner::{StageConfig, StageRun, run_stage};
+pub use runner::{StageConfig, StageRun, model_stamp, run_stage};
 pub use stage::Stage;

@@ -17,6 +17,7 @@
 use crate::error::StageError;
 use crate::stage::Stage;
 use mbs_core::{Ending, Flow, RunOutcome, RunStats, Simulation, StepObserver, StepStats, Stop};
+use mbs_io::checkpoint::ModelStamp;
 use mbs_io::{IoError, Series, StageRecord, checkpoint};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -38,6 +39,16 @@ pub struct StageConfig {
     pub series_every: u64,
     /// A checkpoint every this much model time (s); `None`: at the end only.
     pub checkpoint_every: Option<f64>,
+    /// The model the checkpoints belong to, stamped into them.
+    pub model: Option<ModelStamp>,
+}
+
+/// The stamp of a loaded model for its checkpoints: its name and fingerprint.
+pub fn model_stamp(loaded: &mbs_models::LoadedModel) -> ModelStamp {
+    ModelStamp {
+        name: loaded.model.name.clone(),
+        fingerprint: loaded.fingerprint(),
+    }
 }
 
 /// File name of the last good state saved when a simulation fails.
@@ -127,7 +138,13 @@ pub fn run_stage(
         Ok(o) => o,
         Err(Interrupted::Simulation(e)) => {
             let _ = rec.series.flush();
-            return Err(save_failure(sim, &rec.record(), &cfg.out_dir, e));
+            return Err(save_failure(
+                sim,
+                &rec.record(),
+                cfg.model.as_ref(),
+                &cfg.out_dir,
+                e,
+            ));
         }
         Err(Interrupted::Edit(e)) => {
             let _ = rec.series.flush();
@@ -141,7 +158,7 @@ pub fn run_stage(
         .flush()
         .map_err(|e| IoError::file("writing", &series_path, e))?;
     let checkpoint = cfg.path(&cfg.checkpoint_file);
-    checkpoint::write(&checkpoint, sim, Some(&rec.record()))?;
+    checkpoint::write(&checkpoint, sim, Some(&rec.record()), cfg.model.as_ref())?;
     Ok(StageRun {
         outcome,
         started_at,
@@ -244,11 +261,12 @@ fn row(sim: &Simulation, stage: &dyn Stage) -> Vec<f64> {
 fn save_failure(
     sim: &Simulation,
     record: &StageRecord,
+    model: Option<&ModelStamp>,
     out: &Path,
     source: mbs_core::CoreError,
 ) -> StageError {
     let p = out.join(FAILURE_FILE);
-    let saved = checkpoint::write(&p, sim, Some(record))
+    let saved = checkpoint::write(&p, sim, Some(record), model)
         .map(|()| p)
         .map_err(|e| {
             let mut s = e.to_string();
@@ -295,7 +313,9 @@ impl StepObserver for Recorder<'_> {
         {
             self.next_checkpoint = self.cfg.checkpoint_every.map(|c| sim.time() + c);
             let path = self.cfg.path(&self.cfg.checkpoint_file);
-            if let Err(e) = checkpoint::write(&path, sim, Some(&self.record())) {
+            if let Err(e) =
+                checkpoint::write(&path, sim, Some(&self.record()), self.cfg.model.as_ref())
+            {
                 return ControlFlow::Break(Stop::failed(e));
             }
             let series = self.cfg.path(&self.cfg.series_file);

@@ -44,6 +44,13 @@ pub trait Stage {
         Ok(())
     }
 
+    /// Called once at the stage's end, after its last step and checkpoint and before its
+    /// picture, files and summary: an analysis of the final state that needs the simulation
+    /// mutably (a linearization). It must leave the state as it found it.
+    fn finish(&mut self, _sim: &mut Simulation) -> Result<(), StageError> {
+        Ok(())
+    }
+
     /// What the stage keeps in a checkpoint (its criterion's progress), in its own format.
     fn save(&self) -> Vec<u8> {
         Vec::new()

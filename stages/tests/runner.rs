@@ -123,6 +123,7 @@ fn config(dir: &Path) -> StageConfig {
         end_time: 5.0,
         series_every: 7,
         checkpoint_every: Some(0.1),
+        model: None,
     }
 }
 

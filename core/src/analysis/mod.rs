@@ -1,5 +1,10 @@
-//! Quantities derived from a state without changing it: energies and the reactions of the
-//! main system's joints.
+//! Quantities derived from a state without changing it: energies, the reactions of the
+//! main system's joints, the linearized system about the state and its modes.
+
+mod linear;
+pub mod modes;
+
+pub use linear::{Linearization, asymmetry};
 
 use crate::error::CoreError;
 use crate::math::Wrench2;

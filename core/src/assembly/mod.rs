@@ -26,6 +26,42 @@ pub struct KrmCoeffs {
     pub cr: f64,
     /// Factor of the stiffness matrix `K = -df/dq`.
     pub ck: f64,
+    /// Factor of the history stiffness `S`: the sticking springs of the contacts taken as
+    /// springs on the relative tangential displacement, `S = -(dF/ds) (ds/dq)`. A linear
+    /// analysis uses 1 (with the step `h = 0`); the Newton iterations use 0, because there
+    /// the step's slip `h v_t` already puts `h S` into `R`.
+    pub cs: f64,
+}
+
+impl KrmCoeffs {
+    /// `M` alone.
+    pub const MASS: KrmCoeffs = KrmCoeffs {
+        cm: 1.0,
+        cr: 0.0,
+        ck: 0.0,
+        cs: 0.0,
+    };
+    /// `R` alone (at `h = 0`, the dashpots alone).
+    pub const DAMPING: KrmCoeffs = KrmCoeffs {
+        cm: 0.0,
+        cr: 1.0,
+        ck: 0.0,
+        cs: 0.0,
+    };
+    /// `K` alone, as the Newton iterations see it.
+    pub const STIFFNESS: KrmCoeffs = KrmCoeffs {
+        cm: 0.0,
+        cr: 0.0,
+        ck: 1.0,
+        cs: 0.0,
+    };
+    /// `K + S`: the stiffness of small motions about a state, sticking springs included.
+    pub const LINEAR_STIFFNESS: KrmCoeffs = KrmCoeffs {
+        cm: 0.0,
+        cr: 0.0,
+        ck: 1.0,
+        cs: 1.0,
+    };
 }
 
 /// Which Jacobian the implicit methods use.

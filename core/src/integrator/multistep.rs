@@ -135,11 +135,13 @@ impl Simulation {
                 cm: 1.0,
                 cr: 0.0,
                 ck: 0.0,
+                cs: 0.0,
             },
             _ => KrmCoeffs {
                 cm: 1.0,
                 cr: bh,
                 ck: bh * bh,
+                cs: 0.0,
             },
         };
         let every_iteration = opts.jacobian_update == JacobianUpdate::EveryIteration;

@@ -236,6 +236,21 @@ impl Subsystem for MainSystem {
         Ok(())
     }
 
+    fn motion_energies(&self, _x: Coords<'_>, v: &[f64]) -> [f64; 3] {
+        let mut e = [0.0; 3];
+        for (b, k) in self.kin.iter().enumerate() {
+            let body = &self.model.bodies[b];
+            let twist = k
+                .columns
+                .iter()
+                .fold(Vec3::zeros(), |t, &(d, col)| t + col * v[d]);
+            e[0] += 0.5 * body.mass * twist.x * twist.x;
+            e[1] += 0.5 * body.mass * twist.y * twist.y;
+            e[2] += 0.5 * body.inertia * twist.z * twist.z;
+        }
+        e
+    }
+
     fn mass_times(&self, _x: Coords<'_>, a: &[f64], out: &mut [f64]) {
         let nq = self.model.nq();
         for i in 0..nq {

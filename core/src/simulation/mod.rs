@@ -179,6 +179,16 @@ impl Simulation {
         }
     }
 
+    // puts every subsystem back to its snapshot in `state` (the coordinates are not touched)
+    pub(crate) fn restore_subsystems(&mut self, state: &State) -> Result<(), CoreError> {
+        self.main.restore(&state.subsystems[0])?;
+        for (s, snap) in self.subsystems.iter_mut().zip(&state.subsystems[1..]) {
+            s.restore(snap)?;
+        }
+        self.ws.configured = false;
+        Ok(())
+    }
+
     /// A complete copy of the state, with every subsystem's snapshot.
     pub fn snapshot(&self) -> State {
         let mut s = self.state.clone();

@@ -136,6 +136,14 @@ pub trait Subsystem: Any + Send {
     /// Kinetic energy of the subsystem (J, per unit thickness where that applies).
     fn kinetic_energy(&self, x: Coords<'_>) -> f64;
 
+    /// The kinetic energy of the velocities `v` (own range, e.g. a mode shape) at the
+    /// configuration of the last [`Subsystem::prepare`], split into the bodies' horizontal,
+    /// vertical and rotational motion (J). The default knows no split and returns zeros, so
+    /// that a mode's participations then sum to less than one.
+    fn motion_energies(&self, _x: Coords<'_>, _v: &[f64]) -> [f64; 3] {
+        [0.0; 3]
+    }
+
     /// Saves everything needed to continue bit for bit (besides the global coordinates).
     fn save(&self) -> SubsystemSnapshot;
 

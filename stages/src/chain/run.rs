@@ -407,6 +407,7 @@ fn run_one(
         end_time: start + st.duration,
         series_every: st.common.every.unwrap_or(loaded.output.every),
         checkpoint_every: Some(st.common.checkpoint_every.unwrap_or(cfg.checkpoint_every)),
+        model: Some(crate::model_stamp(loaded)),
     };
     let mut stage = st.plan.stage(sim)?;
     let wall = Instant::now();
@@ -422,6 +423,7 @@ fn run_one(
             t,
         })
     })?;
+    stage.finish(sim)?;
     let mut files = vec![run.checkpoint.clone(), run.series.clone()];
     if let Some(png) = (hooks.picture)(sim).map_err(StageError::Config)? {
         let p = dir.join("final.png");

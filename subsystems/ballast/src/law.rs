@@ -60,6 +60,9 @@ pub struct LawOutput {
     pub dt_drate: f64,
     /// `dF / dv_t` (N s/m).
     pub dt_dslip: f64,
+    /// `dF / ds` (N/m): the sticking spring on the committed tangential displacement, which a
+    /// linear analysis takes as a spring on the relative tangential motion.
+    pub dt_dhistory: f64,
 }
 
 /// A contact law.
@@ -76,8 +79,8 @@ pub trait ContactLaw: Send + Sync {
 /// ```text
 ///   N = max(c Delta + mu Delta', 0)
 ///   s* = s + h v_t,   F* = -(c_t s* + mu_t v_t)
-///   |F*| <= f N:  stick, F = F*,               commit s*
-///   otherwise:    slide, F = f N sign(F*),     commit -sign(F*) f N / c_t
+///   |F*| <= f N, f > 0:  stick, F = F*,          commit s*
+///   otherwise:           slide, F = f N sign(F*), commit -sign(F*) f N / c_t
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LinearViscoelasticCoulomb;
@@ -104,11 +107,13 @@ impl ContactLaw for LinearViscoelasticCoulomb {
             dn_drate: k.damping,
             ..Default::default()
         };
-        if f_trial.abs() <= limit {
+        // without friction (a limit of zero) nothing holds the contact: it slides
+        if limit > 0.0 && f_trial.abs() <= limit {
             out.tangential = f_trial;
             out.history = s_trial;
             out.sticking = true;
             out.dt_dslip = -(ct * x.h + k.stick_damping);
+            out.dt_dhistory = -ct;
         } else {
             let sign = f_trial.signum();
             out.tangential = sign * limit;
@@ -173,6 +178,18 @@ mod tests {
             m.slip_rate -= eps;
             let (op, om) = (law.evaluate(&k(), &p), law.evaluate(&k(), &m));
             assert!(((op.tangential - om.tangential) / (2.0 * eps) - o.dt_dslip).abs() < 1e-3);
+            // the history partial: the sticking spring, and nothing while sliding
+            let mut p = x;
+            p.history += eps;
+            let mut m = x;
+            m.history -= eps;
+            let (op, om) = (law.evaluate(&k(), &p), law.evaluate(&k(), &m));
+            let fd = (op.tangential - om.tangential) / (2.0 * eps);
+            assert!(
+                (fd - o.dt_dhistory).abs() < 1e-6 * 8e4,
+                "fd {fd} vs {}",
+                o.dt_dhistory
+            );
         }
     }
 

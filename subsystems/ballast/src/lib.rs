@@ -16,6 +16,7 @@ pub mod history;
 pub mod infill;
 pub mod law;
 pub mod metrics;
+pub mod modal;
 pub mod narrow;
 pub mod picture;
 pub mod scenes;

@@ -63,6 +63,17 @@ fn picture_coloured(
     width: u32,
     colour: impl Fn(usize) -> Rgb,
 ) -> Result<Vec<u8>, IoError> {
+    medium_canvas(sim, ballast, width, colour).and_then(|c| c.png())
+}
+
+/// A canvas framed as [`medium_picture`] frames it, with the main-system bodies in grey and
+/// particle `i` in `colour(i)`, for more to be drawn over it.
+pub fn medium_canvas(
+    sim: &Simulation,
+    ballast: Handle<Ballast>,
+    width: u32,
+    colour: impl Fn(usize) -> Rgb,
+) -> Result<Canvas, IoError> {
     let (b, x) = sim.with_coords(ballast);
     let q = x.q;
     let p = b.params();
@@ -124,7 +135,7 @@ fn picture_coloured(
         let pose = Pose2::new(Vec2::new(q[3 * i], q[3 * i + 1]), q[3 * i + 2]);
         draw_particle(&mut canvas, &b.shapes()[i], pose, colour(i));
     }
-    canvas.png()
+    Ok(canvas)
 }
 
 /// A PNG sheet of sample particles: up to 8 of every fraction and size cell with a non-zero

@@ -185,22 +185,8 @@ fn check(friction: f64) {
         "the scene needs contacts with the slab ({with_body}) and between the particles ({between})"
     );
     let n = s.q.len();
-    let kk = jacobian(
-        &mut s,
-        KrmCoeffs {
-            cm: 0.0,
-            cr: 0.0,
-            ck: 1.0,
-        },
-    );
-    let rr = jacobian(
-        &mut s,
-        KrmCoeffs {
-            cm: 0.0,
-            cr: 1.0,
-            ck: 0.0,
-        },
-    );
+    let kk = jacobian(&mut s, KrmCoeffs::STIFFNESS);
+    let rr = jacobian(&mut s, KrmCoeffs::DAMPING);
     let scale = kk.iter().chain(&rr).fold(1e-300f64, |m, x| m.max(x.abs()));
     // the slab's dofs couple to the particles' (rows 0..3, particle columns)
     let coupling = (0..3)

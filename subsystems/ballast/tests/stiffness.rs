@@ -237,6 +237,7 @@ fn experiment(
             end_time: sim.time() + duration,
             series_every: 100,
             checkpoint_every: None,
+            model: None,
         };
         run_stage(&mut sim, &mut stage, &cfg, None, &mut |_| {}).unwrap();
         let r = stage.results(&sim);

@@ -190,6 +190,18 @@ impl Ballast {
         }
     }
 
+    /// The partial frequency of a contact, `sqrt(c / m_eff)` (rad/s): its normal stiffness
+    /// over the effective mass of its two bodies (a particle's own mass against a main-system
+    /// body). It is the pair type's `k_c` for automatic constants.
+    pub fn partial_frequency(&self, c: &Contact) -> f64 {
+        let m_eff = match (self.mass_of(c.v), self.mass_of(c.e)) {
+            (Some(a), Some(b)) => a * b / (a + b),
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => return 0.0,
+        };
+        (self.contact_constants(c).stiffness / m_eff).sqrt()
+    }
+
     /// The constants of a contact of this medium: its pair type's, for the effective mass of
     /// its two bodies when they are automatic.
     #[inline]

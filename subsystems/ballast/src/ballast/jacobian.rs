@@ -1,6 +1,7 @@
 //! The Jacobian of the particles' loads: `c_m M` and the ground layer's damping on the
-//! diagonal, plus, per contact, the exact 6x6 blocks `c_k K + c_r R` (block-diagonal keeps the
-//! 3x3 diagonal blocks; `full` keeps the couplings).
+//! diagonal, plus, per contact, the exact 6x6 blocks `c_k K + c_r R + c_s S` (block-diagonal
+//! keeps the 3x3 diagonal blocks; `full` keeps the couplings; `S`, the sticking springs as
+//! springs on the tangential motion, only for a linear analysis).
 
 use super::Ballast;
 use super::contacts::{BodyRef, Contact};
@@ -22,7 +23,7 @@ impl Ballast {
         sink: &mut JacobianSink,
     ) {
         self.add_diagonal(x, &Ground::of(env), c, offset, sink);
-        if c.ck == 0.0 && c.cr == 0.0 {
+        if c.ck == 0.0 && c.cr == 0.0 && c.cs == 0.0 {
             return;
         }
         self.update_poses(x.q, ctx.point);
@@ -95,9 +96,25 @@ impl Ballast {
                 &mut k,
                 &mut r,
             );
+            let mut s = [0.0; 36];
+            if c.cs != 0.0 {
+                contact::history_stiffness(
+                    law,
+                    &self.contact_constants(ct),
+                    &ct.geometry,
+                    &pv,
+                    &pe,
+                    &tv,
+                    &te,
+                    ct.history,
+                    h,
+                    &mut s,
+                );
+            }
             let blk = |r0: usize, c0: usize| {
                 Mat3::from_fn(|i, j| {
-                    c.ck * k[(r0 + i) * 6 + c0 + j] + c.cr * r[(r0 + i) * 6 + c0 + j]
+                    let at = (r0 + i) * 6 + c0 + j;
+                    c.ck * k[at] + c.cr * r[at] + c.cs * s[at]
                 })
             };
             [blk(0, 0), blk(0, 3), blk(3, 0), blk(3, 3)]

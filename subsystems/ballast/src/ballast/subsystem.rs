@@ -145,6 +145,17 @@ impl Subsystem for Ballast {
         self.particles.kinetic_energy(x.v)
     }
 
+    fn motion_energies(&self, _x: Coords<'_>, v: &[f64]) -> [f64; 3] {
+        let p = &self.particles;
+        let mut e = [0.0; 3];
+        for i in 0..self.len() {
+            e[0] += 0.5 * p.mass[i] * v[3 * i] * v[3 * i];
+            e[1] += 0.5 * p.mass[i] * v[3 * i + 1] * v[3 * i + 1];
+            e[2] += 0.5 * p.inertia[i] * v[3 * i + 2] * v[3 * i + 2];
+        }
+        e
+    }
+
     fn save(&self) -> SubsystemSnapshot {
         self.to_snapshot()
     }

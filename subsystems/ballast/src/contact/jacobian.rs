@@ -65,3 +65,39 @@ pub fn jacobian(
         }
     }
 }
+
+/// The history stiffness `S = -dg/ds ds/du` of a contact, 6x6 row-major over `(u_V, u_E)` as
+/// in [`jacobian`]: the sticking spring `-dF/ds` on the relative tangential displacement,
+/// whose small change is `ds = g_t . du` (the slip rate is `v_t = g_t . u'`), so
+/// `S = -(dF/ds) g_t g_t^T`. Zero while sliding or apart. The linear analysis adds it to `K`;
+/// the Newton iterations do not, the step's slip `h v_t` putting `h S` into `R` already.
+pub fn history_stiffness(
+    law: &dyn ContactLaw,
+    k: &PairConstants,
+    g: &Geometry,
+    pv: &Pose<f64>,
+    pe: &Pose<f64>,
+    tv: &Twist,
+    te: &Twist,
+    history: f64,
+    h: f64,
+    smat: &mut [f64; 36],
+) {
+    smat.fill(0.0);
+    let f = frame(g, pv, pe);
+    if f.delta <= 0.0 {
+        return;
+    }
+    let (_, _, out) = evaluate(law, k, &f, tv, te, history, h);
+    if out.normal <= 0.0 || out.dt_dhistory == 0.0 {
+        return;
+    }
+    let (t, rv, re) = (f.t.val(), f.r_v.val(), f.r_e.val());
+    let cross = mbs_core::math::cross;
+    let gt = [t.x, t.y, cross(rv, t), -t.x, -t.y, -cross(re, t)];
+    for i in 0..6 {
+        for j in 0..6 {
+            smat[i * 6 + j] = -out.dt_dhistory * gt[i] * gt[j];
+        }
+    }
+}

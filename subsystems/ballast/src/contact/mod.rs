@@ -32,4 +32,4 @@ mod tests;
 pub use body::{Pose, Twist};
 pub use forces::{ContactForces, LawForces, forces};
 pub use geometry::{Frame, Geometry, frame};
-pub use jacobian::jacobian;
+pub use jacobian::{history_stiffness, jacobian};

@@ -243,3 +243,56 @@ fn contact_forces_obey_newtons_third_law_with_moments_about_each_centre() {
         - mbs_core::math::cross(pe.pos.val(), fv);
     assert!(total.abs() < 1e-12 * fv.norm());
 }
+
+// While sticking, the law's tangential force is `-(c_t (s + h v_t) + mu_t v_t)`: the step's
+// slip puts `h S` into `R`, so `S` must be `(R(h) - R(0)) / h`, with `R` checked against finite
+// differences above
+#[test]
+fn history_stiffness_is_the_sticking_springs_part_of_the_velocity_jacobian() {
+    let law = LinearViscoelasticCoulomb;
+    let k = constants();
+    let g = Geometry::VertexEdge {
+        rho: Vec2::new(0.02, -0.03),
+        q: Vec2::new(-0.05, 0.04),
+        n: Vec2::new(0.0, 1.0),
+    };
+    let pe = Pose::new(0.0, 0.0, 0.1);
+    let pv = Pose::new(0.01, 0.07222, 0.05);
+    let tv = Twist {
+        vel: Vec2::new(1e-5, -0.01),
+        omega: 0.1,
+    };
+    let te = Twist {
+        vel: Vec2::new(-2e-5, 0.0),
+        omega: -0.05,
+    };
+    let (history, h) = (2e-6, 1e-4);
+    let r_at = |h: f64| {
+        let (mut ka, mut ra) = ([0.0; 36], [0.0; 36]);
+        jacobian(
+            &law, &k, &g, &pv, &pe, &tv, &te, history, h, &mut ka, &mut ra,
+        );
+        ra
+    };
+    let (r1, r0) = (r_at(h), r_at(0.0));
+    let mut s = [0.0; 36];
+    history_stiffness(&law, &k, &g, &pv, &pe, &tv, &te, history, 0.0, &mut s);
+    let scale = s.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(
+        scale > 0.5 * k.stick_stiffness,
+        "the contact sticks: {scale}"
+    );
+    for i in 0..36 {
+        let from_r = (r1[i] - r0[i]) / h;
+        assert!(
+            (s[i] - from_r).abs() <= 1e-7 * scale,
+            "[{}][{}]: S {} vs (R(h) - R(0))/h {from_r}",
+            i / 6,
+            i % 6,
+            s[i]
+        );
+    }
+    // sliding: no sticking spring
+    history_stiffness(&law, &k, &g, &pv, &pe, &tv, &te, 1.0, 0.0, &mut s);
+    assert!(s.iter().all(|&x| x == 0.0));
+}

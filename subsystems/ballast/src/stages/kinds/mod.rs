@@ -1,5 +1,6 @@
 //! The Ballast subsystem's stage kinds for a chain of stages in a model file: `fill`,
-//! `vibrocompaction`, `run`, `insert`, `load`, `tamping`, `pour` ([`crate::stages::pour`]), and the
+//! `vibrocompaction`, `run`, `insert`, `load`, `tamping`, `pour` ([`crate::stages::pour`]),
+//! `linear-analysis` ([`crate::modal`]), and the
 //! manual's tools `add_particles` and `shift_particles` ([`crate::stages::tools`]) ([`kinds`]
 //! registers them).
 //! Each compiles its `[[stages]]` entry, checked against the model, into a plan that the
@@ -25,6 +26,7 @@ use std::sync::Arc;
 
 mod fill;
 mod insert;
+mod linear_analysis;
 mod load;
 mod pour;
 mod run;
@@ -33,6 +35,7 @@ mod vibrocompaction;
 
 pub use fill::FillKind;
 pub use insert::InsertKind;
+pub use linear_analysis::{LinearAnalysisKind, solver_named};
 pub use load::LoadKind;
 pub use pour::PourKind;
 use run::MediumPlan;
@@ -53,6 +56,7 @@ pub fn kinds() -> StageKinds {
         .with(crate::stages::tools::AddParticlesKind)
         .with(crate::stages::tools::ShiftParticlesKind)
         .with(PourKind)
+        .with(LinearAnalysisKind)
 }
 
 pub(super) fn invalid(raw: &RawStage, key: &str, message: impl Into<String>) -> ModelError {
