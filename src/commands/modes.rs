@@ -21,6 +21,10 @@ pub struct ModesSummary {
     pub state: PathBuf,
     /// The analysis.
     pub report: ModalReport,
+    /// Wall time of the command: loading, restoring, the analysis and the files (s).
+    pub wall_seconds: f64,
+    /// Peak resident memory of the process (bytes; 0 where the system does not say).
+    pub peak_memory_bytes: u64,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -30,6 +34,12 @@ impl std::fmt::Display for ModesSummary {
         writeln!(f, "model       {}", self.model)?;
         writeln!(f, "state       {}", self.state.display())?;
         write!(f, "{}", files::summary_text(&self.report))?;
+        writeln!(
+            f,
+            "command     {:.3} s wall, peak memory {:.1} MB",
+            self.wall_seconds,
+            self.peak_memory_bytes as f64 / 1e6
+        )?;
         for p in &self.files {
             writeln!(f, "wrote       {}", p.display())?;
         }
@@ -39,6 +49,7 @@ impl std::fmt::Display for ModesSummary {
 
 /// `ballast modes`.
 pub fn modes(args: &ModesArgs) -> Result<ModesSummary, Failure> {
+    let wall = std::time::Instant::now();
     let is_model = args.target.extension().is_some_and(|e| e == "toml");
     let model_path = match (&args.model, is_model) {
         (Some(m), _) => m.clone(),
@@ -82,6 +93,8 @@ pub fn modes(args: &ModesArgs) -> Result<ModesSummary, Failure> {
         model: sim.model().name.clone(),
         state: args.target.clone(),
         report: r,
+        wall_seconds: wall.elapsed().as_secs_f64(),
+        peak_memory_bytes: crate::bench::peak_memory(),
         files: written,
     };
     write_summary(&args.out, &summary)?;

@@ -359,3 +359,127 @@ fn the_damped_modes_of_a_disk_on_the_floor_have_the_damping_ratios_of_stiffness_
         );
     }
 }
+
+// the floor and a free slab (a main-system body with its own dofs u, w, phi) whose centre
+// starts at height `y`
+fn floor_and_slab(mass: f64, inertia: f64, half: (f64, f64), y: f64) -> Arc<Model> {
+    let (hw, hh) = half;
+    let chain = Elementary::planar(
+        Motion::Dof(DofId(0)),
+        Motion::Dof(DofId(1)),
+        Motion::Dof(DofId(2)),
+    );
+    let dof = |name: &str, kind: DofKind, v: f64| Dof {
+        name: name.into(),
+        joint: 1,
+        kind,
+        initial_value: v,
+        initial_rate: 0.0,
+    };
+    Arc::new(
+        Model::build(ModelParts {
+            name: "slab on disks".into(),
+            gravity: Vec2::new(0.0, -G),
+            bodies: vec![
+                floor_body(1.0),
+                Body {
+                    name: "slab".into(),
+                    mass,
+                    inertia,
+                    com: Vec2::zeros(),
+                    surface: Some(ContactSurface {
+                        outline: Polygon::new(vec![
+                            Vec2::new(-hw, -hh),
+                            Vec2::new(hw, -hh),
+                            Vec2::new(hw, hh),
+                            Vec2::new(-hw, hh),
+                        ])
+                        .unwrap(),
+                        tag: SurfaceRole::External.tag(),
+                    }),
+                },
+            ],
+            joints: vec![
+                Joint {
+                    name: "floor".into(),
+                    parent: None,
+                    child: BodyId(0),
+                    chain: vec![Elementary {
+                        axis: ElementaryAxis::TranslateU,
+                        motion: Motion::Constant(0.0),
+                    }],
+                },
+                Joint {
+                    name: "free".into(),
+                    parent: None,
+                    child: BodyId(1),
+                    chain,
+                },
+            ],
+            dofs: vec![
+                dof("u", DofKind::Translation, 0.0),
+                dof("w", DofKind::Translation, y),
+                dof("phi", DofKind::Rotation, 0.0),
+            ],
+            ..Default::default()
+        })
+        .unwrap(),
+    )
+}
+
+#[test]
+fn a_free_main_system_slab_on_two_disks_has_the_vertical_frequencies_of_its_two_mass_chain() {
+    // the slab (mass M) rests on two disks (mass m each) on the floor, every contact of
+    // stiffness c, frictionless; its vertical modes, the disks moving with each other, are
+    // those of the chain floor -2c- (2 m) -2c- M: the slab's dofs couple to the particles'
+    // through its Jacobian columns, its mass through the main system's block
+    let (r, c, big_m) = (0.01, 2e5, 2.0);
+    let m = disk_mass(r);
+    let (hw, hh) = (0.05, 0.01);
+    let d1 = (m + 0.5 * big_m) * G / c;
+    let d2 = 0.5 * big_m * G / c;
+    let yd = r - d1;
+    let ys = yd + r - d2 + hh;
+    let mut b = mbs_ballast::ballast::Ballast::new(params(manual(c, 0.0))).unwrap();
+    b.place_particles(vec![disk(r, -0.03, yd), disk(r, 0.03, yd)]);
+    let model = floor_and_slab(
+        big_m,
+        big_m * (4.0 * hw * hw + 4.0 * hh * hh) / 12.0,
+        (hw, hh),
+        ys,
+    );
+    let mut sim = Simulation::new(model, options(Method::Bdf2, 1e-5), vec![Box::new(b)]).unwrap();
+    let a = modes(&mut sim, 4);
+    // the 2x2 chain: K = [[4c, -2c], [-2c, 2c]], M = diag(2m, M)
+    let (k11, k12, k22) = (
+        4.0 * c / (2.0 * m),
+        -2.0 * c / (2.0 * m * big_m).sqrt(),
+        2.0 * c / big_m,
+    );
+    let mean = 0.5 * (k11 + k22);
+    let disc = (0.25 * (k11 - k22).powi(2) + k12 * k12).sqrt();
+    let vertical: Vec<f64> = a
+        .modes
+        .iter()
+        .filter(|m| m.participation[1] > 1.0 - 1e-9)
+        .map(|m| m.omega)
+        .collect();
+    assert_eq!(
+        vertical.len(),
+        2,
+        "{:?}",
+        a.modes.iter().map(|m| m.participation).collect::<Vec<_>>()
+    );
+    close(
+        vertical[0],
+        (mean - disc).sqrt(),
+        1e-9,
+        "slab and disks in phase",
+    );
+    close(
+        vertical[1],
+        (mean + disc).sqrt(),
+        1e-9,
+        "slab against the disks",
+    );
+}

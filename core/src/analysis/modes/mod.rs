@@ -265,11 +265,15 @@ fn lowest_sparse(
     let m = a.nrows();
     let sigma = -1e3 * zero;
     let mut nev = (count + 8).min(m);
+    if sparse::KRYLOV_MIN.max(2 * nev) >= m {
+        return Ok(None);
+    }
+    let op = sparse::ShiftInvert::new(a, sigma)?;
     loop {
         if sparse::KRYLOV_MIN.max(2 * nev) >= m {
             return Ok(None);
         }
-        let pairs = sparse::nearest(a, sigma, nev, tolerance)?;
+        let pairs = op.nearest(nev, tolerance);
         if pairs.values.len() < nev {
             return Err(ModalError::Solver(format!(
                 "the sparse eigensolver converged on {} of {nev} eigenvalues",

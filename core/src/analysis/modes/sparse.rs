@@ -26,9 +26,11 @@ enum Factor {
     Lu(Box<Lu<usize, f64>>),
 }
 
-struct ShiftInvert {
+/// The shift-invert operator `(A - sigma I)^-1`.
+pub(crate) struct ShiftInvert {
     factor: Factor,
     n: usize,
+    sigma: f64,
 }
 
 impl std::fmt::Debug for ShiftInvert {
@@ -60,58 +62,62 @@ impl LinOp<f64> for ShiftInvert {
     }
 }
 
-/// The `count` eigenpairs of the symmetric `a` nearest `sigma`, ascending, to the relative
-/// residual `tolerance`; fewer when the iteration did not converge on all of them.
-pub(crate) fn nearest(
-    a: &SparseColMat<usize, f64>,
-    sigma: f64,
-    count: usize,
-    tolerance: f64,
-) -> Result<Eigenpairs, ModalError> {
-    let n = a.nrows();
-    let count = count.min(n);
-    let mut t: Vec<Triplet<usize, usize, f64>> = a
-        .as_ref()
-        .triplet_iter()
-        .map(|e| Triplet::new(e.row, e.col, *e.val))
-        .collect();
-    t.extend((0..n).map(|i| Triplet::new(i, i, -sigma)));
-    let shifted = SparseColMat::try_new_from_triplets(n, n, &t)
-        .map_err(|e| ModalError::Assembly(format!("{e:?}")))?;
-    let factor = match shifted.sp_cholesky(Side::Lower) {
-        Ok(llt) => Factor::Llt(llt),
-        Err(_) => Factor::Lu(Box::new(shifted.sp_lu().map_err(|e| {
-            ModalError::Solver(format!("sparse LU of A - sigma I: {e:?}"))
-        })?)),
-    };
-    let op = ShiftInvert { factor, n };
-    let params = PartialEigenParams::default();
-    let mut buf = MemBuffer::new(partial_self_adjoint_eigen_scratch(
-        &op,
-        count,
-        Par::Seq,
-        params,
-    ));
-    let mut vecs = Mat::<f64>::zeros(n, count);
-    let mut theta = vec![0.0; count];
-    let v0 = start_vector(n);
-    let info = partial_self_adjoint_eigen(
-        vecs.as_mut(),
-        &mut theta,
-        &op,
-        v0.as_ref(),
-        tolerance,
-        Par::Seq,
-        MemStack::new(&mut buf),
-        params,
-    );
-    let found = info.n_converged_eigen.min(count);
-    let mut order: Vec<(f64, usize)> = (0..found).map(|j| (sigma + 1.0 / theta[j], j)).collect();
-    order.sort_by(|x, y| x.0.total_cmp(&y.0));
-    Ok(Eigenpairs {
-        values: order.iter().map(|o| o.0).collect(),
-        vectors: Mat::from_fn(n, found, |i, j| vecs[(i, order[j].1)]),
-    })
+impl ShiftInvert {
+    /// `(a - sigma I)^-1` of the symmetric `a`, factorized.
+    pub(crate) fn new(a: &SparseColMat<usize, f64>, sigma: f64) -> Result<Self, ModalError> {
+        let n = a.nrows();
+        let mut t: Vec<Triplet<usize, usize, f64>> = a
+            .as_ref()
+            .triplet_iter()
+            .map(|e| Triplet::new(e.row, e.col, *e.val))
+            .collect();
+        t.extend((0..n).map(|i| Triplet::new(i, i, -sigma)));
+        let shifted = SparseColMat::try_new_from_triplets(n, n, &t)
+            .map_err(|e| ModalError::Assembly(format!("{e:?}")))?;
+        let factor = match shifted.sp_cholesky(Side::Lower) {
+            Ok(llt) => Factor::Llt(llt),
+            Err(_) => Factor::Lu(Box::new(shifted.sp_lu().map_err(|e| {
+                ModalError::Solver(format!("sparse LU of A - sigma I: {e:?}"))
+            })?)),
+        };
+        Ok(Self { factor, n, sigma })
+    }
+
+    /// The `count` eigenpairs nearest the shift, ascending, to the relative residual
+    /// `tolerance`; fewer when the iteration did not converge on all of them.
+    pub(crate) fn nearest(&self, count: usize, tolerance: f64) -> Eigenpairs {
+        let n = self.n;
+        let count = count.min(n);
+        let params = PartialEigenParams::default();
+        let mut buf = MemBuffer::new(partial_self_adjoint_eigen_scratch(
+            self,
+            count,
+            Par::Seq,
+            params,
+        ));
+        let mut vecs = Mat::<f64>::zeros(n, count);
+        let mut theta = vec![0.0; count];
+        let v0 = start_vector(n);
+        let info = partial_self_adjoint_eigen(
+            vecs.as_mut(),
+            &mut theta,
+            self,
+            v0.as_ref(),
+            tolerance,
+            Par::Seq,
+            MemStack::new(&mut buf),
+            params,
+        );
+        let found = info.n_converged_eigen.min(count);
+        let mut order: Vec<(f64, usize)> = (0..found)
+            .map(|j| (self.sigma + 1.0 / theta[j], j))
+            .collect();
+        order.sort_by(|x, y| x.0.total_cmp(&y.0));
+        Eigenpairs {
+            values: order.iter().map(|o| o.0).collect(),
+            vectors: Mat::from_fn(n, found, |i, j| vecs[(i, order[j].1)]),
+        }
+    }
 }
 
 // a fixed start vector with a component along every dof (the same on every machine)

@@ -1,7 +1,9 @@
 //! A picture of a mode: the medium at its state, each particle filled by the amplitude of its
-//! motion in the mode and an arrow along its displacement, the largest arrow as long as the
-//! mean particle's diameter; main-system bodies that move in the mode get an arrow at their
-//! centre of mass.
+//! motion in the mode and an arrow along its displacement. The scale is the 98th percentile of
+//! the amplitudes (a few loosely held grains can move far more than the rest and would leave
+//! everything else blank): it is the top of the colour ramp and the displacement drawn as long
+//! as the mean particle's diameter, larger ones clamped to it. Main-system bodies that move in
+//! the mode get an arrow at their centre of mass.
 
 use crate::ballast::Ballast;
 use crate::picture::medium_canvas;
@@ -24,16 +26,17 @@ pub fn mode_picture(
     let amp: Vec<f64> = (0..n)
         .map(|i| phi[3 * i].hypot(phi[3 * i + 1]) + b.shapes()[i].radius * phi[3 * i + 2].abs())
         .collect();
-    let largest = amp.iter().copied().fold(0.0, f64::max).max(1e-300);
-    let mut canvas = medium_canvas(sim, ballast, width, |i| ramp(amp[i] / largest))?;
+    let top = percentile(&amp, 0.98);
+    let mut canvas = medium_canvas(sim, ballast, width, |i| ramp(amp[i] / top))?;
     let mean_r = b.shapes().iter().map(|s| s.radius).sum::<f64>() / n.max(1) as f64;
     let disp: Vec<f64> = (0..n).map(|i| phi[3 * i].hypot(phi[3 * i + 1])).collect();
-    let scale = 2.0 * mean_r / disp.iter().copied().fold(0.0, f64::max).max(1e-300);
+    let scale = 2.0 * mean_r / percentile(&disp, 0.98);
     for i in 0..n {
         let from = Vec2::new(x.q[3 * i], x.q[3 * i + 1]);
         let d = Vec2::new(phi[3 * i], phi[3 * i + 1]) * scale;
-        if d.norm() > 0.05 * mean_r {
-            canvas.arrow(from, from + d, [20, 20, 20], 1.2);
+        let len = d.norm();
+        if len > 0.25 * mean_r {
+            canvas.arrow(from, from + d * (2.0 * mean_r / len).min(1.0), [20, 20, 20], 1.2);
         }
     }
     // the main system's bodies: their centres' displacement
@@ -45,8 +48,18 @@ pub fn mode_picture(
             .fold(mbs_core::Vec3::zeros(), |t, &(d, col)| t + col * shape[d]);
         let d = Vec2::new(t.x, t.y);
         if d.norm() > 0.0 {
-            canvas.arrow(kin.com, kin.com + d * scale, [30, 30, 160], 2.0);
+            let d = d * scale;
+            let d = d * (4.0 * mean_r / d.norm()).min(1.0);
+            canvas.arrow(kin.com, kin.com + d, [30, 30, 160], 2.0);
         }
     }
     canvas.png()
+}
+
+// the value below which the fraction `q` of `x` lies (never 0: a mode moves something)
+fn percentile(x: &[f64], q: f64) -> f64 {
+    let mut v = x.to_vec();
+    v.sort_by(f64::total_cmp);
+    let at = ((v.len() as f64 - 1.0) * q).round() as usize;
+    v.get(at).copied().unwrap_or(0.0).max(1e-300)
 }
