@@ -229,6 +229,23 @@ fn every_library_model_loads_and_steps() {
 }
 
 #[test]
+fn the_benchmark_models_load_and_step() {
+    // models/bench: media too large for a test to fill; they load, generate their medium and
+    // step (the benchmark fills them: docs/benchmarks.md)
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/bench");
+    let mut count = 0;
+    for e in std::fs::read_dir(&dir).expect("models/bench exists") {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let m = load(&path).unwrap_or_else(|e| panic!("{e}"));
+            step(&m, 20);
+            count += 1;
+        }
+    }
+    assert!(count >= 1);
+}
+
+#[test]
 fn the_plugin_model_loads_and_steps_with_the_built_plugin() {
     let path = library().join("hysteretic-plugin.toml");
     let dir = match build_plugin() {

@@ -66,6 +66,17 @@ pub enum ModalSolver {
     Sparse,
 }
 
+impl ModalSolver {
+    /// The name on the command line and in model files: `auto`, `dense`, `sparse`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModalSolver::Auto => "auto",
+            ModalSolver::Dense => "dense",
+            ModalSolver::Sparse => "sparse",
+        }
+    }
+}
+
 /// What a modal analysis computes.
 #[derive(Clone, Debug)]
 pub struct ModalOptions {

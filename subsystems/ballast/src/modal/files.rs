@@ -67,8 +67,12 @@ pub fn summary_text(r: &ModalReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "linear analysis at t = {:.6} s: {} dofs ({} particles), {:?} solver, {:.3} s",
-        a.t, a.dofs, r.particles, a.solver, r.wall_seconds
+        "linear analysis at t = {:.6} s: {} dofs ({} particles), {} solver, {:.3} s",
+        a.t,
+        a.dofs,
+        r.particles,
+        a.solver.name(),
+        r.wall_seconds
     );
     let _ = writeln!(
         s,

@@ -36,7 +36,12 @@ pub fn mode_picture(
         let d = Vec2::new(phi[3 * i], phi[3 * i + 1]) * scale;
         let len = d.norm();
         if len > 0.25 * mean_r {
-            canvas.arrow(from, from + d * (2.0 * mean_r / len).min(1.0), [20, 20, 20], 1.2);
+            canvas.arrow(
+                from,
+                from + d * (2.0 * mean_r / len).min(1.0),
+                [20, 20, 20],
+                1.2,
+            );
         }
     }
     // the main system's bodies: their centres' displacement

@@ -98,12 +98,9 @@ impl StageKind for LinearAnalysisKind {
 
 /// The solver a name gives: `auto`, `dense` or `sparse`.
 pub fn solver_named(s: &str) -> Option<ModalSolver> {
-    match s {
-        "auto" => Some(ModalSolver::Auto),
-        "dense" => Some(ModalSolver::Dense),
-        "sparse" => Some(ModalSolver::Sparse),
-        _ => None,
-    }
+    [ModalSolver::Auto, ModalSolver::Dense, ModalSolver::Sparse]
+        .into_iter()
+        .find(|x| x.name() == s)
 }
 
 impl StagePlan for Plan {
