@@ -185,9 +185,15 @@ fn a_run_continued_after_a_linear_analysis_has_the_bits_of_one_that_never_stoppe
 #[test]
 fn bad_linear_analysis_keys_are_refused_naming_the_key() {
     for (keys, want) in [
-        ("solver = \"fast\"", "unknown solver \"fast\"; expected auto, dense or sparse"),
+        (
+            "solver = \"fast\"",
+            "unknown solver \"fast\"; expected auto, dense or sparse",
+        ),
         ("count = 0", "ask for at least one mode"),
-        ("vibration_frequency = -5.0", "the frequency must be positive"),
+        (
+            "vibration_frequency = -5.0",
+            "the frequency must be positive",
+        ),
         ("colour = \"red\"", "colour"),
     ] {
         let text = chains::box_model(
@@ -199,6 +205,9 @@ fn bad_linear_analysis_keys_are_refused_naming_the_key() {
             Ok(_) => panic!("{keys} was accepted"),
             Err(e) => e.to_string(),
         };
-        assert!(e.contains(want) && e.contains("linear-analysis.toml"), "{keys}: {e}");
+        assert!(
+            e.contains(want) && e.contains("linear-analysis.toml"),
+            "{keys}: {e}"
+        );
     }
 }
