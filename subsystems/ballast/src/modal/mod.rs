@@ -72,6 +72,13 @@ pub fn report(
             analysis.kinetic_energy
         ));
     }
+    if options.damped && analysis.modes.iter().any(|m| m.damping_ratio.is_none()) {
+        warnings.push(format!(
+            "the damped modes were not computed: the state-space form is solved densely up to {} dofs, and this system keeps {}",
+            options.damped_limit,
+            analysis.dofs - analysis.free_dofs
+        ));
+    }
     if !analysis.unstable.is_empty() {
         warnings.push(format!(
             "{} unstable mode(s) (negative omega^2, lowest {:.4e} 1/s^2): the state is not a stable equilibrium",
