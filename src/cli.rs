@@ -110,6 +110,16 @@ pub struct FillArgs {
     /// Width of the picture (pixels).
     #[arg(long, default_value_t = 1200)]
     pub picture_width: u32,
+    /// Record the fill into DIR/record.xva: a frame whenever the model time passes a multiple
+    /// of S seconds (docs/recording.md).
+    #[arg(long, value_name = "S", conflicts_with = "record_every")]
+    pub record_interval: Option<f64>,
+    /// Record a frame every N accepted steps.
+    #[arg(long, value_name = "N")]
+    pub record_every: Option<u64>,
+    /// Record the contact network too.
+    #[arg(long)]
+    pub record_contacts: bool,
     /// Integrator overrides.
     #[command(flatten)]
     pub integrator: IntegratorArgs,

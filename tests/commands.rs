@@ -25,6 +25,9 @@ fn the_fill_function_gives_the_binarys_medium_and_a_summary_to_inspect() {
         resume: false,
         checkpoint_every: 0.05,
         picture_width: 1200,
+        record_interval: None,
+        record_every: None,
+        record_contacts: false,
         integrator: IntegratorArgs::default(),
     };
     let summary = commands::fill(&args, true).unwrap();

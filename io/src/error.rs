@@ -25,6 +25,14 @@ pub enum IoError {
         /// What is wrong with it.
         message: String,
     },
+    /// A recording is not one, is damaged, or does not match the run continuing it.
+    #[error("{}: {message}", path.display())]
+    Record {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// A JSON document could not be made.
     #[error("encoding {} as JSON", path.display())]
     Json {

@@ -9,13 +9,16 @@
 //!   running;
 //! * [`picture`]: PNG pictures of a world window (polygons, disks, colour ramps);
 //! * [`plot`]: PNG line plots of time series (a plot per column of a series, or columns
-//!   against another).
+//!   against another);
+//! * [`record`]: recordings of the particles' and bodies' motion frame by frame, chunked,
+//!   compressed and append-only.
 
 pub mod atomic;
 pub mod checkpoint;
 pub mod error;
 pub mod picture;
 pub mod plot;
+pub mod record;
 pub mod series;
 
 pub use atomic::{write_atomic, write_atomic_with, write_json};

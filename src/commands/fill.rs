@@ -5,8 +5,10 @@ use crate::cli::FillArgs;
 use crate::progress::Progress;
 use anyhow::Context;
 use mbs_ballast::picture::medium_picture;
+use mbs_ballast::record::MediumFrames;
 use mbs_ballast::stages::{Fill, FillReport};
 use mbs_io::checkpoint;
+use mbs_stages::recording::{FrameSource, RecordKeys, Recording, recording_in};
 use mbs_stages::{StageConfig, run_stage};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -93,6 +95,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         series_every: loaded.output.every,
         checkpoint_every: Some(args.checkpoint_every),
         model: Some(mbs_stages::model_stamp(&loaded)),
+        record: recording(args, out)?,
     };
     input(cfg.validate())?;
     let mut progress = Progress::new("fill", sim.time(), cfg.end_time, quiet);
@@ -116,14 +119,33 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         wall_seconds: start.elapsed().as_secs_f64(),
         resumed: run.resumed,
         motion_hash: format!("{:016x}", sim.motion_hash()),
-        files: vec![
-            run.checkpoint,
-            run.series,
-            png,
-            out.join("summary.json"),
-            out.join("summary.txt"),
-        ],
+        files: [run.checkpoint, run.series]
+            .into_iter()
+            .chain(run.recording)
+            .chain([png, out.join("summary.json"), out.join("summary.txt")])
+            .collect(),
     };
     write_summary(out, &summary)?;
     Ok(summary)
+}
+
+// the recording the command line asks for
+fn recording(args: &FillArgs, out: &std::path::Path) -> Result<Option<Recording>, Failure> {
+    let keys = RecordKeys {
+        every: args.record_every,
+        interval: args.record_interval,
+        contacts: args.record_contacts,
+    };
+    if keys.every.is_none() && keys.interval.is_none() {
+        if keys.contacts {
+            return Err(Failure::Input(anyhow::anyhow!(
+                "--record-contacts: give --record-interval S or --record-every N too"
+            )));
+        }
+        return Ok(None);
+    }
+    keys.check()
+        .map_err(|m| Failure::Input(anyhow::anyhow!("--record-interval/--record-every: {m}")))?;
+    let source: std::sync::Arc<dyn FrameSource> = std::sync::Arc::new(MediumFrames);
+    Ok(recording_in(out, Some(keys), Some(&source)))
 }

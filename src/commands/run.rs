@@ -80,6 +80,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
         series_every: loaded.output.every,
         checkpoint_every: None,
         model: Some(mbs_stages::model_stamp(&loaded)),
+        record: None,
     };
     let mut stage = PlainRun {
         dofs: loaded.output.dofs.clone(),

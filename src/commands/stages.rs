@@ -80,6 +80,7 @@ pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> 
     };
     let start = Instant::now();
     let mut hooks = ChainHooks {
+        frames: Some(std::sync::Arc::new(mbs_ballast::record::MediumFrames)),
         picture: &picture,
         progress: &mut progress,
         plots: &plots,

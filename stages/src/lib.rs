@@ -13,6 +13,7 @@
 pub mod chain;
 pub mod error;
 pub mod plain;
+pub mod recording;
 pub mod runner;
 pub mod stage;
 

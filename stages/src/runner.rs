@@ -15,6 +15,7 @@
 //! grid, and continues to the bits of an uninterrupted run.
 
 use crate::error::StageError;
+use crate::recording::Camera;
 use crate::stage::Stage;
 use mbs_core::{Ending, Flow, RunOutcome, RunStats, Simulation, StepObserver, StepStats, Stop};
 use mbs_io::checkpoint::ModelStamp;
@@ -41,6 +42,8 @@ pub struct StageConfig {
     pub checkpoint_every: Option<f64>,
     /// The model the checkpoints belong to, stamped into them.
     pub model: Option<ModelStamp>,
+    /// The recording the stage makes, if any.
+    pub record: Option<crate::recording::Recording>,
 }
 
 /// The stamp of a loaded model for its checkpoints: its name and fingerprint.
@@ -67,6 +70,8 @@ pub struct StageRun {
     pub series: PathBuf,
     /// The checkpoint written at the end.
     pub checkpoint: PathBuf,
+    /// The recording, when the stage made one.
+    pub recording: Option<PathBuf>,
 }
 
 impl StageConfig {
@@ -125,6 +130,10 @@ pub fn run_stage(
     if series.is_empty() {
         series.push(row(sim, stage));
     }
+    let camera = match &cfg.record {
+        Some(r) => Some(Camera::start(r, sim, &cfg.name, resumed.is_some())?),
+        None => None,
+    };
     let mut rec = Recorder {
         stage,
         series,
@@ -133,6 +142,7 @@ pub fn run_stage(
         started_at,
         next_checkpoint: cfg.checkpoint_every.map(|c| sim.time() + c),
         progress,
+        camera,
     };
     let outcome = match integrate(sim, &mut rec, cfg.end_time) {
         Ok(o) => o,
@@ -154,6 +164,10 @@ pub fn run_stage(
     if rec.series.rows().last().map(|r| r[0]) != Some(sim.time()) {
         rec.series.push(row(sim, rec.stage));
     }
+    let recording = match rec.camera.take() {
+        Some(c) => Some(c.finish(sim)?),
+        None => None,
+    };
     rec.series
         .flush()
         .map_err(|e| IoError::file("writing", &series_path, e))?;
@@ -165,6 +179,7 @@ pub fn run_stage(
         resumed: resumed.is_some(),
         series: series_path,
         checkpoint,
+        recording,
     })
 }
 
@@ -289,6 +304,7 @@ struct Recorder<'a> {
     started_at: f64,
     next_checkpoint: Option<f64>,
     progress: &'a mut dyn FnMut(f64),
+    camera: Option<Camera>,
 }
 
 impl Recorder<'_> {
@@ -307,6 +323,12 @@ impl StepObserver for Recorder<'_> {
         let flow = self.stage.after_step(sim, stats);
         if sim.state().stats.steps.is_multiple_of(self.every) {
             self.series.push(row(sim, self.stage));
+        }
+        // the frame before the checkpoint: a resumed recording holds every frame up to it
+        if let Some(c) = &mut self.camera
+            && let Err(e) = c.after_step(sim)
+        {
+            return ControlFlow::Break(Stop::failed(e));
         }
         if let Some(next) = self.next_checkpoint
             && sim.time() >= next

@@ -85,6 +85,7 @@ fn run(loaded: &LoadedModel, dir: &Path) -> ChainReport {
         checkpoint_every: 0.1,
     };
     let mut hooks = ChainHooks {
+        frames: None,
         picture: &|_| Ok(None),
         progress: &mut |_| {},
         plots: &|_, _| Ok(Vec::new()),

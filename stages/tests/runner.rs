@@ -124,6 +124,7 @@ fn config(dir: &Path) -> StageConfig {
         series_every: 7,
         checkpoint_every: Some(0.1),
         model: None,
+        record: None,
     }
 }
 

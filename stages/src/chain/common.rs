@@ -42,10 +42,21 @@ pub struct Common {
     /// Force elements the stage switches on, by name.
     #[serde(default)]
     pub forces: Vec<String>,
+    /// A recording of the stage: `{ every = N }` steps or `{ interval = S }` seconds, and
+    /// `contacts = true` for the contact network.
+    #[serde(default)]
+    pub record: Option<crate::recording::RecordKeys>,
 }
 
 /// The keys [`Common`] takes out of every stage entry before its kind sees it.
-pub const COMMON_KEYS: [&str; 5] = ["duration", "every", "checkpoint_every", "drives", "forces"];
+pub const COMMON_KEYS: [&str; 6] = [
+    "duration",
+    "every",
+    "checkpoint_every",
+    "drives",
+    "forces",
+    "record",
+];
 
 impl Common {
     /// Splits the common keys off `raw`: the common part, and the entry with the kind's keys
@@ -82,6 +93,9 @@ impl Common {
                 "checkpoint_every",
                 format!("the checkpoint interval must be positive, got {e} s"),
             ));
+        }
+        if let Some(r) = &c.record {
+            r.check().map_err(|m| bad("record", m))?;
         }
         for d in &c.drives {
             if model.drive_id(d).is_none() {

@@ -62,6 +62,9 @@ pub type PlotsHook<'a> = &'a dyn Fn(&Path, &Path) -> Result<Vec<PathBuf>, String
 
 /// What a chain asks of its caller.
 pub struct ChainHooks<'a> {
+    /// What a recorded stage's frames hold (the subsystem with particles provides it); a
+    /// stage with `record` and no source is refused.
+    pub frames: Option<std::sync::Arc<dyn crate::recording::FrameSource>>,
     /// A picture of the state at each stage's end.
     pub picture: PictureHook<'a>,
     /// Called after every step.
@@ -408,7 +411,14 @@ fn run_one(
         series_every: st.common.every.unwrap_or(loaded.output.every),
         checkpoint_every: Some(st.common.checkpoint_every.unwrap_or(cfg.checkpoint_every)),
         model: Some(crate::model_stamp(loaded)),
+        record: crate::recording::recording_in(&dir, st.common.record, hooks.frames.as_ref()),
     };
+    if st.common.record.is_some() && scfg.record.is_none() {
+        return Err(StageError::Config(format!(
+            "stage \"{}\" asks for a recording, and nothing in this model has particles to record",
+            st.name
+        )));
+    }
     let mut stage = st.plan.stage(sim)?;
     let wall = Instant::now();
     let count = plan.stages.len();
@@ -425,6 +435,7 @@ fn run_one(
     })?;
     stage.finish(sim)?;
     let mut files = vec![run.checkpoint.clone(), run.series.clone()];
+    files.extend(run.recording.clone());
     if let Some(png) = (hooks.picture)(sim).map_err(StageError::Config)? {
         let p = dir.join("final.png");
         mbs_io::write_atomic(&p, &png).map_err(|e| IoError::file("writing", &p, e))?;

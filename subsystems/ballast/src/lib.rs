@@ -19,6 +19,7 @@ pub mod metrics;
 pub mod modal;
 pub mod narrow;
 pub mod picture;
+pub mod record;
 pub mod scenes;
 pub mod section;
 pub mod shape;

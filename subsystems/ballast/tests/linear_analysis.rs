@@ -54,6 +54,7 @@ duration = 0.2
     let cfg = chains::config(&out);
     let plan = mbs_stages::compile_chain(&loaded, &mbs_ballast::stages::kinds()).unwrap();
     let mut hooks = mbs_stages::chain::ChainHooks {
+        frames: None,
         picture: &|_| Ok(None),
         progress: &mut |_| {},
         plots: &|_, _| Ok(Vec::new()),

@@ -291,6 +291,7 @@ fn a_pour_gives_the_same_bits_on_one_and_two_threads() {
                     series_every: 50,
                     checkpoint_every: None,
                     model: None,
+                    record: None,
                 };
                 run_stage(&mut sim, &mut stage, &cfg, None, &mut |_| {}).unwrap();
                 assert_eq!(stage.record().poured, 60);

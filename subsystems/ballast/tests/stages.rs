@@ -220,3 +220,44 @@ fn outside_its_chain_a_model_with_stages_holds_their_box_vibrations() {
     assert_eq!(frame.offset, mbs_core::Vec2::zeros());
     assert_eq!(frame.velocity, mbs_core::Vec2::zeros());
 }
+
+#[test]
+fn a_stage_with_record_writes_a_frame_every_n_steps_and_its_last_state() {
+    let text = chains::box_model(
+        "recorded",
+        r#"
+[[stages]]
+name = "fill"
+kind = "fill"
+duration = 0.2
+record = { every = 100, contacts = true }
+"#,
+    );
+    let loaded = load(&text);
+    let out = out("recorded");
+    let report = run(&loaded, &chains::config(&out));
+    let steps = report.stages[0].steps;
+    let path = out.join("01-fill/record.xva");
+    assert!(report.stages[0].files.contains(&path));
+    let mut r = mbs_io::record::RecordReader::open(&path).unwrap();
+    // the start, every 100th step, and the end unless it is one of them
+    let expected = 1 + steps / 100 + u64::from(!steps.is_multiple_of(100));
+    assert_eq!(r.len() as u64, expected);
+    let last = r.frame(r.len() - 1).unwrap();
+    assert_eq!(last.t, report.stages[0].ended_at_s);
+    assert_eq!(last.stage, "fill");
+    assert!(r.frame(1).unwrap().step.is_multiple_of(100));
+}
+
+#[test]
+fn a_bad_record_key_is_refused_naming_it() {
+    let text = chains::box_model(
+        "bad record",
+        "[[stages]]\nname = \"fill\"\nkind = \"fill\"\nrecord = { every = 10, interval = 0.1 }\n",
+    );
+    let e = mbs_stages::compile_chain(&load(&text), &mbs_ballast::stages::kinds())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("record") && e.contains("not both"), "{e}");
+}

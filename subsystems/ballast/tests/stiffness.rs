@@ -238,6 +238,7 @@ fn experiment(
             series_every: 100,
             checkpoint_every: None,
             model: None,
+            record: None,
         };
         run_stage(&mut sim, &mut stage, &cfg, None, &mut |_| {}).unwrap();
         let r = stage.results(&sim);

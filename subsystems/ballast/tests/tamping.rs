@@ -61,6 +61,7 @@ fn run() -> &'static Run {
             checkpoint_every: 0.25,
         };
         let mut hooks = ChainHooks {
+            frames: None,
             picture: &|_| Ok(None),
             progress: &mut |_| {},
             plots: &|_, _| Ok(Vec::new()),

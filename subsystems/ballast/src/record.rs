@@ -1,0 +1,103 @@
+//! The medium's frames for recordings (`mbs_stages::recording`): every particle's id,
+//! fraction, vertex count, pose, velocity, acceleration and force factor, the main-system
+//! bodies' poses and, when asked, the contact network with its normal forces.
+//!
+//! The acceleration is the one the integration method computed at the frame's state (velocity
+//! Verlet and the implicit methods; symplectic Euler keeps that of the step's start, the
+//! method's own), or zero before the first step.
+
+use crate::ballast::{Ballast, BodyRef};
+use crate::shape::ShapeKind;
+use mbs_core::Simulation;
+use mbs_io::record::{ContactRecord, Frame, RecordHeader, ShapeRecord};
+use mbs_stages::recording::FrameSource;
+
+/// The frames of the simulation's medium.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MediumFrames;
+
+fn medium(sim: &Simulation) -> Option<mbs_core::Handle<Ballast>> {
+    sim.find::<Ballast>()
+}
+
+impl FrameSource for MediumFrames {
+    fn header(&self, sim: &Simulation) -> RecordHeader {
+        RecordHeader {
+            model: sim.model().name.clone(),
+            plane: sim.model().plane.to_string(),
+            thickness: medium(sim).map_or(1.0, |h| sim.get(h).params().thickness),
+            bodies: sim.model().bodies.iter().map(|b| b.name.clone()).collect(),
+        }
+    }
+
+    fn frame(&self, sim: &Simulation, stage: &str, contacts: bool) -> Frame {
+        let bodies = sim
+            .main()
+            .kinematics()
+            .iter()
+            .map(|k| [k.frame.pos.x, k.frame.pos.y, k.frame.angle])
+            .collect();
+        let mut f = Frame {
+            t: sim.time(),
+            step: sim.state().stats.steps,
+            stage: stage.into(),
+            bodies,
+            ..Default::default()
+        };
+        let Some(h) = medium(sim) else {
+            return f;
+        };
+        let r = sim.range(h.index());
+        let (b, x) = sim.with_coords(h);
+        let acc = sim.state().history.accel.as_ref().map(|a| &a[r]);
+        let triple = |v: &[f64], i: usize| [v[3 * i], v[3 * i + 1], v[3 * i + 2]];
+        f.id = b.info().iter().map(|p| p.id).collect();
+        f.fraction = b.info().iter().map(|p| p.fraction).collect();
+        f.vertices = b
+            .shapes()
+            .iter()
+            .map(|s| match s.kind {
+                ShapeKind::Disk => 0,
+                ShapeKind::Polygon => s.vertices().len() as u16,
+            })
+            .collect();
+        f.pose = (0..b.len()).map(|i| triple(x.q, i)).collect();
+        f.velocity = (0..b.len()).map(|i| triple(x.v, i)).collect();
+        f.acceleration = (0..b.len())
+            .map(|i| acc.map_or([0.0; 3], |a| triple(a, i)))
+            .collect();
+        f.force_factor = b.force_factor();
+        if contacts {
+            let id = |r: BodyRef| match r {
+                BodyRef::Particle(i) => i,
+                BodyRef::Body(k) => u32::MAX - k,
+            };
+            f.contacts = b
+                .contacts()
+                .iter()
+                .zip(b.contact_forces())
+                .filter(|(_, r)| r.law.normal > 0.0)
+                .map(|(c, r)| ContactRecord {
+                    a: id(c.v),
+                    b: id(c.e),
+                    normal_force: r.law.normal,
+                })
+                .collect();
+        }
+        f
+    }
+
+    fn shape(&self, sim: &Simulation, i: usize) -> ShapeRecord {
+        let Some(h) = medium(sim) else {
+            return ShapeRecord::Disk { radius: 0.0 };
+        };
+        let s = &sim.get(h).shapes()[i];
+        match s.kind {
+            ShapeKind::Disk => ShapeRecord::Disk { radius: s.radius },
+            ShapeKind::Polygon => ShapeRecord::Polygon {
+                radius: s.radius,
+                vertices: s.vertices().iter().map(|v| [v.x, v.y]).collect(),
+            },
+        }
+    }
+}
