@@ -46,6 +46,10 @@ pub enum Command {
     /// model's initial state), the manual's resonance check against the planned
     /// vibrocompaction, frequencies.csv, a summary and a picture per mode.
     Modes(ModesArgs),
+    /// Play a recording (record.xva): every K-th frame between two times as PNG pictures, an
+    /// animated GIF and, when ffmpeg is on the machine, an MP4; the particles coloured by their
+    /// force factor on one scale, the time and stage on each frame.
+    Play(PlayArgs),
     /// Generate particles from geometry statistics (.bst) and compare the realized statistics
     /// with the requested ones; write a sheet of sample particles.
     Geometry(GeometryArgs),
@@ -188,6 +192,31 @@ pub struct ModesArgs {
     /// Directories searched for plugin libraries given by bare name.
     #[arg(long = "plugin-dir", value_name = "DIR")]
     pub plugin_dirs: Vec<PathBuf>,
+}
+
+/// `ballast play`.
+#[derive(Debug, Args, Clone)]
+pub struct PlayArgs {
+    /// The recording (.xva).
+    pub record: PathBuf,
+    /// Every K-th frame.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub increment: usize,
+    /// From this model time (s).
+    #[arg(long, value_name = "T")]
+    pub from: Option<f64>,
+    /// To this model time (s).
+    #[arg(long, value_name = "T")]
+    pub to: Option<f64>,
+    /// Width of the pictures (pixels).
+    #[arg(long, default_value_t = 800)]
+    pub width: u32,
+    /// Frames per second of the animations.
+    #[arg(long, default_value_t = 25.0)]
+    pub fps: f64,
+    /// Output directory.
+    #[arg(long, default_value = "out/play")]
+    pub out: PathBuf,
 }
 
 /// `ballast geometry`.

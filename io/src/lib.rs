@@ -20,6 +20,7 @@ pub mod picture;
 pub mod plot;
 pub mod record;
 pub mod series;
+mod text;
 
 pub use atomic::{write_atomic, write_atomic_with, write_json};
 pub use checkpoint::{Checkpoint, StageRecord};

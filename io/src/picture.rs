@@ -138,6 +138,54 @@ impl Canvas {
             .stroke_path(path, &paint, &stroke, self.transform, None);
     }
 
+    /// Width and height (pixels).
+    pub fn size(&self) -> (u32, u32) {
+        (self.pixmap.width(), self.pixmap.height())
+    }
+
+    /// The pixels, RGBA, row by row from the top.
+    pub fn rgba(&self) -> Vec<u8> {
+        self.pixmap
+            .pixels()
+            .iter()
+            .flat_map(|p| {
+                let c = p.demultiply();
+                [c.red(), c.green(), c.blue(), c.alpha()]
+            })
+            .collect()
+    }
+
+    /// Writes `text` with its top left corner at pixel `(x, y)`, `size` pixels high, in the
+    /// shipped DejaVu Sans font, over a white box that keeps it readable.
+    pub fn text(&mut self, x: f32, y: f32, size: f32, text: &str, color: Rgb) {
+        crate::text::draw(&mut self.pixmap, x, y, size, text, color);
+    }
+
+    /// A horizontal colour bar of `ramp` at pixel `(x, y)`, `w x h` pixels, labelled
+    /// `low` at its left end and `high` at its right.
+    pub fn legend(
+        &mut self,
+        (x, y, w, h): (f32, f32, f32, f32),
+        ramp: impl Fn(f64) -> Rgb,
+        low: &str,
+        high: &str,
+    ) {
+        let steps = w.max(1.0) as u32;
+        for i in 0..steps {
+            let c = ramp(i as f64 / (steps - 1).max(1) as f64);
+            if let Some(r) = tiny_skia::Rect::from_xywh(x + i as f32, y, 1.0, h) {
+                let mut paint = Paint::default();
+                paint.set_color_rgba8(c[0], c[1], c[2], 255);
+                self.pixmap
+                    .fill_rect(r, &paint, Transform::identity(), None);
+            }
+        }
+        let size = h.max(10.0);
+        self.text(x, y + h + 2.0, size, low, [0, 0, 0]);
+        let width = crate::text::width(size, high);
+        self.text(x + w - width, y + h + 2.0, size, high, [0, 0, 0]);
+    }
+
     /// PNG bytes.
     pub fn png(&self) -> Result<Vec<u8>, crate::IoError> {
         self.pixmap
@@ -146,6 +194,15 @@ impl Canvas {
                 message: format!("encoding the picture: {e}"),
             })
     }
+}
+
+/// The value below which the fraction `q` (0 to 1) of `x` lies, nearest rank (0 for no values):
+/// the top of a colour scale that a few outliers would otherwise leave blank.
+pub fn percentile(x: &[f64], q: f64) -> f64 {
+    let mut v = x.to_vec();
+    v.sort_by(f64::total_cmp);
+    let at = ((v.len() as f64 - 1.0) * q).round() as usize;
+    v.get(at).copied().unwrap_or(0.0)
 }
 
 /// A colour ramp from pale blue (0) through yellow to dark red (1).

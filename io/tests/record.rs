@@ -18,6 +18,11 @@ fn header() -> RecordHeader {
         plane: "YZ".into(),
         thickness: 1.0,
         bodies: vec!["box.left".into(), "box.right".into(), "box.bottom".into()],
+        outlines: vec![
+            Vec::new(),
+            Vec::new(),
+            vec![[-0.5, -0.1], [0.5, -0.1], [0.5, 0.0], [-0.5, 0.0]],
+        ],
     }
 }
 

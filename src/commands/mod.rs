@@ -8,6 +8,7 @@ mod export;
 mod fill;
 mod geometry;
 mod modes;
+mod play;
 mod run;
 mod stages;
 
@@ -17,6 +18,7 @@ pub use export::export;
 pub use fill::{FillSummary, fill};
 pub use geometry::geometry;
 pub use modes::{ModesSummary, modes};
+pub use play::{PlaySummary, play};
 pub use run::{RunSummary, run};
 pub use stages::{StagesSummary, stages};
 

@@ -14,6 +14,10 @@ pub struct RecordHeader {
     pub thickness: f64,
     /// The main-system bodies, in the order of a frame's body poses.
     pub bodies: Vec<String>,
+    /// Each body's contact outline in its own frame (m; empty for a body without one), so
+    /// that a player draws the box, sleepers and tools where the poses put them.
+    #[serde(default)]
+    pub outlines: Vec<Vec<[f64; 2]>>,
 }
 
 /// The outline of a particle in its body frame (centre of mass at the origin).

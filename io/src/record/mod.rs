@@ -34,11 +34,15 @@
 //! body, checking its checksum.
 
 mod frame;
+mod play;
 mod reader;
+mod render;
 mod writer;
 
 pub use frame::{ContactRecord, Frame, RecordHeader, ShapeRecord};
+pub use play::{PlayOptions, PlayReport, play};
 pub use reader::RecordReader;
+pub use render::{Window, render};
 pub use writer::RecordWriter;
 
 /// Magic bytes at the start of a recording.

@@ -27,6 +27,16 @@ impl FrameSource for MediumFrames {
             plane: sim.model().plane.to_string(),
             thickness: medium(sim).map_or(1.0, |h| sim.get(h).params().thickness),
             bodies: sim.model().bodies.iter().map(|b| b.name.clone()).collect(),
+            outlines: sim
+                .model()
+                .bodies
+                .iter()
+                .map(|b| {
+                    b.surface.as_ref().map_or_else(Vec::new, |s| {
+                        s.outline.vertices().iter().map(|v| [v.x, v.y]).collect()
+                    })
+                })
+                .collect(),
         }
     }
 

@@ -11,6 +11,11 @@ use mbs_core::{Handle, Simulation, Vec2};
 use mbs_io::IoError;
 use mbs_io::picture::ramp;
 
+// the scale of a mode's picture: never 0, a mode moves something
+fn percentile(x: &[f64], q: f64) -> f64 {
+    mbs_io::picture::percentile(x, q).max(1e-300)
+}
+
 /// The PNG of the mode `shape` (over every dof of the simulation), `width` pixels wide.
 pub fn mode_picture(
     sim: &Simulation,
@@ -59,12 +64,4 @@ pub fn mode_picture(
         }
     }
     canvas.png()
-}
-
-// the value below which the fraction `q` of `x` lies (never 0: a mode moves something)
-fn percentile(x: &[f64], q: f64) -> f64 {
-    let mut v = x.to_vec();
-    v.sort_by(f64::total_cmp);
-    let at = ((v.len() as f64 - 1.0) * q).round() as usize;
-    v.get(at).copied().unwrap_or(0.0).max(1e-300)
 }

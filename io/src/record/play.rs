@@ -1,0 +1,185 @@
+//! Playback of a recording: every `increment`-th frame between two times rendered to PNG,
+//! gathered into an animated GIF, and into an MP4 when `ffmpeg` is on the machine.
+//!
+//! The particles are coloured by their force factor on one scale for the whole animation (the
+//! largest 98th percentile over the frames played), so that colours compare between frames;
+//! the window holds the bodies and the particles of the first and the last frame played.
+
+use super::frame::Frame;
+use super::reader::RecordReader;
+use super::render::{Window, render};
+use crate::atomic::{write_atomic, write_atomic_with};
+use crate::error::IoError;
+use crate::picture::{percentile, ramp};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// What to play.
+#[derive(Clone, Debug)]
+pub struct PlayOptions {
+    /// Every this many frames (1: all).
+    pub increment: usize,
+    /// From this model time (s).
+    pub from: Option<f64>,
+    /// To this model time (s).
+    pub to: Option<f64>,
+    /// Picture width (pixels).
+    pub width: u32,
+    /// Frames per second of the GIF and the MP4.
+    pub fps: f64,
+}
+
+/// What playback wrote.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PlayReport {
+    /// Frames played.
+    pub frames: usize,
+    /// Model time of the first and last frame played (s).
+    pub span_s: (f64, f64),
+    /// The force factor at the top of the colour scale (N).
+    pub force_scale_n: f64,
+    /// The PNG of each frame.
+    pub pngs: Vec<PathBuf>,
+    /// The animated GIF.
+    pub gif: PathBuf,
+    /// The MP4, when `ffmpeg` made one.
+    pub mp4: Option<PathBuf>,
+    /// Why there is no MP4, when there is none.
+    pub mp4_note: Option<String>,
+}
+
+/// Plays the recording at `path` into `out` (`frames/frame-NNNNN.png`, `animation.gif`,
+/// `animation.mp4`).
+pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoError> {
+    let mut r = RecordReader::open(path)?;
+    let bad = |m: String| IoError::Record {
+        path: path.to_path_buf(),
+        message: m,
+    };
+    let picked: Vec<usize> = (0..r.len())
+        .filter(|&k| {
+            let t = r.time(k).unwrap_or(f64::NAN);
+            o.from.is_none_or(|f| t >= f) && o.to.is_none_or(|e| t <= e)
+        })
+        .step_by(o.increment.max(1))
+        .collect();
+    let (Some(&first), Some(&last)) = (picked.first(), picked.last()) else {
+        return Err(bad(format!(
+            "no frame between {:?} and {:?} s: the recording has {} frames from {:?} to {:?} s",
+            o.from,
+            o.to,
+            r.len(),
+            r.time(0),
+            r.time(r.len().saturating_sub(1))
+        )));
+    };
+    let (f0, f1) = (r.frame(first)?, r.frame(last)?);
+    let shape = |id: u64| r.shape(id).cloned();
+    let window = Window::of(r.header(), &[&f0, &f1], &shape)
+        .ok_or_else(|| bad("the frames hold nothing to draw".into()))?;
+    let mut scale: f64 = 0.0;
+    for &k in &picked {
+        scale = scale.max(percentile(&r.frame(k)?.force_factor, 0.98));
+    }
+    let scale = scale.max(1e-300);
+    let frames_dir = out.join("frames");
+    std::fs::create_dir_all(&frames_dir).map_err(|e| IoError::file("creating", &frames_dir, e))?;
+    let gif = out.join("animation.gif");
+    let mut pngs = Vec::new();
+    let delay = (100.0 / o.fps.max(1.0)).round().max(2.0) as u16;
+    let model = r.header().model.clone();
+    let (cw, ch) = crate::picture::Canvas::new(window.lo, window.hi, o.width)
+        .ok_or_else(|| bad("the window is empty".into()))?
+        .size();
+    write_atomic_with(&gif, |w| {
+        let mut enc =
+            gif::Encoder::new(w, cw as u16, ch as u16, &[]).map_err(std::io::Error::other)?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(std::io::Error::other)?;
+        for (n, &k) in picked.iter().enumerate() {
+            let f = r.frame(k).map_err(std::io::Error::other)?;
+            let canvas = picture(&r, &f, window, o.width, scale, &model)
+                .ok_or_else(|| std::io::Error::other("a frame with nothing to draw"))?;
+            let png = frames_dir.join(format!("frame-{n:05}.png"));
+            write_atomic(&png, &canvas.png().map_err(std::io::Error::other)?)?;
+            pngs.push(png);
+            let mut rgba = canvas.rgba();
+            let mut frame = gif::Frame::from_rgba_speed(cw as u16, ch as u16, &mut rgba, 10);
+            frame.delay = delay;
+            enc.write_frame(&frame).map_err(std::io::Error::other)?;
+        }
+        Ok(())
+    })
+    .map_err(|e| IoError::file("writing", &gif, e))?;
+    let (mp4, mp4_note) = match mp4(out, o.fps) {
+        Ok(p) => (Some(p), None),
+        Err(note) => (None, Some(note)),
+    };
+    Ok(PlayReport {
+        frames: picked.len(),
+        span_s: (f0.t, f1.t),
+        force_scale_n: scale,
+        pngs,
+        gif,
+        mp4,
+        mp4_note,
+    })
+}
+
+// one frame's picture: coloured by force factor, with its time, stage and model
+fn picture(
+    r: &RecordReader,
+    f: &Frame,
+    window: Window,
+    width: u32,
+    scale: f64,
+    model: &str,
+) -> Option<crate::picture::Canvas> {
+    let shape = |id: u64| r.shape(id).cloned();
+    let caption = format!(
+        "t = {:.3} s   {}   {}",
+        f.t,
+        if f.stage.is_empty() { "-" } else { &f.stage },
+        model
+    );
+    let colour = |i: usize| ramp(f.force_factor[i] / scale);
+    let high = format!("{:.3e} N", scale);
+    render(
+        r.header(),
+        &shape,
+        f,
+        window,
+        width,
+        &colour,
+        &caption,
+        Some((&ramp, "force factor 0", &high)),
+    )
+}
+
+// the MP4 of the frames by ffmpeg, or why there is none
+fn mp4(out: &Path, fps: f64) -> Result<PathBuf, String> {
+    let target = out.join("animation.mp4");
+    let status = Command::new("ffmpeg")
+        .args(["-y", "-loglevel", "error", "-framerate"])
+        .arg(format!("{fps}"))
+        .arg("-i")
+        .arg(out.join("frames/frame-%05d.png"))
+        .args([
+            "-vf",
+            "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+            "-c:v",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+        ])
+        .arg(&target)
+        .status();
+    match status {
+        Ok(s) if s.success() => Ok(target),
+        Ok(s) => Err(format!("ffmpeg failed ({s}): no MP4")),
+        Err(_) => Err(
+            "ffmpeg is not on this machine, so there is no MP4: `bash scripts/install-ffmpeg.sh` installs Debian's ffmpeg package"
+                .into(),
+        ),
+    }
+}

@@ -1,0 +1,115 @@
+//! Pictures of a recording's frames: the main-system bodies in grey where their poses put
+//! them, each particle's outline at its pose, filled by a colour the caller chooses, with a
+//! caption and a colour legend.
+
+use super::frame::{Frame, RecordHeader, ShapeRecord};
+use crate::picture::{Canvas, Rgb};
+use mbs_core::{Pose2, Vec2};
+
+/// A fixed world window for every frame of an animation (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Lower left corner (m).
+    pub lo: Vec2,
+    /// Upper right corner (m).
+    pub hi: Vec2,
+}
+
+impl Window {
+    /// The window that holds the bodies' outlines and the particles of `frames`, padded by 5 %.
+    pub fn of(
+        header: &RecordHeader,
+        frames: &[&Frame],
+        shape: &dyn Fn(u64) -> Option<ShapeRecord>,
+    ) -> Option<Window> {
+        let mut lo = Vec2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = -lo;
+        let mut grow = |p: Vec2, r: f64| {
+            lo = Vec2::new(lo.x.min(p.x - r), lo.y.min(p.y - r));
+            hi = Vec2::new(hi.x.max(p.x + r), hi.y.max(p.y + r));
+        };
+        for f in frames {
+            for (outline, pose) in header.outlines.iter().zip(&f.bodies) {
+                let frame = Pose2::new(Vec2::new(pose[0], pose[1]), pose[2]);
+                for v in outline {
+                    grow(frame.transform_point(Vec2::new(v[0], v[1])), 0.0);
+                }
+            }
+            for (i, p) in f.pose.iter().enumerate() {
+                let r = shape(f.id[i]).map_or(0.0, |s| radius(&s));
+                grow(Vec2::new(p[0], p[1]), r);
+            }
+        }
+        let span = hi - lo;
+        if !(span.x > 0.0 && span.y > 0.0 && span.x.is_finite() && span.y.is_finite()) {
+            return None;
+        }
+        let pad = 0.05 * span.x.max(span.y);
+        Some(Window {
+            lo: lo - Vec2::new(pad, pad),
+            hi: hi + Vec2::new(pad, pad),
+        })
+    }
+}
+
+fn radius(s: &ShapeRecord) -> f64 {
+    match s {
+        ShapeRecord::Disk { radius } | ShapeRecord::Polygon { radius, .. } => *radius,
+    }
+}
+
+/// A colour bar: the ramp and the labels of its two ends.
+pub type Legend<'a> = (&'a dyn Fn(f64) -> Rgb, &'a str, &'a str);
+
+/// The picture of `frame` in `window`, `width` pixels wide, particle `i` filled with
+/// `colour(i)`, the `caption` at the top left and, with `legend`, a colour bar of `ramp`
+/// labelled with its two ends at the top right.
+pub fn render(
+    header: &RecordHeader,
+    shape: &dyn Fn(u64) -> Option<ShapeRecord>,
+    frame: &Frame,
+    window: Window,
+    width: u32,
+    colour: &dyn Fn(usize) -> Rgb,
+    caption: &str,
+    legend: Option<Legend<'_>>,
+) -> Option<Canvas> {
+    let mut c = Canvas::new(window.lo, window.hi, width)?;
+    for (outline, pose) in header.outlines.iter().zip(&frame.bodies) {
+        if outline.len() < 3 {
+            continue;
+        }
+        let f = Pose2::new(Vec2::new(pose[0], pose[1]), pose[2]);
+        let w: Vec<Vec2> = outline
+            .iter()
+            .map(|v| f.transform_point(Vec2::new(v[0], v[1])))
+            .collect();
+        c.polygon(&w, [110, 110, 110], [60, 60, 60]);
+    }
+    for (i, p) in frame.pose.iter().enumerate() {
+        let pose = Pose2::new(Vec2::new(p[0], p[1]), p[2]);
+        match shape(frame.id[i]) {
+            Some(ShapeRecord::Disk { radius }) => c.disk(pose, radius, colour(i), [40, 40, 40]),
+            Some(ShapeRecord::Polygon { vertices, .. }) => {
+                let w: Vec<Vec2> = vertices
+                    .iter()
+                    .map(|v| pose.transform_point(Vec2::new(v[0], v[1])))
+                    .collect();
+                c.polygon(&w, colour(i), [40, 40, 40]);
+            }
+            None => {}
+        }
+    }
+    let size = (width as f32 / 45.0).clamp(11.0, 28.0);
+    c.text(6.0, 4.0, size, caption, [0, 0, 0]);
+    if let Some((ramp, low, high)) = legend {
+        let w = width as f32 * 0.3;
+        c.legend(
+            (width as f32 - w - 10.0, 6.0, w, size * 0.7),
+            ramp,
+            low,
+            high,
+        );
+    }
+    Some(c)
+}
