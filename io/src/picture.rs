@@ -180,7 +180,7 @@ impl Canvas {
                     .fill_rect(r, &paint, Transform::identity(), None);
             }
         }
-        let size = h.max(10.0);
+        let size = (2.0 * h).max(10.0);
         self.text(x, y + h + 2.0, size, low, [0, 0, 0]);
         let width = crate::text::width(size, high);
         self.text(x + w - width, y + h + 2.0, size, high, [0, 0, 0]);

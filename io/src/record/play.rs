@@ -152,7 +152,7 @@ fn picture(
         width,
         &colour,
         &caption,
-        Some((&ramp, "force factor 0", &high)),
+        Some((&ramp, "force factor", "0", &high)),
     )
 }
 

@@ -58,12 +58,12 @@ fn radius(s: &ShapeRecord) -> f64 {
     }
 }
 
-/// A colour bar: the ramp and the labels of its two ends.
-pub type Legend<'a> = (&'a dyn Fn(f64) -> Rgb, &'a str, &'a str);
+/// A colour bar: the ramp, its title and the labels of its two ends.
+pub type Legend<'a> = (&'a dyn Fn(f64) -> Rgb, &'a str, &'a str, &'a str);
 
 /// The picture of `frame` in `window`, `width` pixels wide, particle `i` filled with
-/// `colour(i)`, the `caption` at the top left and, with `legend`, a colour bar of `ramp`
-/// labelled with its two ends at the top right.
+/// `colour(i)`, the `caption` at the top left and, with `legend`, a titled colour bar
+/// labelled with its two ends under it, at the right.
 pub fn render(
     header: &RecordHeader,
     shape: &dyn Fn(u64) -> Option<ShapeRecord>,
@@ -102,14 +102,12 @@ pub fn render(
     }
     let size = (width as f32 / 45.0).clamp(11.0, 28.0);
     c.text(6.0, 4.0, size, caption, [0, 0, 0]);
-    if let Some((ramp, low, high)) = legend {
-        let w = width as f32 * 0.3;
-        c.legend(
-            (width as f32 - w - 10.0, 6.0, w, size * 0.7),
-            ramp,
-            low,
-            high,
-        );
+    if let Some((ramp, title, low, high)) = legend {
+        let w = width as f32 * 0.25;
+        let (x, y) = (width as f32 - w - 10.0, size + 10.0);
+        let small = (size * 0.8).max(10.0);
+        c.text(x, y, small, title, [0, 0, 0]);
+        c.legend((x, y + small + 3.0, w, small * 0.6), ramp, low, high);
     }
     Some(c)
 }
