@@ -214,6 +214,19 @@ pub struct PlayArgs {
     /// Frames per second of the animations.
     #[arg(long, default_value_t = 25.0)]
     pub fps: f64,
+    /// Colours: force (the default), speed or fraction.
+    #[arg(long, value_name = "PRESET", conflicts_with_all = ["red", "green", "blue"])]
+    pub colour: Option<String>,
+    /// The red channel, as in the manual: SOURCE[:LO:HI] with SOURCE force, speed, vertices,
+    /// random or constant=V (give all three channels).
+    #[arg(long, value_name = "SPEC", requires_all = ["green", "blue"])]
+    pub red: Option<String>,
+    /// The green channel (see --red).
+    #[arg(long, value_name = "SPEC", requires_all = ["red", "blue"])]
+    pub green: Option<String>,
+    /// The blue channel (see --red).
+    #[arg(long, value_name = "SPEC", requires_all = ["red", "green"])]
+    pub blue: Option<String>,
     /// Output directory.
     #[arg(long, default_value = "out/play")]
     pub out: PathBuf,

@@ -119,3 +119,55 @@ fn play_keeps_to_the_times_asked_and_refuses_bad_requests() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("not a recording"), "{}", stderr(&o));
 }
+
+#[test]
+fn play_colours_by_preset_or_by_three_channels_and_refuses_a_bad_channel() {
+    let rec = recorded("play-colours");
+    let frame0 = |out: &std::path::Path| std::fs::read(out.join("frames/frame-00000.png")).unwrap();
+    let mut pictures = Vec::new();
+    for (name, flags) in [
+        ("force", vec![]),
+        ("speed", vec!["--colour", "speed"]),
+        ("fraction", vec!["--colour", "fraction"]),
+        (
+            "channels",
+            vec![
+                "--red",
+                "force",
+                "--green",
+                "random",
+                "--blue",
+                "speed:0:0.5",
+            ],
+        ),
+    ] {
+        let out = scratch(&format!("play-colour-{name}"));
+        let (r, o) = (arg(&rec), arg(&out));
+        let mut a = vec!["play", &r, "--to", "0.1", "--width", "300"];
+        a.extend(flags);
+        a.extend(["--out", &o]);
+        ok(&a);
+        pictures.push(frame0(&out));
+    }
+    // four colourings, four different pictures of the same frame
+    for i in 0..4 {
+        for j in i + 1..4 {
+            assert_ne!(pictures[i], pictures[j], "colourings {i} and {j}");
+        }
+    }
+    let out = scratch("play-colour-bad");
+    let o = ballast(&[
+        "play",
+        &arg(&rec),
+        "--red",
+        "heat",
+        "--green",
+        "force",
+        "--blue",
+        "force",
+        "--out",
+        &arg(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--red: \"heat\""), "{}", stderr(&o));
+}

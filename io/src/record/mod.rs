@@ -33,6 +33,7 @@
 //! [`RecordReader::open`] seeks from header to header, and [`RecordReader::frame`] reads one
 //! body, checking its checksum.
 
+pub mod colour;
 mod frame;
 mod play;
 mod reader;

@@ -1,16 +1,18 @@
 //! Playback of a recording: every `increment`-th frame between two times rendered to PNG,
 //! gathered into an animated GIF, and into an MP4 when `ffmpeg` is on the machine.
 //!
-//! The particles are coloured by their force factor on one scale for the whole animation (the
-//! largest 98th percentile over the frames played), so that colours compare between frames;
+//! The particles are coloured as [`Colouring`] says (by force factor unless asked otherwise),
+//! a quantity's default scale the same for the whole animation (its largest 98th percentile
+//! over the frames played), so that colours compare between frames;
 //! the window holds the bodies and the particles of the first and the last frame played.
 
+use super::colour::{Colouring, Scales, colour_of, describe, legend_of};
 use super::frame::Frame;
 use super::reader::RecordReader;
 use super::render::{Window, render};
 use crate::atomic::{write_atomic, write_atomic_with};
 use crate::error::IoError;
-use crate::picture::{percentile, ramp};
+use crate::picture::ramp;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -27,6 +29,8 @@ pub struct PlayOptions {
     pub width: u32,
     /// Frames per second of the GIF and the MP4.
     pub fps: f64,
+    /// How the particles are coloured.
+    pub colouring: Colouring,
 }
 
 /// What playback wrote.
@@ -36,8 +40,10 @@ pub struct PlayReport {
     pub frames: usize,
     /// Model time of the first and last frame played (s).
     pub span_s: (f64, f64),
-    /// The force factor at the top of the colour scale (N).
+    /// The force factor at the top of the default colour scale (N).
     pub force_scale_n: f64,
+    /// The speed at the top of the default colour scale (m/s).
+    pub speed_scale_m_s: f64,
     /// The PNG of each frame.
     pub pngs: Vec<PathBuf>,
     /// The animated GIF.
@@ -77,11 +83,10 @@ pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoEr
     let shape = |id: u64| r.shape(id).cloned();
     let window = Window::of(r.header(), &[&f0, &f1], &shape)
         .ok_or_else(|| bad("the frames hold nothing to draw".into()))?;
-    let mut scale: f64 = 0.0;
+    let mut scales = Scales::default();
     for &k in &picked {
-        scale = scale.max(percentile(&r.frame(k)?.force_factor, 0.98));
+        scales.include(&r.frame(k)?);
     }
-    let scale = scale.max(1e-300);
     let frames_dir = out.join("frames");
     std::fs::create_dir_all(&frames_dir).map_err(|e| IoError::file("creating", &frames_dir, e))?;
     let gif = out.join("animation.gif");
@@ -98,7 +103,7 @@ pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoEr
             .map_err(std::io::Error::other)?;
         for (n, &k) in picked.iter().enumerate() {
             let f = r.frame(k).map_err(std::io::Error::other)?;
-            let canvas = picture(&r, &f, window, o.width, scale, &model)
+            let canvas = picture(&r, &f, window, o, &scales, &model)
                 .ok_or_else(|| std::io::Error::other("a frame with nothing to draw"))?;
             let png = frames_dir.join(format!("frame-{n:05}.png"));
             write_atomic(&png, &canvas.png().map_err(std::io::Error::other)?)?;
@@ -118,7 +123,8 @@ pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoEr
     Ok(PlayReport {
         frames: picked.len(),
         span_s: (f0.t, f1.t),
-        force_scale_n: scale,
+        force_scale_n: scales.force,
+        speed_scale_m_s: scales.speed,
         pngs,
         gif,
         mp4,
@@ -126,33 +132,44 @@ pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoEr
     })
 }
 
-// one frame's picture: coloured by force factor, with its time, stage and model
+// one frame's picture: coloured as asked, with its time, stage and model
 fn picture(
     r: &RecordReader,
     f: &Frame,
     window: Window,
-    width: u32,
-    scale: f64,
+    o: &PlayOptions,
+    scales: &Scales,
     model: &str,
 ) -> Option<crate::picture::Canvas> {
     let shape = |id: u64| r.shape(id).cloned();
-    let caption = format!(
-        "t = {:.3} s   {}   {}",
+    let legend = legend_of(&o.colouring, scales);
+    let mut caption = format!(
+        "t = {:.3} s   {}\n{}",
         f.t,
         if f.stage.is_empty() { "-" } else { &f.stage },
         model
     );
-    let colour = |i: usize| ramp(f.force_factor[i] / scale);
-    let high = format!("{:.3e} N", scale);
+    if legend.is_none() {
+        caption.push_str(&format!("\ncolours: {}", describe(&o.colouring)));
+    }
+    let colour = |i: usize| colour_of(&o.colouring, f, i, scales);
+    let legend = legend.as_ref().map(|(t, lo, hi)| {
+        (
+            &ramp as &dyn Fn(f64) -> crate::picture::Rgb,
+            t.as_str(),
+            lo.as_str(),
+            hi.as_str(),
+        )
+    });
     render(
         r.header(),
         &shape,
         f,
         window,
-        width,
+        o.width,
         &colour,
         &caption,
-        Some((&ramp, "force factor", "0", &high)),
+        legend,
     )
 }
 

@@ -62,7 +62,8 @@ fn radius(s: &ShapeRecord) -> f64 {
 pub type Legend<'a> = (&'a dyn Fn(f64) -> Rgb, &'a str, &'a str, &'a str);
 
 /// The picture of `frame` in `window`, `width` pixels wide, particle `i` filled with
-/// `colour(i)`, the `caption` at the top left and, with `legend`, a titled colour bar
+/// `colour(i)`, the `caption` at the top left (its first line large, the others smaller) and,
+/// with `legend`, a titled colour bar
 /// labelled with its two ends under it, at the right.
 pub fn render(
     header: &RecordHeader,
@@ -101,7 +102,10 @@ pub fn render(
         }
     }
     let size = (width as f32 / 45.0).clamp(11.0, 28.0);
-    c.text(6.0, 4.0, size, caption, [0, 0, 0]);
+    for (k, line) in caption.lines().enumerate() {
+        let size = if k == 0 { size } else { (size * 0.8).max(10.0) };
+        c.text(6.0, 4.0 + k as f32 * (size + 6.0), size, line, [0, 0, 0]);
+    }
     if let Some((ramp, title, low, high)) = legend {
         let w = width as f32 * 0.25;
         let (x, y) = (width as f32 - w - 10.0, size + 10.0);
