@@ -87,35 +87,7 @@ pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoEr
     for &k in &picked {
         scales.include(&r.frame(k)?);
     }
-    let frames_dir = out.join("frames");
-    std::fs::create_dir_all(&frames_dir).map_err(|e| IoError::file("creating", &frames_dir, e))?;
-    let gif = out.join("animation.gif");
-    let mut pngs = Vec::new();
-    let delay = (100.0 / o.fps.max(1.0)).round().max(2.0) as u16;
-    let model = r.header().model.clone();
-    let (cw, ch) = crate::picture::Canvas::new(window.lo, window.hi, o.width)
-        .ok_or_else(|| bad("the window is empty".into()))?
-        .size();
-    write_atomic_with(&gif, |w| {
-        let mut enc =
-            gif::Encoder::new(w, cw as u16, ch as u16, &[]).map_err(std::io::Error::other)?;
-        enc.set_repeat(gif::Repeat::Infinite)
-            .map_err(std::io::Error::other)?;
-        for (n, &k) in picked.iter().enumerate() {
-            let f = r.frame(k).map_err(std::io::Error::other)?;
-            let canvas = picture(&r, &f, window, o, &scales, &model)
-                .ok_or_else(|| std::io::Error::other("a frame with nothing to draw"))?;
-            let png = frames_dir.join(format!("frame-{n:05}.png"));
-            write_atomic(&png, &canvas.png().map_err(std::io::Error::other)?)?;
-            pngs.push(png);
-            let mut rgba = canvas.rgba();
-            let mut frame = gif::Frame::from_rgba_speed(cw as u16, ch as u16, &mut rgba, 10);
-            frame.delay = delay;
-            enc.write_frame(&frame).map_err(std::io::Error::other)?;
-        }
-        Ok(())
-    })
-    .map_err(|e| IoError::file("writing", &gif, e))?;
+    let (pngs, gif) = write_frames(&mut r, &picked, out, window, o, &scales)?;
     let (mp4, mp4_note) = match mp4(out, o.fps) {
         Ok(p) => (Some(p), None),
         Err(note) => (None, Some(note)),
@@ -130,6 +102,47 @@ pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoEr
         mp4,
         mp4_note,
     })
+}
+
+// the PNG of every frame picked, and the animated GIF of them all, streamed frame by frame
+fn write_frames(
+    r: &mut RecordReader,
+    picked: &[usize],
+    out: &Path,
+    window: Window,
+    o: &PlayOptions,
+    scales: &Scales,
+) -> Result<(Vec<PathBuf>, PathBuf), IoError> {
+    let frames_dir = out.join("frames");
+    std::fs::create_dir_all(&frames_dir).map_err(|e| IoError::file("creating", &frames_dir, e))?;
+    let gif = out.join("animation.gif");
+    let mut pngs = Vec::new();
+    let delay = (100.0 / o.fps.max(1.0)).round().max(2.0) as u16;
+    let model = r.header().model.clone();
+    let (cw, ch) = crate::picture::Canvas::new(window.lo, window.hi, o.width)
+        .map(|c| c.size())
+        .unwrap_or((o.width, o.width));
+    write_atomic_with(&gif, |w| {
+        let mut enc =
+            gif::Encoder::new(w, cw as u16, ch as u16, &[]).map_err(std::io::Error::other)?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(std::io::Error::other)?;
+        for (n, &k) in picked.iter().enumerate() {
+            let f = r.frame(k).map_err(std::io::Error::other)?;
+            let canvas = picture(r, &f, window, o, scales, &model)
+                .ok_or_else(|| std::io::Error::other("a frame with nothing to draw"))?;
+            let png = frames_dir.join(format!("frame-{n:05}.png"));
+            write_atomic(&png, &canvas.png().map_err(std::io::Error::other)?)?;
+            pngs.push(png);
+            let mut rgba = canvas.rgba();
+            let mut frame = gif::Frame::from_rgba_speed(cw as u16, ch as u16, &mut rgba, 10);
+            frame.delay = delay;
+            enc.write_frame(&frame).map_err(std::io::Error::other)?;
+        }
+        Ok(())
+    })
+    .map_err(|e| IoError::file("writing", &gif, e))?;
+    Ok((pngs, gif))
 }
 
 // one frame's picture: coloured as asked, with its time, stage and model
