@@ -89,6 +89,12 @@ pub struct RunArgs {
     /// Output directory.
     #[arg(long, short, default_value = "out/run", value_name = "DIR")]
     pub out: PathBuf,
+    /// Recording.
+    #[command(flatten)]
+    pub record: RecordArgs,
+    /// Plot the series into DIR/plots/ (PNG, with axes, units and legends).
+    #[arg(long)]
+    pub plots: bool,
     /// Integrator overrides.
     #[command(flatten)]
     pub integrator: IntegratorArgs,
@@ -114,8 +120,25 @@ pub struct FillArgs {
     /// Width of the picture (pixels).
     #[arg(long, default_value_t = 1200)]
     pub picture_width: u32,
-    /// Record the fill into DIR/record.xva: a frame whenever the model time passes a multiple
-    /// of S seconds (docs/recording.md).
+    /// Colours of the picture.
+    #[command(flatten)]
+    pub colours: ColourArgs,
+    /// Recording.
+    #[command(flatten)]
+    pub record: RecordArgs,
+    /// Plot the series into DIR/plots/ (PNG, with axes, units and legends).
+    #[arg(long)]
+    pub plots: bool,
+    /// Integrator overrides.
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
+}
+
+/// Recording options of `ballast fill` and `ballast run`.
+#[derive(Debug, Args, Clone, Default)]
+pub struct RecordArgs {
+    /// Record into DIR/record.xva: a frame whenever the model time passes a multiple of S
+    /// seconds (docs/recording.md).
     #[arg(long, value_name = "S", conflicts_with = "record_every")]
     pub record_interval: Option<f64>,
     /// Record a frame every N accepted steps.
@@ -124,9 +147,6 @@ pub struct FillArgs {
     /// Record the contact network too.
     #[arg(long)]
     pub record_contacts: bool,
-    /// Integrator overrides.
-    #[command(flatten)]
-    pub integrator: IntegratorArgs,
 }
 
 /// `ballast stages`.
@@ -154,6 +174,9 @@ pub struct StagesArgs {
     /// Width of the pictures (pixels).
     #[arg(long, default_value_t = 1200)]
     pub picture_width: u32,
+    /// Colours of the pictures.
+    #[command(flatten)]
+    pub colours: ColourArgs,
     /// Integrator overrides.
     #[command(flatten)]
     pub integrator: IntegratorArgs,
@@ -214,19 +237,9 @@ pub struct PlayArgs {
     /// Frames per second of the animations.
     #[arg(long, default_value_t = 25.0)]
     pub fps: f64,
-    /// Colours: force (the default), speed or fraction.
-    #[arg(long, value_name = "PRESET", conflicts_with_all = ["red", "green", "blue"])]
-    pub colour: Option<String>,
-    /// The red channel, as in the manual: SOURCE[:LO:HI] with SOURCE force, speed, vertices,
-    /// random or constant=V (give all three channels).
-    #[arg(long, value_name = "SPEC", requires_all = ["green", "blue"])]
-    pub red: Option<String>,
-    /// The green channel (see --red).
-    #[arg(long, value_name = "SPEC", requires_all = ["red", "blue"])]
-    pub green: Option<String>,
-    /// The blue channel (see --red).
-    #[arg(long, value_name = "SPEC", requires_all = ["red", "green"])]
-    pub blue: Option<String>,
+    /// Colours.
+    #[command(flatten)]
+    pub colours: ColourArgs,
     /// Output directory.
     #[arg(long, default_value = "out/play")]
     pub out: PathBuf,
@@ -302,4 +315,26 @@ pub struct BenchArgs {
     /// figures, one child process per scene).
     #[arg(long, hide = true)]
     pub child: bool,
+}
+
+/// How particles are coloured in pictures and animations (`ballast play`, and the `final.png`
+/// of `ballast fill` and of every stage of `ballast stages`).
+#[derive(Debug, Args, Clone, Default)]
+pub struct ColourArgs {
+    /// Colours: force (the default), speed or fraction.
+    #[arg(long, value_name = "PRESET", conflicts_with_all = ["red", "green", "blue"])]
+    pub colour: Option<String>,
+    /// The red channel, as in the manual: SOURCE[:LO:HI] with SOURCE force, speed, vertices,
+    /// random or constant=V (give all three channels).
+    #[arg(long, value_name = "SPEC", requires_all = ["green", "blue"])]
+    pub red: Option<String>,
+    /// The green channel (see --red).
+    #[arg(long, value_name = "SPEC", requires_all = ["red", "blue"])]
+    pub green: Option<String>,
+    /// The blue channel (see --red).
+    #[arg(long, value_name = "SPEC", requires_all = ["red", "green"])]
+    pub blue: Option<String>,
+    /// Do not mark the occupied area (red) and the porosity windows (green).
+    #[arg(long)]
+    pub no_areas: bool,
 }

@@ -25,9 +25,9 @@ fn the_fill_function_gives_the_binarys_medium_and_a_summary_to_inspect() {
         resume: false,
         checkpoint_every: 0.05,
         picture_width: 1200,
-        record_interval: None,
-        record_every: None,
-        record_contacts: false,
+        colours: Default::default(),
+        record: Default::default(),
+        plots: false,
         integrator: IntegratorArgs::default(),
     };
     let summary = commands::fill(&args, true).unwrap();
@@ -54,6 +54,8 @@ fn the_run_function_overrides_the_integrator_without_compiling_the_model_again()
         model: library("pendulum.toml"),
         until: Some(0.25),
         out: out.clone(),
+        record: Default::default(),
+        plots: false,
         integrator: IntegratorArgs {
             integrator: Some("park".into()),
             step: Some(5e-4),

@@ -25,14 +25,18 @@ fn stages_writes_a_directory_per_stage_with_checkpoint_series_plots_picture_and_
         ] {
             assert!(d.join(f).exists(), "{name}/{f} missing");
         }
-        let plots = std::fs::read_dir(&d)
+        let plots = std::fs::read_dir(d.join("plots"))
             .unwrap()
             .filter(|e| {
                 let n = e.as_ref().unwrap().file_name();
-                n.to_string_lossy().starts_with("plot-")
+                n.to_string_lossy().ends_with(".png")
             })
             .count();
         assert!(plots >= 5, "{name}: {plots} plots");
+        assert!(
+            d.join("plots/speeds.png").exists(),
+            "{name}: no speeds plot"
+        );
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
                 .unwrap();

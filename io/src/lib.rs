@@ -10,6 +10,8 @@
 //! * [`picture`]: PNG pictures of a world window (polygons, disks, colour ramps);
 //! * [`plot`]: PNG line plots of time series (a plot per column of a series, or columns
 //!   against another);
+//! * [`plot_set`]: the plots of a series grouped (speeds, porosities, reactions,
+//!   force against displacement), the way `--plots` writes them;
 //! * [`record`]: recordings of the particles' and bodies' motion frame by frame, chunked,
 //!   compressed and append-only.
 
@@ -18,6 +20,7 @@ pub mod checkpoint;
 pub mod error;
 pub mod picture;
 pub mod plot;
+pub mod plot_set;
 pub mod record;
 pub mod series;
 mod text;
@@ -27,4 +30,5 @@ pub use checkpoint::{Checkpoint, StageRecord};
 pub use error::IoError;
 pub use picture::{Canvas, Rgb};
 pub use plot::{Curve, PlotSpec, column_label, line_plot_png, plot_series, plot_xy};
+pub use plot_set::plot_series_set;
 pub use series::Series;

@@ -58,6 +58,40 @@ impl Canvas {
         }
     }
 
+    /// Marks a world area: fills the polygon `pts` with `fill` at opacity `alpha` (0 to 255)
+    /// over what is drawn, and strokes its outline in `fill`, `edge_width` pixels wide (none
+    /// for 0).
+    pub fn area(&mut self, pts: &[Vec2], fill: Rgb, alpha: u8, edge_width: f32) {
+        let mut pb = PathBuilder::new();
+        for (i, p) in pts.iter().enumerate() {
+            if i == 0 {
+                pb.move_to(p.x as f32, p.y as f32);
+            } else {
+                pb.line_to(p.x as f32, p.y as f32);
+            }
+        }
+        pb.close();
+        let Some(path) = pb.finish() else {
+            return;
+        };
+        let mut paint = Paint {
+            anti_alias: true,
+            ..Default::default()
+        };
+        paint.set_color_rgba8(fill[0], fill[1], fill[2], alpha);
+        self.pixmap
+            .fill_path(&path, &paint, FillRule::Winding, self.transform, None);
+        if edge_width > 0.0 {
+            paint.set_color_rgba8(fill[0], fill[1], fill[2], 255);
+            let stroke = Stroke {
+                width: edge_width / self.scale,
+                ..Default::default()
+            };
+            self.pixmap
+                .stroke_path(&path, &paint, &stroke, self.transform, None);
+        }
+    }
+
     /// Fills a world disk with an outline and a radius mark (to see the rotation).
     pub fn disk(&mut self, pose: Pose2, r: f64, fill: Rgb, edge: Rgb) {
         if let Some(path) = PathBuilder::from_circle(pose.pos.x as f32, pose.pos.y as f32, r as f32)

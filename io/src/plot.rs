@@ -29,6 +29,8 @@ pub struct Curve {
     /// The points in the order they are joined; a point that is not finite is left out and
     /// breaks the line.
     pub points: Vec<(f64, f64)>,
+    /// Whether each point is also marked by a dot (a list of frequencies, say).
+    pub marks: bool,
 }
 
 /// What a line plot shows: a title, the axis labels (with units) and the curves.
@@ -113,7 +115,11 @@ pub fn plot_series(
             title: format!("{stem}: {label}"),
             x_label: column_label(TIME_COLUMN),
             y_label: label.clone(),
-            curves: vec![Curve { label, points }],
+            curves: vec![Curve {
+                label,
+                points,
+                marks: false,
+            }],
         };
         let path = out_dir.join(format!("{name}.png"));
         line_plot_png(&path, &spec, PLOT_WIDTH, PLOT_HEIGHT)?;
@@ -141,6 +147,7 @@ pub fn plot_xy(
         curves.push(Curve {
             label: column_label(y),
             points: points(&series, x, c),
+            marks: false,
         });
     }
     let y_label = match y_columns {
@@ -218,12 +225,12 @@ fn column_index(series: &Series, column: &str) -> Result<usize, IoError> {
 }
 
 // the points (column x, column y) of the rows
-fn points(series: &Series, x: usize, y: usize) -> Vec<(f64, f64)> {
+pub(crate) fn points(series: &Series, x: usize, y: usize) -> Vec<(f64, f64)> {
     series.rows().iter().map(|r| (r[x], r[y])).collect()
 }
 
 // a file name with every character but letters, digits, '.', '-' and '_' replaced by '_'
-fn file_safe(name: &str) -> String {
+pub(crate) fn file_safe(name: &str) -> String {
     name.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
@@ -357,6 +364,9 @@ fn draw(
             .filter(|r| !r.is_empty());
         let mut labelled = false;
         for run in runs {
+            if curve.marks && run.len() > 1 {
+                chart.draw_series(run.iter().map(|&p| Circle::new(p, 3, style.filled())))?;
+            }
             let drawn = if run.len() == 1 {
                 chart.draw_series(std::iter::once(Circle::new(run[0], 3, style.filled())))?
             } else {

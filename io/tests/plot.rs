@@ -121,6 +121,7 @@ fn non_finite_points_are_skipped_and_a_plot_of_none_is_an_error_naming_its_file(
         curves: vec![Curve {
             label: "x".into(),
             points,
+            marks: false,
         }],
     };
     let some = (0..100)
@@ -244,4 +245,74 @@ fn units_in_column_names_become_readable_labels() {
     ] {
         assert_eq!(column_label(column), label, "{column}");
     }
+}
+
+#[test]
+fn a_plot_set_groups_speeds_porosities_reactions_and_force_against_displacement() {
+    let dir = TempDir::new("set");
+    let csv = dir.0.join("series.csv");
+    let columns = [
+        "kinetic_energy_J",
+        "max_speed_m_s",
+        "mean_speed_m_s",
+        "contacts",
+        "porosity",
+        "porosity_under_sleeper",
+        "load_N",
+        "displacement_m",
+        "resistance_N",
+        "left_Fu_N",
+        "left_Fw_N",
+        "bottom_Fu_N",
+        "bottom_Fw_N",
+    ];
+    write_series(&csv, &columns, |t| {
+        let mut row = vec![t * t, 1.0 - t, 0.5 - 0.4 * t, 100.0 + t, 0.3 - 0.1 * t];
+        row.extend([0.25 - 0.1 * t * t, 1e3 * t, 1e-3 * t * t, 9e2 * t]);
+        row.extend([t, -t, 2.0 * t, -2.0 * t]);
+        row
+    });
+    let out = dir.0.join("plots");
+    let written = mbs_io::plot_series_set(&csv, &out).unwrap();
+    let names: Vec<_> = written
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "speeds.png",
+            "porosity.png",
+            "reactions-horizontal.png",
+            "reactions-vertical.png",
+            "force-displacement.png",
+            "kinetic_energy_J.png",
+            "contacts.png",
+            "load_N.png",
+            "displacement_m.png",
+            "resistance_N.png",
+        ]
+    );
+    // a group has a curve per member: the second colour is drawn, and not on a single plot
+    for group in [
+        "speeds",
+        "porosity",
+        "reactions-vertical",
+        "force-displacement",
+    ] {
+        let (second, _) = count(&out.join(format!("{group}.png")), SECOND);
+        assert!(second > 900, "{group}: {second} pixels of the second curve");
+    }
+    let (second, _) = count(&out.join("contacts.png"), SECOND);
+    assert!(second < 50, "contacts: {second} pixels of a second colour");
+}
+
+#[test]
+fn a_plot_set_of_a_series_without_time_is_an_error_naming_it() {
+    let dir = TempDir::new("set-no-time");
+    let csv = dir.0.join("x.csv");
+    std::fs::write(&csv, "a,b\n1,2\n").unwrap();
+    let e = mbs_io::plot_series_set(&csv, &dir.0).unwrap_err();
+    let m = e.to_string();
+    assert!(m.contains("x.csv") && m.contains("t_s"), "{m}");
 }

@@ -2,7 +2,10 @@
 //! any byte reads, a resumed recording ends in the bytes of an uninterrupted one, and damage
 //! or another model's recording is refused.
 
-use mbs_io::record::{ContactRecord, Frame, RecordHeader, RecordReader, RecordWriter, ShapeRecord};
+use mbs_io::record::{
+    AreaKind, AreaRecord, ContactRecord, Frame, RecordHeader, RecordReader, RecordWriter,
+    ShapeRecord,
+};
 use std::path::PathBuf;
 
 fn dir(name: &str) -> PathBuf {
@@ -59,6 +62,23 @@ fn frame(k: usize) -> Frame {
                     a: 1,
                     b: u32::MAX - 2,
                     normal_force: 3.0,
+                },
+            ]
+        } else {
+            Vec::new()
+        },
+        // from frame 3 on, the occupied area and a window (format version 2's tail)
+        areas: if k >= 3 {
+            vec![
+                AreaRecord {
+                    kind: AreaKind::Occupied,
+                    name: "occupied".into(),
+                    outline: vec![[-0.5, 0.0], [0.5, 0.0], [0.5, 0.4 - 0.01 * t], [-0.5, 0.4]],
+                },
+                AreaRecord {
+                    kind: AreaKind::Window,
+                    name: "under sleeper".into(),
+                    outline: vec![[-0.2, 0.1], [0.2, 0.1], [0.2, 0.3], [-0.2, 0.3]],
                 },
             ]
         } else {
@@ -256,4 +276,56 @@ fn the_documented_python_reader_loads_a_frame_into_numpy() {
         assert_eq!(v["contacts"].as_u64(), Some(f.contacts.len() as u64));
         assert_eq!(v["bodies"].as_u64(), Some(3));
     }
+}
+
+#[test]
+fn a_version_1_recording_reads_and_is_not_continued_by_a_version_2_writer() {
+    let d = dir("version-1");
+    let path = d.join("old.xva");
+    // frames without areas have the bytes of version 1: a version-1 file is this one with
+    // its version word set back
+    write(&path, 0..3);
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+    std::fs::write(&path, &bytes).unwrap();
+    let mut r = RecordReader::open(&path).unwrap();
+    assert_eq!(r.len(), 3);
+    for k in 0..3 {
+        assert_eq!(r.frame(k).unwrap(), frame(k));
+    }
+    let e = RecordWriter::resume(&path, &header(), 0.15).err().unwrap();
+    assert!(e.to_string().contains("format version 1"), "{e}");
+}
+
+#[test]
+fn a_still_marks_the_occupied_area_in_red_and_a_window_in_green_only_when_asked() {
+    use mbs_io::record::colour::Colouring;
+    let f = frame(3);
+    let shapes = |id: u64| Some(shape((id - 10) as usize));
+    let force = Colouring::preset("force").unwrap();
+    let marked = mbs_io::record::still(&header(), &shapes, &f, &force, 400, true).unwrap();
+    let plain = mbs_io::record::still(&header(), &shapes, &f, &force, 400, false).unwrap();
+    let window = mbs_io::record::Window::of(&header(), &[&f], &shapes).unwrap();
+    let (w, h) = marked.size();
+    // the pixel of a world point (y up)
+    let at = |c: &mbs_io::Canvas, x: f64, y: f64| {
+        let s = w as f64 / (window.hi.x - window.lo.x);
+        let (px, py) = ((x - window.lo.x) * s, h as f64 - (y - window.lo.y) * s);
+        let i = 4 * (py as usize * w as usize + px as usize);
+        let rgba = c.rgba();
+        [rgba[i], rgba[i + 1], rgba[i + 2]]
+    };
+    // no grain at these points: the occupied area's pores, and the window's
+    let red = at(&marked, -0.4, 0.05);
+    let green = at(&marked, 0.0, 0.2);
+    assert!(
+        red[0] > red[1] + 50 && red[0] > red[2] + 50,
+        "occupied: {red:?}"
+    );
+    assert!(
+        green[1] > green[0] + 50 && green[1] > green[2] + 50,
+        "window: {green:?}"
+    );
+    assert_eq!(at(&plain, -0.4, 0.05), [255, 255, 255]);
+    assert_eq!(at(&plain, 0.0, 0.2), [255, 255, 255]);
 }

@@ -1,14 +1,15 @@
 //! `ballast fill`: the filling stage with checkpoints, resumable, then a picture and a summary.
 
-use super::{Failure, end_time, fresh_simulation, input, load, stage_failure, write_summary};
+use super::{
+    Failure, colouring, end_time, fresh_simulation, input, load, plots, recording, stage_failure,
+    write_summary,
+};
 use crate::cli::FillArgs;
 use crate::progress::Progress;
 use anyhow::Context;
-use mbs_ballast::picture::medium_picture;
-use mbs_ballast::record::MediumFrames;
+use mbs_ballast::record::still_png;
 use mbs_ballast::stages::{Fill, FillReport};
 use mbs_io::checkpoint;
-use mbs_stages::recording::{FrameSource, RecordKeys, Recording, recording_in};
 use mbs_stages::{StageConfig, run_stage};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -95,7 +96,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         series_every: loaded.output.every,
         checkpoint_every: Some(args.checkpoint_every),
         model: Some(mbs_stages::model_stamp(&loaded)),
-        record: recording(args, out)?,
+        record: recording(&args.record, out)?,
     };
     input(cfg.validate())?;
     let mut progress = Progress::new("fill", sim.time(), cfg.end_time, quiet);
@@ -107,7 +108,14 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     progress.finish();
     let run = run.map_err(stage_failure)?;
     let png = out.join("final.png");
-    let picture = input(medium_picture(&sim, stage.ballast(), args.picture_width))?;
+    let picture = input(still_png(
+        &sim,
+        "fill",
+        &[],
+        &colouring(&args.colours)?,
+        args.picture_width,
+        !args.colours.no_areas,
+    ))?;
     input(
         mbs_io::write_atomic(&png, &picture).map_err(|e| mbs_io::IoError::file("writing", &png, e)),
     )?;
@@ -119,33 +127,13 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         wall_seconds: start.elapsed().as_secs_f64(),
         resumed: run.resumed,
         motion_hash: format!("{:016x}", sim.motion_hash()),
-        files: [run.checkpoint, run.series]
+        files: [run.checkpoint, run.series.clone()]
             .into_iter()
             .chain(run.recording)
             .chain([png, out.join("summary.json"), out.join("summary.txt")])
+            .chain(plots(args.plots, &run.series, out)?)
             .collect(),
     };
     write_summary(out, &summary)?;
     Ok(summary)
-}
-
-// the recording the command line asks for
-fn recording(args: &FillArgs, out: &std::path::Path) -> Result<Option<Recording>, Failure> {
-    let keys = RecordKeys {
-        every: args.record_every,
-        interval: args.record_interval,
-        contacts: args.record_contacts,
-    };
-    if keys.every.is_none() && keys.interval.is_none() {
-        if keys.contacts {
-            return Err(Failure::Input(anyhow::anyhow!(
-                "--record-contacts: give --record-interval S or --record-every N too"
-            )));
-        }
-        return Ok(None);
-    }
-    keys.check()
-        .map_err(|m| Failure::Input(anyhow::anyhow!("--record-interval/--record-every: {m}")))?;
-    let source: std::sync::Arc<dyn FrameSource> = std::sync::Arc::new(MediumFrames);
-    Ok(recording_in(out, Some(keys), Some(&source)))
 }

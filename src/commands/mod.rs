@@ -22,11 +22,15 @@ pub use play::{PlaySummary, play};
 pub use run::{RunSummary, run};
 pub use stages::{StagesSummary, stages};
 
-use crate::cli::IntegratorArgs;
+use crate::cli::{ColourArgs, IntegratorArgs, RecordArgs};
 use anyhow::{Context, Result, anyhow};
+use mbs_ballast::record::MediumFrames;
 use mbs_core::{JacobianPolicy, Method, SimOptions};
+use mbs_io::record::colour::{Channel, Colouring};
 use mbs_models::{LoadOptions, LoadedModel, SectionRegistry};
-use std::path::Path;
+use mbs_stages::recording::{FrameSource, RecordKeys, Recording, recording_in};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// How a command failed, for the exit code.
 #[derive(Debug, thiserror::Error)]
@@ -130,4 +134,50 @@ pub(crate) fn write_summary<T: serde::Serialize + std::fmt::Display>(
         mbs_io::write_atomic(&txt, summary.to_string().as_bytes())
             .map_err(|e| mbs_io::IoError::file("writing", &txt, e)),
     )
+}
+
+/// The recording the command line asks for (`--record-interval`, `--record-every`,
+/// `--record-contacts`), into `out/record.xva`; `None` without one.
+pub fn recording(args: &RecordArgs, out: &Path) -> Result<Option<Recording>, Failure> {
+    let keys = RecordKeys {
+        every: args.record_every,
+        interval: args.record_interval,
+        contacts: args.record_contacts,
+    };
+    if keys.every.is_none() && keys.interval.is_none() {
+        if keys.contacts {
+            return Err(Failure::Input(anyhow!(
+                "--record-contacts: give --record-interval S or --record-every N too"
+            )));
+        }
+        return Ok(None);
+    }
+    keys.check()
+        .map_err(|m| Failure::Input(anyhow!("--record-interval/--record-every: {m}")))?;
+    let source: Arc<dyn FrameSource> = Arc::new(MediumFrames);
+    Ok(recording_in(out, Some(keys), Some(&source)))
+}
+
+/// With `on` (`--plots`), the plots of the series at `series` in `out/plots/`; the files
+/// written.
+pub fn plots(on: bool, series: &Path, out: &Path) -> Result<Vec<PathBuf>, Failure> {
+    match on {
+        true => input(mbs_io::plot_series_set(series, &out.join("plots"))),
+        false => Ok(Vec::new()),
+    }
+}
+
+/// The colouring the command line asks for: a preset (`--colour`, by force when none), or the
+/// manual's three channels (`--red`, `--green`, `--blue`).
+pub fn colouring(args: &ColourArgs) -> Result<Colouring, Failure> {
+    let bad = |flag: &str, m: String| Failure::Input(anyhow!("{flag}: {m}"));
+    if let (Some(r), Some(g), Some(b)) = (&args.red, &args.green, &args.blue) {
+        let ch = |flag: &str, s: &str| s.parse::<Channel>().map_err(|m| bad(flag, m));
+        return Ok(Colouring::Channels([
+            ch("--red", r)?,
+            ch("--green", g)?,
+            ch("--blue", b)?,
+        ]));
+    }
+    Colouring::preset(args.colour.as_deref().unwrap_or("force")).map_err(|m| bad("--colour", m))
 }

@@ -1,9 +1,8 @@
 //! `ballast play`: a recording's frames to PNG, an animated GIF and an MP4 (`mbs_io::record`).
 
-use super::{Failure, input, write_summary};
+use super::{Failure, colouring, input, write_summary};
 use crate::cli::PlayArgs;
 use anyhow::anyhow;
-use mbs_io::record::colour::{Channel, Colouring};
 use mbs_io::record::{PlayOptions, PlayReport, play as play_recording};
 use std::path::PathBuf;
 
@@ -61,7 +60,8 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, Failure> {
         to: args.to,
         width: args.width,
         fps: args.fps,
-        colouring: colouring(args)?,
+        colouring: colouring(&args.colours)?,
+        areas: !args.colours.no_areas,
     };
     let report = input(play_recording(&args.record, &args.out, &options))?;
     if let Some(note) = &report.mp4_note {
@@ -73,18 +73,4 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, Failure> {
     };
     write_summary(&args.out, &summary)?;
     Ok(summary)
-}
-
-// the colouring the command line asks for: a preset, or three channels
-fn colouring(args: &PlayArgs) -> Result<Colouring, Failure> {
-    let bad = |flag: &str, m: String| Failure::Input(anyhow!("{flag}: {m}"));
-    if let (Some(r), Some(g), Some(b)) = (&args.red, &args.green, &args.blue) {
-        let ch = |flag: &str, s: &str| s.parse::<Channel>().map_err(|m| bad(flag, m));
-        return Ok(Colouring::Channels([
-            ch("--red", r)?,
-            ch("--green", g)?,
-            ch("--blue", b)?,
-        ]));
-    }
-    Colouring::preset(args.colour.as_deref().unwrap_or("force")).map_err(|m| bad("--colour", m))
 }

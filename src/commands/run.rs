@@ -1,7 +1,10 @@
 //! `ballast run`: plain integration to the end time, with a time series of the recorded dofs
 //! and energies, a summary and the final state.
 
-use super::{Failure, end_time, fresh_simulation, input, load, stage_failure, write_summary};
+use super::{
+    Failure, end_time, fresh_simulation, input, load, plots, recording, stage_failure,
+    write_summary,
+};
 use crate::cli::RunArgs;
 use crate::progress::Progress;
 use mbs_core::RunStats;
@@ -67,7 +70,8 @@ impl std::fmt::Display for RunSummary {
 }
 
 /// `ballast run`: writes `series.csv`, `summary.json`, `summary.txt` and the final state
-/// `state.mbs` (a checkpoint) into the output directory.
+/// `state.mbs` (a checkpoint) into the output directory; with `--record-*` a recording
+/// `record.xva`, with `--plots` the series' plots in `plots/`.
 pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
     let loaded = input(load(&args.model, &args.integrator))?;
     let mut sim = fresh_simulation(&loaded)?;
@@ -80,7 +84,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
         series_every: loaded.output.every,
         checkpoint_every: None,
         model: Some(mbs_stages::model_stamp(&loaded)),
-        record: None,
+        record: recording(&args.record, &args.out)?,
     };
     let mut stage = PlainRun {
         dofs: loaded.output.dofs.clone(),
@@ -104,12 +108,12 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
         wall_seconds: start.elapsed().as_secs_f64(),
         kinetic_energy: sim.kinetic_energy(),
         potential_energy: sim.potential_energy(),
-        files: vec![
-            run.series,
-            run.checkpoint,
-            args.out.join("summary.json"),
-            args.out.join("summary.txt"),
-        ],
+        files: [run.series.clone(), run.checkpoint]
+            .into_iter()
+            .chain(run.recording)
+            .chain([args.out.join("summary.json"), args.out.join("summary.txt")])
+            .chain(plots(args.plots, &run.series, &args.out)?)
+            .collect(),
     };
     write_summary(&args.out, &summary)?;
     Ok(summary)

@@ -1,10 +1,11 @@
 //! `ballast stages`: the chain of a model's `[[stages]]`, each stage in `DIR/NN-name/`.
 
-use super::{Failure, input, load, stage_failure, write_summary};
+use super::{Failure, colouring, input, load, stage_failure, write_summary};
 use crate::cli::StagesArgs;
 use crate::progress::Progress;
 use mbs_ballast::Ballast;
-use mbs_ballast::picture::medium_picture;
+use mbs_ballast::record::still_png;
+use mbs_io::record::AreaRecord;
 use mbs_stages::chain::{ChainConfig, ChainHooks, ChainProgress, ChainReport};
 use mbs_stages::{compile_chain, run_chain};
 use std::path::{Path, PathBuf};
@@ -54,16 +55,21 @@ pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> 
         checkpoint_every: args.checkpoint_every,
     };
     let width = args.picture_width;
-    let picture = move |sim: &mbs_core::Simulation| -> Result<Option<Vec<u8>>, String> {
+    let colours = colouring(&args.colours)?;
+    let mark_areas = !args.colours.no_areas;
+    let picture = move |sim: &mbs_core::Simulation,
+                        stage: &str,
+                        areas: &[AreaRecord]|
+          -> Result<Option<Vec<u8>>, String> {
         match sim.find::<Ballast>() {
-            Some(h) => medium_picture(sim, h, width)
+            Some(_) => still_png(sim, stage, areas, &colours, width, mark_areas)
                 .map(Some)
                 .map_err(|e| e.to_string()),
             None => Ok(None),
         }
     };
     let plots = |series: &Path, dir: &Path| -> Result<Vec<PathBuf>, String> {
-        mbs_io::plot_series(series, dir, "plot-").map_err(|e| e.to_string())
+        mbs_io::plot_series_set(series, dir).map_err(|e| e.to_string())
     };
     let mut bar: Option<(String, Progress)> = None;
     let mut progress = |p: &ChainProgress<'_>| {

@@ -10,7 +10,7 @@
 
 use mbs_core::Simulation;
 use mbs_io::IoError;
-use mbs_io::record::{Frame, RecordHeader, RecordWriter, ShapeRecord};
+use mbs_io::record::{AreaRecord, Frame, RecordHeader, RecordWriter, ShapeRecord};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -19,11 +19,15 @@ use std::sync::Arc;
 pub trait FrameSource: Send + Sync {
     /// The recording's header for `sim`.
     fn header(&self, sim: &Simulation) -> RecordHeader;
-    /// The frame of the current state; the contact network when `contacts`.
+    /// The frame of the current state; the contact network when `contacts`; the areas it
+    /// marks (the medium's occupied area), to which the stage's own are added.
     fn frame(&self, sim: &Simulation, stage: &str, contacts: bool) -> Frame;
     /// The outline of the frame's particle `i`.
     fn shape(&self, sim: &Simulation, i: usize) -> ShapeRecord;
 }
+
+/// The areas a stage marks on its frames besides the source's (its porosity windows).
+pub(crate) type Areas<'a> = &'a dyn Fn(&Simulation) -> Vec<AreaRecord>;
 
 /// When frames are due.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -92,6 +96,7 @@ impl Camera {
         sim: &Simulation,
         stage: &str,
         resumed: bool,
+        areas: Areas<'_>,
     ) -> Result<Camera, IoError> {
         let header = rec.source.header(sim);
         let writer = match resumed {
@@ -106,13 +111,13 @@ impl Camera {
             last_frame: f64::NEG_INFINITY,
         };
         if !resumed {
-            cam.shoot(sim)?;
+            cam.shoot(sim, areas)?;
         }
         Ok(cam)
     }
 
     // after an accepted step: a frame when one is due
-    pub(crate) fn after_step(&mut self, sim: &Simulation) -> Result<(), IoError> {
+    pub(crate) fn after_step(&mut self, sim: &Simulation, areas: Areas<'_>) -> Result<(), IoError> {
         let t = sim.time();
         let due = match (self.rec.keys.every, self.rec.keys.interval) {
             (Some(n), _) => sim.state().stats.steps.is_multiple_of(n),
@@ -120,24 +125,25 @@ impl Camera {
             (None, None) => false,
         };
         self.last_step = t;
-        if due { self.shoot(sim) } else { Ok(()) }
+        if due { self.shoot(sim, areas) } else { Ok(()) }
     }
 
     // at the stage's end: its last state, unless it was the last frame; the file synced
-    pub(crate) fn finish(mut self, sim: &Simulation) -> Result<PathBuf, IoError> {
+    pub(crate) fn finish(mut self, sim: &Simulation, areas: Areas<'_>) -> Result<PathBuf, IoError> {
         if self.last_frame < sim.time() {
-            self.shoot(sim)?;
+            self.shoot(sim, areas)?;
         }
         let path = self.rec.path.clone();
         self.writer.finish()?;
         Ok(path)
     }
 
-    fn shoot(&mut self, sim: &Simulation) -> Result<(), IoError> {
-        let frame = self
+    fn shoot(&mut self, sim: &Simulation, areas: Areas<'_>) -> Result<(), IoError> {
+        let mut frame = self
             .rec
             .source
             .frame(sim, &self.stage, self.rec.keys.contacts);
+        frame.areas.extend(areas(sim));
         let source = &self.rec.source;
         self.writer.write(&frame, |i| source.shape(sim, i))?;
         self.last_frame = sim.time();

@@ -131,7 +131,9 @@ pub fn run_stage(
         series.push(row(sim, stage));
     }
     let camera = match &cfg.record {
-        Some(r) => Some(Camera::start(r, sim, &cfg.name, resumed.is_some())?),
+        Some(r) => Some(Camera::start(r, sim, &cfg.name, resumed.is_some(), &|s| {
+            stage.areas(s)
+        })?),
         None => None,
     };
     let mut rec = Recorder {
@@ -165,7 +167,7 @@ pub fn run_stage(
         rec.series.push(row(sim, rec.stage));
     }
     let recording = match rec.camera.take() {
-        Some(c) => Some(c.finish(sim)?),
+        Some(c) => Some(c.finish(sim, &|s| rec.stage.areas(s))?),
         None => None,
     };
     rec.series
@@ -325,8 +327,9 @@ impl StepObserver for Recorder<'_> {
             self.series.push(row(sim, self.stage));
         }
         // the frame before the checkpoint: a resumed recording holds every frame up to it
+        let stage = &*self.stage;
         if let Some(c) = &mut self.camera
-            && let Err(e) = c.after_step(sim)
+            && let Err(e) = c.after_step(sim, &|s| stage.areas(s))
         {
             return ControlFlow::Break(Stop::failed(e));
         }

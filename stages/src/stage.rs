@@ -72,4 +72,10 @@ pub trait Stage {
     fn write_files(&self, _sim: &Simulation, _dir: &Path) -> Result<Vec<PathBuf>, StageError> {
         Ok(Vec::new())
     }
+
+    /// The areas the stage marks on its recording's frames and pictures, where they are now
+    /// (world outlines, m): its porosity windows. None by default.
+    fn areas(&self, _sim: &Simulation) -> Vec<mbs_io::record::AreaRecord> {
+        Vec::new()
+    }
 }

@@ -86,7 +86,7 @@ fn run(loaded: &LoadedModel, dir: &Path) -> ChainReport {
     };
     let mut hooks = ChainHooks {
         frames: None,
-        picture: &|_| Ok(None),
+        picture: &|_, _, _| Ok(None),
         progress: &mut |_| {},
         plots: &|_, _| Ok(Vec::new()),
     };

@@ -49,6 +49,26 @@ pub struct ContactRecord {
     pub normal_force: f64,
 }
 
+/// What an area of a frame marks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AreaKind {
+    /// The area the medium occupies, `S` of the global porosity (the manual's red filling).
+    Occupied,
+    /// A working area of local porosity (the manual's green one).
+    Window,
+}
+
+/// An area a frame marks: a world polygon (m, counter-clockwise) and its name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AreaRecord {
+    /// What it marks.
+    pub kind: AreaKind,
+    /// Its name (a porosity window's; "occupied" for the occupied area).
+    pub name: String,
+    /// Its outline in world coordinates `(u, w)` (m).
+    pub outline: Vec<[f64; 2]>,
+}
+
 /// One frame: the state of every particle and main-system body at a time. Arrays have one
 /// entry per particle, in the order of `id`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -75,6 +95,9 @@ pub struct Frame {
     pub force_factor: Vec<f64>,
     /// Pose of each main-system body's frame `(u, w, phi)`, in the header's order.
     pub bodies: Vec<[f64; 3]>,
+    /// The areas the frame marks (the occupied area, porosity windows), when the run has
+    /// them; a frame without areas has the bytes of format version 1.
+    pub areas: Vec<AreaRecord>,
     /// The contact network, when recorded.
     pub contacts: Vec<ContactRecord>,
 }
@@ -145,6 +168,14 @@ impl<'a> Bytes<'a> {
             .collect()
     }
 
+    fn is_done(&self) -> bool {
+        self.at == self.buf.len()
+    }
+
+    fn remaining(&self) -> usize {
+        self.buf.len() - self.at
+    }
+
     pub(crate) fn done(&self) -> Result<(), String> {
         if self.at == self.buf.len() {
             Ok(())
@@ -197,6 +228,9 @@ impl Frame {
         self.contacts
             .iter()
             .for_each(|c| b.extend_from_slice(&c.normal_force.to_le_bytes()));
+        if !self.areas.is_empty() {
+            encode_areas(&self.areas, &mut b);
+        }
         b
     }
 
@@ -240,10 +274,60 @@ impl Frame {
                     })
                     .collect()
             },
+            areas: Vec::new(),
         };
+        let mut f = f;
+        if !r.is_done() {
+            f.areas = decode_areas(&mut r)?;
+        }
         r.done()?;
         Ok(f)
     }
+}
+
+// the areas' tail of a frame: u16 count, then each: u8 kind (0 occupied, 1 window),
+// u16 s, s bytes name, u32 m, f64[2 m] outline
+fn encode_areas(areas: &[AreaRecord], b: &mut Vec<u8>) {
+    let na = areas.len().min(u16::MAX as usize);
+    b.extend_from_slice(&(na as u16).to_le_bytes());
+    for a in &areas[..na] {
+        b.push(match a.kind {
+            AreaKind::Occupied => 0,
+            AreaKind::Window => 1,
+        });
+        let name = a.name.as_bytes();
+        let len = name.len().min(u16::MAX as usize);
+        b.extend_from_slice(&(len as u16).to_le_bytes());
+        b.extend_from_slice(&name[..len]);
+        b.extend_from_slice(&(a.outline.len() as u32).to_le_bytes());
+        for x in a.outline.iter().flatten() {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+}
+
+fn decode_areas(r: &mut Bytes<'_>) -> Result<Vec<AreaRecord>, String> {
+    let na = r.u16()? as usize;
+    let mut areas = Vec::with_capacity(na);
+    for _ in 0..na {
+        let kind = match r.u8()? {
+            0 => AreaKind::Occupied,
+            1 => AreaKind::Window,
+            k => return Err(format!("an area of kind {k}")),
+        };
+        let s = r.u16()? as usize;
+        let name = String::from_utf8_lossy(r.take(s)?).into_owned();
+        let m = r.u32()? as usize;
+        if m.saturating_mul(16) > r.remaining() {
+            return Err(format!("an area of {m} points in a shorter chunk"));
+        }
+        areas.push(AreaRecord {
+            kind,
+            name,
+            outline: r.f64s(m)?,
+        });
+    }
+    Ok(areas)
 }
 
 /// The raw body of a shapes chunk.

@@ -2,7 +2,7 @@
 //! by frame, in a chunked, compressed, append-only file that a run killed at any moment leaves
 //! readable up to its last complete frame.
 //!
-//! # The format (version 1; `docs/recording.md` has a Python reader)
+//! # The format (version 2; `docs/recording.md` has a Python reader)
 //!
 //! All numbers are little-endian.
 //!
@@ -16,8 +16,15 @@
 //!            u64[n] id, u16[n] fraction, u16[n] vertex count,
 //!            f64[3 n] pose (u, w, phi), f64[3 n] velocity, f64[3 n] acceleration,
 //!            f64[n] force factor, f64[3 nb] body pose (u, w, phi),
-//!            u32[nc] a, u32[nc] b, f64[nc] normal force
+//!            u32[nc] a, u32[nc] b, f64[nc] normal force,
+//!            [areas]
+//! areas   := u16 k, then k times: u8 kind (0 occupied, 1 window), u16 s, s bytes name,
+//!            u32 m, f64[2 m] outline (world, counter-clockwise)
 //! ```
+//!
+//! Version 2 added the optional `areas` at the end of a frame: the area the medium occupies
+//! and the porosity windows, where they were at the frame's time. A frame without areas has
+//! the bytes of version 1, which is read as well.
 //!
 //! The header names the model, its plane and thickness and the main-system bodies in the order
 //! of their poses. A `SHAP` chunk describes the particles a frame is the first to hold, before
@@ -40,16 +47,18 @@ mod reader;
 mod render;
 mod writer;
 
-pub use frame::{ContactRecord, Frame, RecordHeader, ShapeRecord};
-pub use play::{PlayOptions, PlayReport, play};
+pub use frame::{AreaKind, AreaRecord, ContactRecord, Frame, RecordHeader, ShapeRecord};
+pub use play::{PlayOptions, PlayReport, areas_caption, play, still};
 pub use reader::RecordReader;
 pub use render::{Window, render};
 pub use writer::RecordWriter;
 
 /// Magic bytes at the start of a recording.
 pub const RECORD_MAGIC: &[u8; 8] = b"MBSXVA\r\n";
-/// Version of the format.
-pub const RECORD_VERSION: u32 = 1;
+/// Version of the format the writer writes.
+pub const RECORD_VERSION: u32 = 2;
+/// The oldest version the reader reads.
+pub const RECORD_VERSION_OLDEST: u32 = 1;
 /// Tag of a frame chunk.
 pub const FRAME_TAG: &[u8; 4] = b"FRAM";
 /// Tag of a shapes chunk.

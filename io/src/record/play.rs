@@ -7,12 +7,12 @@
 //! the window holds the bodies and the particles of the first and the last frame played.
 
 use super::colour::{Colouring, Scales, colour_of, describe, legend_of};
-use super::frame::Frame;
+use super::frame::{AreaKind, Frame, RecordHeader, ShapeRecord};
 use super::reader::RecordReader;
 use super::render::{Window, render};
 use crate::atomic::{write_atomic, write_atomic_with};
 use crate::error::IoError;
-use crate::picture::ramp;
+use crate::picture::{Canvas, ramp};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -31,6 +31,8 @@ pub struct PlayOptions {
     pub fps: f64,
     /// How the particles are coloured.
     pub colouring: Colouring,
+    /// Whether the frames' occupied area (red) and porosity windows (green) are marked.
+    pub areas: bool,
 }
 
 /// What playback wrote.
@@ -118,7 +120,6 @@ fn write_frames(
     let gif = out.join("animation.gif");
     let mut pngs = Vec::new();
     let delay = (100.0 / o.fps.max(1.0)).round().max(2.0) as u16;
-    let model = r.header().model.clone();
     let (cw, ch) = crate::picture::Canvas::new(window.lo, window.hi, o.width)
         .map(|c| c.size())
         .unwrap_or((o.width, o.width));
@@ -129,7 +130,13 @@ fn write_frames(
             .map_err(std::io::Error::other)?;
         for (n, &k) in picked.iter().enumerate() {
             let f = r.frame(k).map_err(std::io::Error::other)?;
-            let canvas = picture(r, &f, window, o, scales, &model)
+            let look = Look {
+                colouring: &o.colouring,
+                width: o.width,
+                areas: o.areas,
+                scales,
+            };
+            let canvas = picture(r.header(), &|id| r.shape(id).cloned(), &f, window, &look)
                 .ok_or_else(|| std::io::Error::other("a frame with nothing to draw"))?;
             let png = frames_dir.join(format!("frame-{n:05}.png"));
             write_atomic(&png, &canvas.png().map_err(std::io::Error::other)?)?;
@@ -145,27 +152,59 @@ fn write_frames(
     Ok((pngs, gif))
 }
 
+/// The picture of one frame on its own (a stage's `final.png`): its window and its colour
+/// scales are the frame's, coloured as `colouring` says, its areas marked with `areas`,
+/// `width` pixels wide. `None` when the frame holds nothing to draw.
+pub fn still(
+    header: &RecordHeader,
+    shape: &dyn Fn(u64) -> Option<ShapeRecord>,
+    frame: &Frame,
+    colouring: &Colouring,
+    width: u32,
+    areas: bool,
+) -> Option<Canvas> {
+    let window = Window::of(header, &[frame], shape)?;
+    let mut scales = Scales::default();
+    scales.include(frame);
+    let look = Look {
+        colouring,
+        width,
+        areas,
+        scales: &scales,
+    };
+    picture(header, shape, frame, window, &look)
+}
+
+// how the frames of an animation, or a still, are drawn
+struct Look<'a> {
+    colouring: &'a Colouring,
+    width: u32,
+    areas: bool,
+    scales: &'a Scales,
+}
+
 // one frame's picture: coloured as asked, with its time, stage and model
 fn picture(
-    r: &RecordReader,
+    header: &RecordHeader,
+    shape: &dyn Fn(u64) -> Option<ShapeRecord>,
     f: &Frame,
     window: Window,
-    o: &PlayOptions,
-    scales: &Scales,
-    model: &str,
-) -> Option<crate::picture::Canvas> {
-    let shape = |id: u64| r.shape(id).cloned();
-    let legend = legend_of(&o.colouring, scales);
+    look: &Look<'_>,
+) -> Option<Canvas> {
+    let legend = legend_of(look.colouring, look.scales);
     let mut caption = format!(
         "t = {:.3} s   {}\n{}",
         f.t,
         if f.stage.is_empty() { "-" } else { &f.stage },
-        model
+        header.model
     );
     if legend.is_none() {
-        caption.push_str(&format!("\ncolours: {}", describe(&o.colouring)));
+        caption.push_str(&format!("\ncolours: {}", describe(look.colouring)));
     }
-    let colour = |i: usize| colour_of(&o.colouring, f, i, scales);
+    if look.areas && !f.areas.is_empty() {
+        caption.push_str(&areas_caption(f));
+    }
+    let colour = |i: usize| colour_of(look.colouring, f, i, look.scales);
     let legend = legend.as_ref().map(|(t, lo, hi)| {
         (
             &ramp as &dyn Fn(f64) -> crate::picture::Rgb,
@@ -175,15 +214,26 @@ fn picture(
         )
     });
     render(
-        r.header(),
-        &shape,
-        f,
-        window,
-        o.width,
-        &colour,
-        &caption,
-        legend,
+        header, shape, f, window, look.width, &colour, &caption, legend, look.areas,
     )
+}
+
+/// The caption line that says what the marked areas are.
+pub fn areas_caption(f: &Frame) -> String {
+    let mut line = String::from("\n");
+    if f.areas.iter().any(|a| a.kind == AreaKind::Occupied) {
+        line.push_str("red: area occupied by the medium   ");
+    }
+    let windows: Vec<&str> = f
+        .areas
+        .iter()
+        .filter(|a| a.kind == AreaKind::Window)
+        .map(|a| a.name.as_str())
+        .collect();
+    if !windows.is_empty() {
+        line.push_str(&format!("green: porosity windows {}", windows.join(", ")));
+    }
+    line.trim_end().to_string()
 }
 
 // the MP4 of the frames by ffmpeg, or why there is none

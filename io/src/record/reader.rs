@@ -2,7 +2,9 @@
 //! frame by its number.
 
 use super::frame::{Frame, RecordHeader, ShapeRecord, decode_shapes};
-use super::{CHUNK_HEADER, FRAME_TAG, RECORD_MAGIC, RECORD_VERSION, SHAPES_TAG};
+use super::{
+    CHUNK_HEADER, FRAME_TAG, RECORD_MAGIC, RECORD_VERSION, RECORD_VERSION_OLDEST, SHAPES_TAG,
+};
 use crate::error::IoError;
 use flate2::read::ZlibDecoder;
 use std::collections::HashMap;
@@ -26,6 +28,8 @@ pub(crate) struct Chunk {
 
 /// What a scan found.
 pub(crate) struct Scan {
+    /// The format's version.
+    pub version: u32,
     pub header: RecordHeader,
     pub chunks: Vec<Chunk>,
     /// Why the scan stopped before the end of the file, if it did.
@@ -48,9 +52,9 @@ pub(crate) fn scan(path: &Path) -> Result<Scan, IoError> {
         return Err(bad("not a recording (bad magic bytes)".into()));
     }
     let version = u32::from_le_bytes(head[8..12].try_into().unwrap_or_default());
-    if version != RECORD_VERSION {
+    if !(RECORD_VERSION_OLDEST..=RECORD_VERSION).contains(&version) {
         return Err(bad(format!(
-            "recording format version {version}; this program reads version {RECORD_VERSION}"
+            "recording format version {version}; this program reads versions {RECORD_VERSION_OLDEST} to {RECORD_VERSION}"
         )));
     }
     let n = u32::from_le_bytes(head[12..16].try_into().unwrap_or_default()) as u64;
@@ -98,6 +102,7 @@ pub(crate) fn scan(path: &Path) -> Result<Scan, IoError> {
         f.seek(SeekFrom::Start(at)).map_err(io)?;
     }
     Ok(Scan {
+        version,
         header,
         chunks,
         torn,

@@ -2,7 +2,7 @@
 //! them, each particle's outline at its pose, filled by a colour the caller chooses, with a
 //! caption and a colour legend.
 
-use super::frame::{Frame, RecordHeader, ShapeRecord};
+use super::frame::{AreaKind, AreaRecord, Frame, RecordHeader, ShapeRecord};
 use crate::picture::{Canvas, Rgb};
 use mbs_core::{Pose2, Vec2};
 
@@ -16,7 +16,8 @@ pub struct Window {
 }
 
 impl Window {
-    /// The window that holds the bodies' outlines and the particles of `frames`, padded by 5 %.
+    /// The window that holds the bodies' outlines, the particles and the areas of `frames`,
+    /// padded by 5 %.
     pub fn of(
         header: &RecordHeader,
         frames: &[&Frame],
@@ -38,6 +39,9 @@ impl Window {
             for (i, p) in f.pose.iter().enumerate() {
                 let r = shape(f.id[i]).map_or(0.0, |s| radius(&s));
                 grow(Vec2::new(p[0], p[1]), r);
+            }
+            for p in f.areas.iter().flat_map(|a| &a.outline) {
+                grow(Vec2::new(p[0], p[1]), 0.0);
             }
         }
         let span = hi - lo;
@@ -63,8 +67,10 @@ pub type Legend<'a> = (&'a dyn Fn(f64) -> Rgb, &'a str, &'a str, &'a str);
 
 /// The picture of `frame` in `window`, `width` pixels wide, particle `i` filled with
 /// `colour(i)`, the `caption` at the top left (its first line large, the others smaller) and,
-/// with `legend`, a titled colour bar
-/// labelled with its two ends under it, at the right.
+/// with `legend`, a titled colour bar labelled with its two ends under it, at the right. With
+/// `areas`, the frame's occupied area is filled in red under the grains and its porosity
+/// windows in green, as the manual's animation window marks them, the windows' bounds drawn
+/// over the grains.
 pub fn render(
     header: &RecordHeader,
     shape: &dyn Fn(u64) -> Option<ShapeRecord>,
@@ -74,8 +80,23 @@ pub fn render(
     colour: &dyn Fn(usize) -> Rgb,
     caption: &str,
     legend: Option<Legend<'_>>,
+    areas: bool,
 ) -> Option<Canvas> {
     let mut c = Canvas::new(window.lo, window.hi, width)?;
+    // the occupied area and the windows under the grains, so that their pores show them
+    let world =
+        |a: &AreaRecord| -> Vec<Vec2> { a.outline.iter().map(|p| Vec2::new(p[0], p[1])).collect() };
+    if areas {
+        for kind in [AreaKind::Occupied, AreaKind::Window] {
+            for a in frame.areas.iter().filter(|a| a.kind == kind) {
+                // a window shows green alone, not over the occupied area's red
+                if kind == AreaKind::Window {
+                    c.area(&world(a), [255, 255, 255], 255, 0.0);
+                }
+                c.area(&world(a), area_colour(kind), 150, 0.0);
+            }
+        }
+    }
     for (outline, pose) in header.outlines.iter().zip(&frame.bodies) {
         if outline.len() < 3 {
             continue;
@@ -101,6 +122,12 @@ pub fn render(
             None => {}
         }
     }
+    // the windows' bounds over the grains
+    if areas {
+        for a in frame.areas.iter().filter(|a| a.kind == AreaKind::Window) {
+            c.area(&world(a), area_colour(a.kind), 0, 2.0);
+        }
+    }
     let size = (width as f32 / 45.0).clamp(11.0, 28.0);
     for (k, line) in caption.lines().enumerate() {
         let size = if k == 0 { size } else { (size * 0.8).max(10.0) };
@@ -114,4 +141,12 @@ pub fn render(
         c.legend((x, y + small + 3.0, w, small * 0.6), ramp, low, high);
     }
     Some(c)
+}
+
+/// The colour an area is marked with: red for the occupied area, green for a window.
+pub fn area_colour(kind: AreaKind) -> Rgb {
+    match kind {
+        AreaKind::Occupied => [235, 80, 70],
+        AreaKind::Window => [60, 190, 75],
+    }
 }

@@ -47,16 +47,25 @@ impl RecordWriter {
     /// Continues the recording at `path` for a run resumed at model time `t` (s): keeps its
     /// complete frames up to `t` (and the shapes before them), drops a torn chunk and every
     /// frame after `t`, and appends from there. Without a file there, a new one. A recording
-    /// of another model (another header) is refused.
+    /// of another model (another header) or of another format version is refused.
     pub fn resume(path: &Path, header: &RecordHeader, t: f64) -> Result<Self, IoError> {
         if !path.exists() {
             return Self::create(path, header);
         }
         let Scan {
+            version,
             header: found,
             chunks,
             ..
         } = scan(path)?;
+        if version != RECORD_VERSION {
+            return Err(IoError::Record {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the recording is of format version {version}, this program writes {RECORD_VERSION}: not continued (start the stage afresh)"
+                ),
+            });
+        }
         if &found != header {
             return Err(IoError::Record {
                 path: path.to_path_buf(),

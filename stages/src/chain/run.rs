@@ -53,11 +53,13 @@ pub struct ChainProgress<'a> {
     pub t: f64,
 }
 
-/// Draws the state as PNG bytes (`None`: the model has nothing to draw).
-pub type PictureHook<'a> = &'a dyn Fn(&Simulation) -> Result<Option<Vec<u8>>, String>;
+/// Draws the state at a stage's end as PNG bytes (`None`: the model has nothing to draw),
+/// given the stage's name and the areas it marks (its porosity windows).
+pub type PictureHook<'a> =
+    &'a dyn Fn(&Simulation, &str, &[mbs_io::record::AreaRecord]) -> Result<Option<Vec<u8>>, String>;
 
-/// Writes PNG plots of a stage's series (its path) into its directory, named `plot-*.png`,
-/// and returns the files.
+/// Writes PNG plots of a stage's series (its path) into the folder given (the stage's
+/// `plots/`), and returns the files.
 pub type PlotsHook<'a> = &'a dyn Fn(&Path, &Path) -> Result<Vec<PathBuf>, String>;
 
 /// What a chain asks of its caller.
@@ -135,17 +137,20 @@ impl std::fmt::Display for StageSummary {
             writeln!(f, "wrote       {}", p.display())?;
         }
         if plots > 0 {
-            writeln!(f, "wrote       {plots} plots of the series (plot-*.png)")?;
+            writeln!(f, "wrote       {plots} plots of the series (plots/*.png)")?;
         }
         Ok(())
     }
 }
 
 fn is_plot(p: &Path) -> bool {
-    p.file_name()
-        .and_then(|n| n.to_str())
-        .is_some_and(|n| n.starts_with("plot-"))
+    p.parent()
+        .and_then(|d| d.file_name())
+        .is_some_and(|n| n == PLOTS_DIR)
 }
+
+/// The folder of a stage's directory that its plots go to.
+pub const PLOTS_DIR: &str = "plots";
 
 // a JSON value on one line
 fn compact(v: &serde_json::Value) -> String {
@@ -436,12 +441,13 @@ fn run_one(
     stage.finish(sim)?;
     let mut files = vec![run.checkpoint.clone(), run.series.clone()];
     files.extend(run.recording.clone());
-    if let Some(png) = (hooks.picture)(sim).map_err(StageError::Config)? {
+    let areas = stage.areas(sim);
+    if let Some(png) = (hooks.picture)(sim, &st.name, &areas).map_err(StageError::Config)? {
         let p = dir.join("final.png");
         mbs_io::write_atomic(&p, &png).map_err(|e| IoError::file("writing", &p, e))?;
         files.push(p);
     }
-    files.extend((hooks.plots)(&run.series, &dir).map_err(StageError::Config)?);
+    files.extend((hooks.plots)(&run.series, &dir.join(PLOTS_DIR)).map_err(StageError::Config)?);
     files.extend(stage.write_files(sim, &dir)?);
     files.push(dir.join(SUMMARY_FILE));
     files.push(dir.join("summary.txt"));

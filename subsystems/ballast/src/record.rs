@@ -7,9 +7,11 @@
 //! method's own), or zero before the first step.
 
 use crate::ballast::{Ballast, BodyRef};
+use crate::metrics::{self, Window};
 use crate::shape::ShapeKind;
 use mbs_core::Simulation;
-use mbs_io::record::{ContactRecord, Frame, RecordHeader, ShapeRecord};
+use mbs_core::Vec2;
+use mbs_io::record::{AreaKind, AreaRecord, ContactRecord, Frame, RecordHeader, ShapeRecord};
 use mbs_stages::recording::FrameSource;
 
 /// The frames of the simulation's medium.
@@ -77,6 +79,7 @@ impl FrameSource for MediumFrames {
             .map(|i| acc.map_or([0.0; 3], |a| triple(a, i)))
             .collect();
         f.force_factor = b.force_factor();
+        f.areas.extend(occupied_area(sim, h));
         if contacts {
             let id = |r: BodyRef| match r {
                 BodyRef::Particle(i) => i,
@@ -110,4 +113,78 @@ impl FrameSource for MediumFrames {
             },
         }
     }
+}
+
+/// The area the medium `h` occupies now, `S` of its global porosity: the columns of its top
+/// surface between the box's bottom and the envelope, as one staircase outline (world, m,
+/// counter-clockwise). `None` for a medium without a surface (no particles, one column).
+pub fn occupied_area(sim: &Simulation, h: mbs_core::Handle<Ballast>) -> Option<AreaRecord> {
+    let frame = metrics::box_frame(sim, h);
+    let surface = metrics::structure_in_box(sim, h).surface;
+    let (first, second, last) = (surface.first()?, surface.get(1)?, surface.last()?);
+    let half = 0.5 * (second.0 - first.0);
+    let bottom = frame.bottom;
+    // along the bottom from the last column's right edge back would be clockwise: start at
+    // the bottom left, go right along the bottom, then back over the tops
+    let mut outline = vec![[first.0 - half, bottom], [last.0 + half, bottom]];
+    for &(u, top) in surface.iter().rev() {
+        outline.push([u + half, bottom + top]);
+        outline.push([u - half, bottom + top]);
+    }
+    Some(AreaRecord {
+        kind: AreaKind::Occupied,
+        name: "occupied".into(),
+        outline,
+    })
+}
+
+/// The porosity windows of a stage where the box puts them now (world rectangles, m).
+pub fn window_areas(
+    sim: &Simulation,
+    h: mbs_core::Handle<Ballast>,
+    windows: &[Window],
+) -> Vec<AreaRecord> {
+    let frame = metrics::box_frame(sim, h);
+    windows
+        .iter()
+        .map(|w| {
+            let (lo, hi): (Vec2, Vec2) = w.world(&frame);
+            AreaRecord {
+                kind: AreaKind::Window,
+                name: w.name.clone(),
+                outline: vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]],
+            }
+        })
+        .collect()
+}
+
+/// The picture of the state as a recording's frame would show it (a stage's `final.png`):
+/// the particles coloured as `colouring` says on the state's own scales, the main-system
+/// bodies, the occupied area and the stage's `areas` (its porosity windows) marked when
+/// `mark_areas`, `stage` in the caption; PNG bytes `width` pixels wide. An error when there
+/// is nothing to draw.
+pub fn still_png(
+    sim: &Simulation,
+    stage: &str,
+    areas: &[AreaRecord],
+    colouring: &mbs_io::record::colour::Colouring,
+    width: u32,
+    mark_areas: bool,
+) -> Result<Vec<u8>, mbs_io::IoError> {
+    let source = MediumFrames;
+    let header = source.header(sim);
+    let mut frame = source.frame(sim, stage, false);
+    frame.areas.extend_from_slice(areas);
+    let index: std::collections::HashMap<u64, usize> = frame
+        .id
+        .iter()
+        .enumerate()
+        .map(|(i, &id)| (id, i))
+        .collect();
+    let shape = |id: u64| index.get(&id).map(|&i| source.shape(sim, i));
+    let canvas = mbs_io::record::still(&header, &shape, &frame, colouring, width, mark_areas)
+        .ok_or_else(|| mbs_io::IoError::Picture {
+            message: format!("the state of stage {stage:?} holds nothing to draw"),
+        })?;
+    canvas.png()
 }

@@ -55,7 +55,7 @@ duration = 0.2
     let plan = mbs_stages::compile_chain(&loaded, &mbs_ballast::stages::kinds()).unwrap();
     let mut hooks = mbs_stages::chain::ChainHooks {
         frames: None,
-        picture: &|_| Ok(None),
+        picture: &|_, _, _| Ok(None),
         progress: &mut |_| {},
         plots: &|_, _| Ok(Vec::new()),
     };
@@ -80,7 +80,7 @@ duration = 0.2
     let dir = out.join("02-modes");
     let csv = std::fs::read_to_string(dir.join("frequencies.csv")).unwrap();
     assert_eq!(csv.lines().count(), 11);
-    for file in ["mode-01.png", "mode-02.png", "modes.txt"] {
+    for file in ["mode-01.png", "mode-02.png", "modes.txt", "frequencies.png"] {
         assert!(dir.join(file).is_file(), "{file}");
     }
     assert!(!dir.join("mode-03.png").exists());

@@ -62,7 +62,7 @@ fn run() -> &'static Run {
         };
         let mut hooks = ChainHooks {
             frames: None,
-            picture: &|_| Ok(None),
+            picture: &|_, _, _| Ok(None),
             progress: &mut |_| {},
             plots: &|_, _| Ok(Vec::new()),
         };

@@ -1,11 +1,13 @@
-//! The files of a linear analysis: `frequencies.csv` (one row per mode), a picture per mode
-//! (`mode-01.png`, ...), and the summary's text.
+//! The files of a linear analysis: `frequencies.csv` (one row per mode), their plot
+//! `frequencies.png` with the planned vibration and the lowest contact frequency, a picture
+//! per mode (`mode-01.png`, ...), and the summary's text.
 
 use super::ModalReport;
 use super::picture::mode_picture;
 use crate::ballast::Ballast;
 use mbs_core::Simulation;
-use mbs_io::IoError;
+use mbs_io::plot::{PLOT_HEIGHT, PLOT_WIDTH};
+use mbs_io::{Curve, IoError, PlotSpec};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -50,6 +52,11 @@ pub fn write(
     mbs_io::write_atomic(&csv, frequencies_csv(r).as_bytes())
         .map_err(|e| IoError::file("writing", &csv, e))?;
     files.push(csv);
+    if !r.analysis.modes.is_empty() {
+        let png = dir.join("frequencies.png");
+        mbs_io::line_plot_png(&png, &frequency_plot(r), PLOT_WIDTH, PLOT_HEIGHT)?;
+        files.push(png);
+    }
     if let Some(h) = sim.find::<Ballast>().filter(|h| !sim.get(*h).is_empty()) {
         for (i, m) in r.analysis.modes.iter().take(pictures).enumerate() {
             let png = mode_picture(sim, h, &m.shape, width)?;
@@ -59,6 +66,43 @@ pub fn write(
         }
     }
     Ok(files)
+}
+
+/// The plot of the eigenfrequencies against their index, with a level line at each planned
+/// vibration frequency and at the lowest contact partial frequency (the manual's condition
+/// wants every eigenfrequency below the contacts' and the vibration away from them).
+pub fn frequency_plot(r: &ModalReport) -> PlotSpec {
+    let modes = &r.analysis.modes;
+    let n = modes.len() as f64;
+    let level = |label: String, f: f64| Curve {
+        label,
+        points: vec![(1.0, f), (n.max(2.0), f)],
+        marks: false,
+    };
+    let mut curves = vec![Curve {
+        label: "eigenfrequency".into(),
+        points: modes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| ((i + 1) as f64, m.frequency))
+            .collect(),
+        marks: true,
+    }];
+    for &f in &r.resonance.vibration_hz {
+        curves.push(level(format!("vibration {f:.4} Hz"), f));
+    }
+    if let Some(f) = r.resonance.lowest_contact_hz {
+        curves.push(level(format!("lowest contact {f:.4} Hz"), f));
+    }
+    PlotSpec {
+        title: format!(
+            "eigenfrequencies at t = {:.4} s ({} dofs)",
+            r.analysis.t, r.analysis.dofs
+        ),
+        x_label: "mode".into(),
+        y_label: "f (Hz)".into(),
+        curves,
+    }
 }
 
 /// The report in a few lines for a person.

@@ -414,6 +414,10 @@ impl Stage for MediumStage {
         serde_json::Value::Object(m)
     }
 
+    fn areas(&self, sim: &Simulation) -> Vec<mbs_io::record::AreaRecord> {
+        crate::record::window_areas(sim, self.ballast, &self.windows)
+    }
+
     fn write_files(
         &self,
         _sim: &Simulation,

@@ -92,6 +92,10 @@ impl Stage for ToolStage {
         self.medium.row(sim, out)
     }
 
+    fn areas(&self, sim: &Simulation) -> Vec<mbs_io::record::AreaRecord> {
+        self.medium.areas(sim)
+    }
+
     fn after_step(&mut self, sim: &Simulation, stats: &StepStats) -> Flow {
         self.medium.after_step(sim, stats)
     }

@@ -88,7 +88,7 @@ pub fn run_with(
     let plan = compile_chain(loaded, &mbs_ballast::stages::kinds()).unwrap();
     let mut hooks = ChainHooks {
         frames: Some(std::sync::Arc::new(mbs_ballast::record::MediumFrames)),
-        picture: &|_| Ok(None),
+        picture: &|_, _, _| Ok(None),
         progress,
         plots: &|_, _| Ok(Vec::new()),
     };
