@@ -59,6 +59,15 @@ pub enum IoError {
         /// What failed.
         message: String,
     },
+    /// An export could not be made from a recording or a state: no frame in the window asked
+    /// for, nothing asked for, or a frame that does not hold what its file says.
+    #[error("{}: {message}", path.display())]
+    Export {
+        /// The recording or checkpoint exported.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A picture could not be made.
     #[error("{message}")]
     Picture {

@@ -11,11 +11,14 @@
 //! * [`plot`]: PNG line plots of time series (a plot per column of a series, or columns
 //!   against another);
 //! * [`record`]: recordings of the particles' and bodies' motion frame by frame, chunked,
-//!   compressed and append-only.
+//!   compressed and append-only;
+//! * [`export`]: frames exported for other tools, VTK PolyData with `.pvd` collections for
+//!   ParaView and CSV tables.
 
 pub mod atomic;
 pub mod checkpoint;
 pub mod error;
+pub mod export;
 pub mod picture;
 pub mod plot;
 pub mod record;
