@@ -96,16 +96,51 @@ fn attribute(text: &str, name: &str) -> String {
     text[at..at + text[at..].find('"').unwrap()].to_string()
 }
 
-// the numbers of a data array, by name
+// the numbers of a data array, by name: its base64 block decoded, the length in front checked
 fn array(text: &str, name: &str) -> Vec<f64> {
     let start = text
         .find(&format!("Name=\"{name}\""))
         .unwrap_or_else(|| panic!("no array {name}"));
-    let body = &text[start + text[start..].find('>').unwrap() + 1..];
-    body[..body.find("</DataArray>").unwrap()]
-        .split_whitespace()
-        .map(|x| x.parse().unwrap())
+    let element = &text[text[..start].rfind('<').unwrap()..];
+    assert!(element.contains(r#"format="binary""#));
+    let kind = attribute(element, "type");
+    let body = &element[element.find('>').unwrap() + 1..element.find("</DataArray>").unwrap()];
+    let raw = base64(body.trim());
+    let (len, data) = raw.split_at(8);
+    assert_eq!(
+        u64::from_le_bytes(len.try_into().unwrap()),
+        data.len() as u64
+    );
+    data.chunks(8)
+        .map(|b| {
+            let b: [u8; 8] = b.try_into().unwrap();
+            match kind.as_str() {
+                "Float64" => f64::from_le_bytes(b),
+                "Int64" => i64::from_le_bytes(b) as f64,
+                "UInt64" => u64::from_le_bytes(b) as f64,
+                k => panic!("type {k}"),
+            }
+        })
         .collect()
+}
+
+fn base64(text: &str) -> Vec<u8> {
+    let value = |c: u8| {
+        b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/"
+            .iter()
+            .position(|&x| x == c)
+            .unwrap() as u32
+    };
+    let mut out = Vec::new();
+    for group in text.as_bytes().chunks(4) {
+        let pad = group.iter().filter(|&&c| c == b'=').count();
+        let n = group
+            .iter()
+            .map(|&c| if c == b'=' { 0 } else { value(c) })
+            .fold(0, |n, v| n << 6 | v);
+        out.extend(&n.to_be_bytes()[1..4 - pad]);
+    }
+    out
 }
 
 fn points(text: &str) -> Vec<[f64; 3]> {

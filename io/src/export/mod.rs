@@ -11,6 +11,7 @@
 //! points get `z = 0`). Units are those of the recording: m, rad, s, N (per unit thickness
 //! where the model's forces are).
 
+mod base64;
 pub mod csv;
 pub mod vtk;
 

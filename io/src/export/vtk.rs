@@ -1,5 +1,6 @@
-//! VTK XML PolyData (`.vtp`, ASCII) for ParaView, with a `.pvd` collection per series that
-//! lists each frame's file with its time.
+//! VTK XML PolyData (`.vtp`) for ParaView, with a `.pvd` collection per series that lists
+//! each frame's file with its time. The arrays are inline in VTK's binary form (base64), so
+//! that they read back to the bits written: VTK's ASCII parser can miss the last bit.
 //!
 //! Three series are written into the export's directory:
 //! * `particles_NNNNN.vtp` (`particles.pvd`): each particle as a polygon at its pose, a disk
@@ -15,6 +16,7 @@
 //! `NNNNN` counts the frames exported from 0. Points are `(u, w, 0)`. Each file also holds its
 //! time as the field data `TimeValue`.
 
+use super::base64::encode;
 use super::{export_error, num};
 use crate::atomic::write_atomic_with;
 use crate::error::IoError;
@@ -358,7 +360,7 @@ fn nearest_on_body(outlines: &[(usize, Vec<Vec2>)], f: &Frame, k: usize, p: Vec2
     best.1
 }
 
-// one PolyData file of one piece
+// one PolyData file of one piece, its arrays in VTK's inline binary form
 fn write_vtp(w: &mut dyn Write, t: f64, piece: &Piece) -> std::io::Result<()> {
     let cells = piece.offsets.len();
     let (lines, polys) = if piece.lines { (cells, 0) } else { (0, cells) };
@@ -369,10 +371,10 @@ fn write_vtp(w: &mut dyn Write, t: f64, piece: &Piece) -> std::io::Result<()> {
     )?;
     writeln!(w, "  <PolyData>")?;
     writeln!(w, "    <FieldData>")?;
-    writeln!(
+    array(
         w,
-        r#"      <DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{}</DataArray>"#,
-        num(t)
+        r#"type="Float64" Name="TimeValue" NumberOfTuples="1""#,
+        &bytes(&[t]),
     )?;
     writeln!(w, "    </FieldData>")?;
     writeln!(
@@ -381,66 +383,77 @@ fn write_vtp(w: &mut dyn Write, t: f64, piece: &Piece) -> std::io::Result<()> {
         piece.points.len()
     )?;
     writeln!(w, "      <Points>")?;
+    let points: Vec<f64> = piece.points.iter().flat_map(|p| [p.x, p.y, 0.0]).collect();
     array(
         w,
         r#"type="Float64" Name="Points" NumberOfComponents="3""#,
-        piece
-            .points
-            .iter()
-            .flat_map(|p| [num(p.x), num(p.y), "0".into()]),
+        &bytes(&points),
     )?;
     writeln!(w, "      </Points>")?;
     writeln!(w, "      <CellData>")?;
     for (name, values) in &piece.fields {
-        match values {
-            Values::Float(k, v) => array(
-                w,
-                &format!(r#"type="Float64" Name="{name}" NumberOfComponents="{k}""#),
-                v.iter().map(|&x| num(x)),
-            )?,
-            Values::Int(v) => array(
-                w,
-                &format!(r#"type="Int64" Name="{name}""#),
-                v.iter().map(|x| x.to_string()),
-            )?,
-            Values::Unsigned(v) => array(
-                w,
-                &format!(r#"type="UInt64" Name="{name}""#),
-                v.iter().map(|x| x.to_string()),
-            )?,
-        }
+        let (kind, components, data) = match values {
+            Values::Float(k, v) => ("Float64", *k, bytes(v)),
+            Values::Int(v) => ("Int64", 1, bytes(v)),
+            Values::Unsigned(v) => ("UInt64", 1, bytes(v)),
+        };
+        array(
+            w,
+            &format!(r#"type="{kind}" Name="{name}" NumberOfComponents="{components}""#),
+            &data,
+        )?;
     }
     writeln!(w, "      </CellData>")?;
     let tag = if piece.lines { "Lines" } else { "Polys" };
     writeln!(w, "      <{tag}>")?;
+    let int = |v: &[usize]| bytes(&v.iter().map(|&x| x as i64).collect::<Vec<_>>());
     array(
         w,
         r#"type="Int64" Name="connectivity""#,
-        piece.connectivity.iter().map(|x| x.to_string()),
+        &int(&piece.connectivity),
     )?;
-    array(
-        w,
-        r#"type="Int64" Name="offsets""#,
-        piece.offsets.iter().map(|x| x.to_string()),
-    )?;
+    array(w, r#"type="Int64" Name="offsets""#, &int(&piece.offsets))?;
     writeln!(w, "      </{tag}>")?;
     writeln!(w, "    </Piece>")?;
     writeln!(w, "  </PolyData>")?;
     writeln!(w, "</VTKFile>")
 }
 
-// an ASCII data array, twelve values a line
-fn array(
-    w: &mut dyn Write,
-    attributes: &str,
-    values: impl Iterator<Item = String>,
-) -> std::io::Result<()> {
-    write!(w, r#"        <DataArray {attributes} format="ascii">"#)?;
-    for (k, v) in values.enumerate() {
-        let sep = if k % 12 == 0 { "\n          " } else { " " };
-        write!(w, "{sep}{v}")?;
+// numbers as their little-endian bytes
+trait LittleEndian: Copy {
+    fn le(self) -> [u8; 8];
+}
+
+impl LittleEndian for f64 {
+    fn le(self) -> [u8; 8] {
+        self.to_le_bytes()
     }
-    writeln!(w, "\n        </DataArray>")
+}
+
+impl LittleEndian for i64 {
+    fn le(self) -> [u8; 8] {
+        self.to_le_bytes()
+    }
+}
+
+impl LittleEndian for u64 {
+    fn le(self) -> [u8; 8] {
+        self.to_le_bytes()
+    }
+}
+
+fn bytes<T: LittleEndian>(v: &[T]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.le()).collect()
+}
+
+// a data array in VTK's inline binary form: the base64 of the data's length in bytes (a
+// UInt64, the file's header type) followed by the data, as VTK writes it
+fn array(w: &mut dyn Write, attributes: &str, data: &[u8]) -> std::io::Result<()> {
+    let mut block = (data.len() as u64).to_le_bytes().to_vec();
+    block.extend_from_slice(data);
+    writeln!(w, r#"        <DataArray {attributes} format="binary">"#)?;
+    writeln!(w, "          {}", encode(&block))?;
+    writeln!(w, "        </DataArray>")
 }
 
 /// Writes a `.pvd` collection that lists each file (relative to the collection) with its time.
