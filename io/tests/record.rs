@@ -197,11 +197,11 @@ fn a_damaged_frame_is_refused_by_its_checksum_and_the_others_still_read() {
     }
 }
 
-// the documented Python reader (docs/read_recording.py) in a virtual environment with numpy,
+// the documented Python reader (docs/read_recording.py) in the virtual environment
 // made once by scripts/python-env.sh
 fn python() -> PathBuf {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let venv = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("python-numpy");
+    let venv = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("python-env");
     let out = std::process::Command::new("bash")
         .arg(root.join("scripts/python-env.sh"))
         .arg(&venv)
