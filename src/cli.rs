@@ -55,6 +55,10 @@ pub enum Command {
     Geometry(GeometryArgs),
     /// Write a model's effective ballast parameters (.blt) and geometry statistics (.bst).
     Export(ExportArgs),
+    /// Export a recording's frames (every K-th between two times), or a checkpoint's state, for
+    /// other tools: VTK PolyData (.vtp) of the particles, bodies and contacts with ParaView
+    /// collections (.pvd), and CSV tables with a row per particle.
+    ExportFrames(ExportFramesArgs),
     /// Run named benchmark scenes and print particle-steps per second, model seconds per wall
     /// second, contacts and Newton iterations per step, and peak memory.
     Bench(BenchArgs),
@@ -262,6 +266,35 @@ pub struct ExportArgs {
     /// Where to write the geometry statistics (.bst).
     #[arg(long, value_name = "FILE")]
     pub bst: Option<PathBuf>,
+}
+
+/// `ballast export-frames`.
+#[derive(Debug, Args, Clone)]
+#[command(group(clap::ArgGroup::new("format").required(true).multiple(true).args(["vtk", "csv"])))]
+pub struct ExportFramesArgs {
+    /// A recording (.xva), or a checkpoint (.mbs, with --model).
+    pub input: PathBuf,
+    /// Write VTK PolyData files and their ParaView collections (.pvd) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub vtk: Option<PathBuf>,
+    /// Write a CSV table per frame, and their index frames.csv, into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub csv: Option<PathBuf>,
+    /// Every K-th frame.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub increment: usize,
+    /// From this model time (s).
+    #[arg(long, value_name = "T")]
+    pub from: Option<f64>,
+    /// To this model time (s).
+    #[arg(long, value_name = "T")]
+    pub to: Option<f64>,
+    /// The model a checkpoint belongs to.
+    #[arg(long, value_name = "MODEL")]
+    pub model: Option<PathBuf>,
+    /// Directories searched for plugin libraries given by bare name.
+    #[arg(long = "plugin-dir", value_name = "DIR")]
+    pub plugin_dirs: Vec<PathBuf>,
 }
 
 /// `ballast bench`.

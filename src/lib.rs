@@ -53,6 +53,7 @@ fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
         Play(a) => commands::play(a).map(|s| s.to_string()),
         Geometry(a) => commands::geometry(a),
         Export(a) => commands::export(a),
+        ExportFrames(a) => commands::export_frames(a).map(|s| s.to_string()),
         Bench(a) => commands::bench(a, cli.threads),
     }
 }

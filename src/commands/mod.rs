@@ -5,6 +5,7 @@
 mod bench;
 mod check;
 mod export;
+mod export_frames;
 mod fill;
 mod geometry;
 mod modes;
@@ -15,6 +16,7 @@ mod stages;
 pub use bench::bench;
 pub use check::check;
 pub use export::export;
+pub use export_frames::{ExportFramesSummary, export_frames};
 pub use fill::{FillSummary, fill};
 pub use geometry::geometry;
 pub use modes::{ModesSummary, modes};

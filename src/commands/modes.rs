@@ -122,10 +122,20 @@ fn options(args: &ModesArgs) -> Result<ModalOptions, Failure> {
     })
 }
 
-// the simulation of a checkpoint under its model: refused when its stamp names another model,
-// or (an unstamped checkpoint) when its medium does not fit the model's box
+// the simulation of a checkpoint under its model
 fn restored(path: &Path, loaded: &LoadedModel, model_path: &Path) -> Result<Simulation, Failure> {
-    let c = input(checkpoint::read(path))?;
+    restore_checkpoint(path, input(checkpoint::read(path))?, loaded, model_path)
+}
+
+/// The simulation of checkpoint `c`, read from `path`, under its model: refused when its
+/// stamp names another model, or (an unstamped checkpoint) when its medium does not fit the
+/// model's box.
+pub(super) fn restore_checkpoint(
+    path: &Path,
+    c: checkpoint::Checkpoint,
+    loaded: &LoadedModel,
+    model_path: &Path,
+) -> Result<Simulation, Failure> {
     let here = mbs_stages::model_stamp(loaded);
     if let Some(stamp) = c.model.as_ref().filter(|s| **s != here) {
         return Err(Failure::Input(anyhow!(
