@@ -1,6 +1,6 @@
 //! VTK XML PolyData (`.vtp`) for ParaView, with a `.pvd` collection per series that lists
-//! each frame's file with its time. The arrays are inline in VTK's binary form (base64), so
-//! that they read back to the bits written: VTK's ASCII parser can miss the last bit.
+//! each frame's file with its time. The arrays are inline in VTK's binary form (base64): they
+//! read back to the bits written, whatever a reader's decimal parser, and are smaller than text.
 //!
 //! Three series are written into the export's directory:
 //! * `particles_NNNNN.vtp` (`particles.pvd`): each particle as a polygon at its pose, a disk
