@@ -13,11 +13,14 @@
 //! * [`plot_set`]: the plots of a series grouped (speeds, porosities, reactions,
 //!   force against displacement), the way `--plots` writes them;
 //! * [`record`]: recordings of the particles' and bodies' motion frame by frame, chunked,
-//!   compressed and append-only.
+//!   compressed and append-only;
+//! * [`export`]: frames exported for other tools, VTK PolyData with `.pvd` collections for
+//!   ParaView and CSV tables.
 
 pub mod atomic;
 pub mod checkpoint;
 pub mod error;
+pub mod export;
 pub mod picture;
 pub mod plot;
 pub mod plot_set;

@@ -17,7 +17,7 @@
 use crate::assembly::{JacobianPolicy, JacobianSink, KrmCoeffs};
 use crate::error::CoreError;
 use crate::simulation::Simulation;
-use crate::subsystem::Subsystem;
+use crate::subsystem::{StepContext, Subsystem};
 use faer::sparse::{SparseColMat, Triplet};
 
 /// The linearized system at one state.
@@ -89,16 +89,37 @@ impl Simulation {
         result
     }
 
-    fn linearize_here(&mut self) -> Result<Linearization, CoreError> {
+    /// `inspect` reads the simulation with its contacts detected and its forces evaluated at
+    /// the current state (a restored checkpoint, which holds no contact forces, say), before
+    /// the run is put back as it was. Does not change the run.
+    pub fn with_forces_evaluated<R>(
+        &mut self,
+        inspect: impl FnOnce(&Simulation) -> R,
+    ) -> Result<R, CoreError> {
+        let saved = self.snapshot();
+        let result = self.evaluate_here().map(|_| inspect(self));
+        self.restore_subsystems(&saved)?;
+        result
+    }
+
+    // contacts detected and forces evaluated at the current state, with the full Jacobian
+    // policy the linearization assembles with; the context used
+    fn evaluate_here(&mut self) -> Result<StepContext, CoreError> {
         self.setup();
         let mut ctx = self.ctx(self.state.t, 0.0);
         ctx.policy = JacobianPolicy::Full;
         let (q, v) = (self.state.q.clone(), self.state.v.clone());
-        let n = q.len();
         self.prepare_all(&ctx, &q, &v)?;
         self.detect_all(&ctx, &q, &v)?;
-        let mut f = vec![0.0; n];
+        let mut f = vec![0.0; q.len()];
         self.forces(&ctx, &q, &v, &mut f)?;
+        Ok(ctx)
+    }
+
+    fn linearize_here(&mut self) -> Result<Linearization, CoreError> {
+        let ctx = self.evaluate_here()?;
+        let (q, v) = (self.state.q.clone(), self.state.v.clone());
+        let n = q.len();
         let mut sink = JacobianSink::default();
         sink.configure(true, n, &[]);
         let mut matrix = |sim: &mut Self, c: KrmCoeffs| {
