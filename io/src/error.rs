@@ -59,6 +59,15 @@ pub enum IoError {
         /// What failed.
         message: String,
     },
+    /// The viewer's page could not be served: the address could not be bound.
+    #[error("serving the page on {address}")]
+    Serve {
+        /// The address asked for.
+        address: String,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
     /// A picture could not be made.
     #[error("{message}")]
     Picture {

@@ -11,7 +11,8 @@
 //! * [`plot`]: PNG line plots of time series (a plot per column of a series, or columns
 //!   against another);
 //! * [`record`]: recordings of the particles' and bodies' motion frame by frame, chunked,
-//!   compressed and append-only.
+//!   compressed and append-only;
+//! * [`view`]: a recording as one self-contained web page that plays it in a browser.
 
 pub mod atomic;
 pub mod checkpoint;
@@ -21,6 +22,7 @@ pub mod plot;
 pub mod record;
 pub mod series;
 mod text;
+pub mod view;
 
 pub use atomic::{write_atomic, write_atomic_with, write_json};
 pub use checkpoint::{Checkpoint, StageRecord};

@@ -144,6 +144,11 @@ impl RecordReader {
         &self.header
     }
 
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     /// Complete frames.
     pub fn len(&self) -> usize {
         self.frames.len()
