@@ -30,11 +30,11 @@ use std::path::{Path, PathBuf};
 
 /// The page's markup and style; the data and the script go where its markers are.
 const PAGE: &str = include_str!("viewer.html");
-/// The viewer's script.
-const SCRIPT: &str = include_str!("viewer.js");
+/// The viewer's scripts, in the order they run: the plots, then the viewer that uses them.
+const SCRIPTS: [&str; 2] = [include_str!("plot.js"), include_str!("viewer.js")];
 /// Where the embedded data goes in [`PAGE`].
 const DATA_MARKER: &str = "<!--RECORD-->";
-/// Where the script goes in [`PAGE`].
+/// Where the scripts go in [`PAGE`].
 const SCRIPT_MARKER: &str = "<!--VIEWER-->";
 /// The file names of a series looked for beside a recording, in turn: a stage's series and
 /// the fill command's.
@@ -151,9 +151,11 @@ pub fn write_view(record: &Path, out: &Path, o: &ViewOptions) -> Result<ViewRepo
                 .map_err(io)?;
             w.write_all(b"</script>").map_err(io)?;
             w.write_all(middle.as_bytes()).map_err(io)?;
-            w.write_all(b"<script>\n").map_err(io)?;
-            w.write_all(SCRIPT.as_bytes()).map_err(io)?;
-            w.write_all(b"</script>").map_err(io)?;
+            for script in SCRIPTS {
+                w.write_all(b"<script>\n").map_err(io)?;
+                w.write_all(script.as_bytes()).map_err(io)?;
+                w.write_all(b"</script>\n").map_err(io)?;
+            }
             w.write_all(tail.as_bytes()).map_err(io)
         };
         body().map_err(|e| {

@@ -311,14 +311,16 @@ fn area_moments_of_a_square_and_a_disk() {
 
 #[test]
 fn nothing_embedded_can_close_a_script_element() {
-    assert!(!SCRIPT.to_lowercase().contains("</script"));
+    for script in SCRIPTS {
+        assert!(!script.to_lowercase().contains("</script"));
+    }
     assert_eq!(PAGE.matches(DATA_MARKER).count(), 1);
     assert_eq!(PAGE.matches(SCRIPT_MARKER).count(), 1);
     let rec = recording("escape", "a </script><b>model</b>", 2);
     let report = write_view(&rec, &rec.parent().unwrap().join("v"), &all()).unwrap();
     let html = std::fs::read_to_string(&report.page).unwrap();
-    // four elements: the frames, the document, the script; none closed early
-    assert_eq!(html.matches("</script>").count(), 3);
+    // four elements: the frames, the document, the two scripts; none closed early
+    assert_eq!(html.matches("</script>").count(), 4);
     let (_, doc) = page(&report);
     assert_eq!(doc["model"], "a </script><b>model</b>");
 }

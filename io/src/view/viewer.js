@@ -1,7 +1,7 @@
 // The viewer of a recording embedded in this page by `ballast view` (io/src/view): it decodes
 // the frames on demand, draws one on the canvas, plays, scrubs, zooms and pans, names the
-// particle under the pointer and plots the series with a cursor at the time shown. Tests
-// drive it through `window.viewer`. Plain JavaScript, no library.
+// particle under the pointer and has plot.js plot the series with a cursor at the time shown.
+// Tests drive it through `window.viewer`. Plain JavaScript, no library.
 'use strict';
 (function () {
   const $ = (id) => document.getElementById(id);
@@ -236,10 +236,10 @@
       ctx.lineWidth = 2.5;
       ctx.stroke();
     }
-    $('caption').textContent = 't = ' + f.t.toFixed(4) + ' s   step ' + f.step +
-      '   ' + (f.stage || '-') + '   ' + f.n + ' particles';
-    $('time').textContent = 'frame ' + (cur + 1) + ' of ' + frames.length +
-      '   t = ' + f.t.toFixed(4) + ' s';
+    $('caption').textContent = ['t = ' + f.t.toFixed(4) + ' s', 'step ' + f.step,
+      f.stage || '-', f.n + ' particles'].join(' · ');
+    $('time').textContent = 'frame ' + (cur + 1) + ' of ' + frames.length + ' · t = ' +
+      f.t.toFixed(4) + ' s';
     $('scrub').value = String(cur);
     plot.draw(f.t);
   }
@@ -302,9 +302,9 @@
       tip.hidden = true;
     } else {
       const p = describe(hovered);
-      tip.textContent = 'id ' + p.id + '   speed ' + num(p.speed) + ' m/s   force ' +
-        num(p.force) + ' N   fraction ' + p.fraction + '   ' +
-        (p.vertices ? p.vertices + ' vertices' : 'disk');
+      tip.textContent = ['id ' + p.id, 'speed ' + num(p.speed) + ' m/s',
+        'force ' + num(p.force) + ' N', 'fraction ' + p.fraction,
+        p.vertices ? p.vertices + ' vertices' : 'disk'].join(' · ');
       tip.hidden = false;
       const x = Math.min(pointer[0] + 14, W - tip.offsetWidth - 4);
       const y = pointer[1] + 18 + tip.offsetHeight > H ? pointer[1] - tip.offsetHeight - 10 : pointer[1] + 18;
@@ -360,146 +360,15 @@
     }
   });
 
-  // ---- the series under the animation ----------------------------------------------------
-  const plot = (() => {
-    const canvas = $('plot');
-    const g = canvas.getContext('2d');
-    const span = doc.note.span_s;
-    const t0 = span[0];
-    const t1 = span[1] > span[0] ? span[1] : span[0] + 1;
-    const firstFile = doc.series.findIndex((c) => c.from_file);
-    const strips = Math.min(3, doc.series.length);
-    const chosen = [0, 1, firstFile >= 0 ? firstFile : 2].slice(0, strips);
-    const choice = $('plot-choice');
-    chosen.forEach((c, k) => {
-      const label = document.createElement('label');
-      const sel = document.createElement('select');
-      sel.id = 'plot-' + k;
-      doc.series.forEach((curve, j) => {
-        const o = document.createElement('option');
-        o.value = String(j);
-        o.textContent = curve.name + (curve.from_file ? '  [' + doc.note.series_file[0] + ']' : '');
-        sel.appendChild(o);
-      });
-      sel.value = String(c);
-      sel.addEventListener('change', () => {
-        chosen[k] = Number(sel.value);
-        redraw();
-      });
-      label.append('plot ' + (k + 1) + ' ', sel);
-      choice.appendChild(label);
-    });
-    const L = 70;
-    const R = 14;
-    const X = (t, w) => L + ((t - t0) / (t1 - t0)) * (w - L - R);
-    function at(c, t) {
-      // the value of curve c at time t, linear between its points
-      let lo = 0;
-      let hi = c.t.length - 1;
-      if (hi < 0 || t < c.t[0] || t > c.t[hi]) return null;
-      while (hi - lo > 1) {
-        const m = (lo + hi) >> 1;
-        if (c.t[m] <= t) lo = m;
-        else hi = m;
-      }
-      const [a, b] = [c.y[lo], c.y[hi]];
-      if (a === null || b === null) return null;
-      return c.t[hi] > c.t[lo] ? a + ((b - a) * (t - c.t[lo])) / (c.t[hi] - c.t[lo]) : a;
-    }
-    function draw(t) {
-      const r = canvas.getBoundingClientRect();
-      const w = Math.max(r.width, 1);
-      const h = Math.max(r.height, 1);
-      if (canvas.width !== Math.round(w * dpr)) canvas.width = Math.round(w * dpr);
-      if (canvas.height !== Math.round(h * dpr)) canvas.height = Math.round(h * dpr);
-      g.setTransform(dpr, 0, 0, dpr, 0, 0);
-      g.fillStyle = '#fff';
-      g.fillRect(0, 0, w, h);
-      g.font = '11px system-ui, sans-serif';
-      const sh = h / Math.max(strips, 1);
-      chosen.forEach((j, k) => {
-        const c = doc.series[j];
-        const top = k * sh + 16;
-        const bottom = (k + 1) * sh - (k === strips - 1 ? 18 : 6);
-        let lo = Infinity;
-        let hi = -Infinity;
-        c.t.forEach((x, m) => {
-          if (x >= t0 && x <= t1 && c.y[m] !== null && isFinite(c.y[m])) {
-            lo = Math.min(lo, c.y[m]);
-            hi = Math.max(hi, c.y[m]);
-          }
-        });
-        if (!(hi >= lo)) [lo, hi] = [0, 1];
-        if (hi === lo) [lo, hi] = [lo - 0.5 * (Math.abs(lo) || 1), hi + 0.5 * (Math.abs(hi) || 1)];
-        const Y = (y) => bottom - ((y - lo) / (hi - lo)) * (bottom - top);
-        g.strokeStyle = '#d5d9e0';
-        g.lineWidth = 1;
-        g.strokeRect(L, top, w - L - R, bottom - top);
-        g.fillStyle = '#1d2330';
-        g.textAlign = 'left';
-        g.fillText(c.name, L + 4, top - 4);
-        g.fillStyle = '#5b6475';
-        g.textAlign = 'right';
-        g.fillText(num(hi), L - 4, top + 9);
-        g.fillText(num(lo), L - 4, bottom);
-        g.strokeStyle = '#2c5d9e';
-        g.lineWidth = 1.3;
-        g.beginPath();
-        let pen = false;
-        c.t.forEach((x, m) => {
-          const y = c.y[m];
-          if (x < t0 || x > t1 || y === null || !isFinite(y)) {
-            pen = false;
-            return;
-          }
-          if (pen) g.lineTo(X(x, w), Y(y));
-          else g.moveTo(X(x, w), Y(y));
-          pen = true;
-        });
-        g.stroke();
-        const v = at(c, t);
-        if (v !== null && isFinite(v)) {
-          g.fillStyle = '#b8322a';
-          g.beginPath();
-          g.arc(X(t, w), Y(v), 3, 0, 2 * Math.PI);
-          g.fill();
-          g.textAlign = 'left';
-          g.fillText(num(v), Math.min(X(t, w) + 6, w - 60), Math.max(Y(v) - 5, top + 10));
-        }
-      });
-      // the cursor at the time shown, and the time axis
-      g.strokeStyle = '#b8322a';
-      g.lineWidth = 1.5;
-      g.beginPath();
-      g.moveTo(X(t, w), 4);
-      g.lineTo(X(t, w), h - 16);
-      g.stroke();
-      g.fillStyle = '#5b6475';
-      g.textAlign = 'left';
-      g.fillText(num(t0) + ' s', L, h - 4);
-      g.textAlign = 'right';
-      g.fillText(num(t1) + ' s', w - R, h - 4);
-    }
-    // a click or drag on the plots shows the frame nearest that time
-    let held = false;
-    const pick = (e) => {
-      const r = canvas.getBoundingClientRect();
-      const t = t0 + ((e.clientX - r.left - L) / (r.width - L - R)) * (t1 - t0);
-      let best = 0;
-      frames.forEach((f, k) => {
-        if (Math.abs(f.t - t) < Math.abs(frames[best].t - t)) best = k;
-      });
-      seek(best);
-    };
-    canvas.addEventListener('pointerdown', (e) => {
-      held = true;
-      canvas.setPointerCapture(e.pointerId);
-      pick(e);
-    });
-    canvas.addEventListener('pointermove', (e) => held && pick(e));
-    canvas.addEventListener('pointerup', () => (held = false));
-    return { draw };
-  })();
+  // ---- the series under the animation (plot.js) ----------------------------------------
+  const plot = ballastPlot({
+    doc,
+    frames,
+    num,
+    dpr: () => dpr,
+    seek: (k) => seek(k),
+    redraw: () => redraw(),
+  });
 
   // ---- playback and the controls -------------------------------------------------------
   const last = frames.length - 1;
