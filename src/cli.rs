@@ -50,6 +50,11 @@ pub enum Command {
     /// animated GIF and, when ffmpeg is on the machine, an MP4; the particles coloured by their
     /// force factor on one scale, the time and stage on each frame.
     Play(PlayArgs),
+    /// Write a recording as one self-contained web page (DIR/view.html, nothing fetched from
+    /// the network) that plays it in a browser: play, pause, scrub, zoom, pan, colours, the
+    /// particle under the pointer, and the series under the animation; --serve also serves it
+    /// on 127.0.0.1.
+    View(ViewArgs),
     /// Generate particles from geometry statistics (.bst) and compare the realized statistics
     /// with the requested ones; write a sheet of sample particles.
     Geometry(GeometryArgs),
@@ -230,6 +235,31 @@ pub struct PlayArgs {
     /// Output directory.
     #[arg(long, default_value = "out/play")]
     pub out: PathBuf,
+}
+
+/// `ballast view`.
+#[derive(Debug, Args, Clone)]
+pub struct ViewArgs {
+    /// The recording (.xva).
+    pub record: PathBuf,
+    /// Embed every K-th frame.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub increment: usize,
+    /// From this model time (s).
+    #[arg(long, value_name = "T")]
+    pub from: Option<f64>,
+    /// To this model time (s).
+    #[arg(long, value_name = "T")]
+    pub to: Option<f64>,
+    /// Output directory of view.html.
+    #[arg(long, short, default_value = "out/view", value_name = "DIR")]
+    pub out: PathBuf,
+    /// Then serve the page on http://127.0.0.1:PORT/ until the command is ended.
+    #[arg(long)]
+    pub serve: bool,
+    /// The port of --serve (0: a free one, printed).
+    #[arg(long, default_value_t = 8000, requires = "serve", value_name = "P")]
+    pub port: u16,
 }
 
 /// `ballast geometry`.

@@ -51,6 +51,7 @@ fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
         Stages(a) => commands::stages(a, cli.quiet).map(|s| s.to_string()),
         Modes(a) => commands::modes(a).map(|s| s.to_string()),
         Play(a) => commands::play(a).map(|s| s.to_string()),
+        View(a) => commands::view(a).map(|s| s.to_string()),
         Geometry(a) => commands::geometry(a),
         Export(a) => commands::export(a),
         Bench(a) => commands::bench(a, cli.threads),

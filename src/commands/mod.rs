@@ -11,6 +11,7 @@ mod modes;
 mod play;
 mod run;
 mod stages;
+mod view;
 
 pub use bench::bench;
 pub use check::check;
@@ -21,6 +22,7 @@ pub use modes::{ModesSummary, modes};
 pub use play::{PlaySummary, play};
 pub use run::{RunSummary, run};
 pub use stages::{StagesSummary, stages};
+pub use view::{ViewSummary, view};
 
 use crate::cli::IntegratorArgs;
 use anyhow::{Context, Result, anyhow};
