@@ -51,7 +51,8 @@ fn script(name: &str, args: &[&str]) -> String {
 
 // the browser and the driver's node_modules, installed if missing
 fn browser_env() -> PathBuf {
-    if !Path::new(CHROMIUM).is_file() || Command::new("node").arg("--version").output().is_err() {
+    let missing = |tool: &str| Command::new(tool).arg("--version").output().is_err();
+    if !Path::new(CHROMIUM).is_file() || missing("node") || missing("npm") {
         script("install-chromium.sh", &[]);
     }
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser-env");

@@ -39,8 +39,9 @@ const SCRIPT_MARKER: &str = "<!--VIEWER-->";
 /// The file names of a series looked for beside a recording, in turn: a stage's series and
 /// the fill command's.
 pub const SERIES_FILES: [&str; 2] = ["series.csv", "fill.csv"];
-/// A page larger than this many bytes gets a note that a browser may be slow to open it.
-pub const LARGE_PAGE: u64 = 200 << 20;
+/// A page larger than this many bytes gets a note: a browser reads the frames' text into one
+/// string, and Chromium's longest string is about 512 MiB.
+pub const LARGE_PAGE: u64 = 300 << 20;
 
 /// What to embed.
 #[derive(Clone, Debug)]
@@ -173,7 +174,7 @@ pub fn write_view(record: &Path, out: &Path, o: &ViewOptions) -> Result<ViewRepo
         .len();
     if bytes > LARGE_PAGE {
         notes.push(format!(
-            "the page is {:.0} MB: a browser may be slow to open it, or refuse; embed fewer frames with --increment, --from and --to",
+            "the page is {:.0} MB: past about 500 MB a browser cannot read its frames (Chromium's longest string is 512 MiB); embed fewer with --increment, --from and --to",
             bytes as f64 / 1e6
         ));
     }
