@@ -6,10 +6,32 @@ use common::*;
 #[test]
 fn help_lists_every_command() {
     let out = ok(&["--help"]);
-    for c in ["check", "run", "fill", "geometry", "export", "bench"] {
+    for c in [
+        "check",
+        "run",
+        "fill",
+        "stages",
+        "modes",
+        "play",
+        "export-frames",
+        "view",
+        "geometry",
+        "export",
+        "bench",
+    ] {
         assert!(out.contains(c), "--help lacks {c}:\n{out}");
     }
     assert!(ok(&["fill", "--help"]).contains("--resume"));
+    for (command, option) in [
+        ("fill", "--plots"),
+        ("run", "--plots"),
+        ("stages", "--colour"),
+    ] {
+        assert!(
+            ok(&[command, "--help"]).contains(option),
+            "{command} lacks {option}"
+        );
+    }
 }
 
 #[test]

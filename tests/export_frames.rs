@@ -192,7 +192,10 @@ fn a_checkpoint_exports_one_csv_table_that_pandas_reads_with_a_row_per_particle(
     let (evaluated, recorded) = (number(&row["force_factor_N"]), last.force_factor[0]);
     eprintln!("force factor {evaluated} N evaluated, {recorded} N recorded");
     assert!(recorded > 0.0, "the grain is loaded");
-    assert!((evaluated / recorded - 1.0).abs() < 1e-3, "{evaluated} against {recorded}");
+    assert!(
+        (evaluated / recorded - 1.0).abs() < 1e-3,
+        "{evaluated} against {recorded}"
+    );
 }
 
 #[test]

@@ -16,6 +16,7 @@
 //!   compressed and append-only;
 //! * [`export`]: frames exported for other tools, VTK PolyData with `.pvd` collections for
 //!   ParaView and CSV tables.
+//! * [`view`]: a recording as one self-contained web page that plays it in a browser.
 
 pub mod atomic;
 pub mod checkpoint;
@@ -27,6 +28,7 @@ pub mod plot_set;
 pub mod record;
 pub mod series;
 mod text;
+pub mod view;
 
 pub use atomic::{write_atomic, write_atomic_with, write_json};
 pub use checkpoint::{Checkpoint, StageRecord};

@@ -12,6 +12,7 @@ mod modes;
 mod play;
 mod run;
 mod stages;
+mod view;
 
 pub use bench::bench;
 pub use check::check;
@@ -23,6 +24,7 @@ pub use modes::{ModesSummary, modes};
 pub use play::{PlaySummary, play};
 pub use run::{RunSummary, run};
 pub use stages::{StagesSummary, stages};
+pub use view::{ViewSummary, view};
 
 use crate::cli::{ColourArgs, IntegratorArgs, RecordArgs};
 use anyhow::{Context, Result, anyhow};
