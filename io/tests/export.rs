@@ -71,6 +71,7 @@ fn frame(t: f64, contacts: bool) -> Frame {
         } else {
             Vec::new()
         },
+        areas: Vec::new(),
     }
 }
 
@@ -303,7 +304,7 @@ fn a_recording_exports_every_kth_frame_of_its_window_and_an_empty_window_is_refu
         ..o.clone()
     };
     let e = export_recording(&path, &empty).unwrap_err();
-    assert!(matches!(e, IoError::Export { .. }), "{e:?}");
+    assert!(matches!(e, IoError::Record { .. }), "{e:?}");
     let m = e.to_string();
     assert!(
         m.starts_with(&path.display().to_string()) && m.contains("no frame between t = 2 s"),

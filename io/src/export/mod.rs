@@ -16,7 +16,7 @@ pub mod csv;
 pub mod vtk;
 
 use crate::error::IoError;
-use crate::record::{Frame, RecordHeader, RecordReader, ShapeRecord};
+use crate::record::{Frame, FramePick, RecordHeader, RecordReader, ShapeRecord};
 use std::path::{Path, PathBuf};
 
 /// What to export, and where.
@@ -47,16 +47,13 @@ pub struct ExportReport {
     pub files: Vec<PathBuf>,
 }
 
-/// The indices of the frames with times `times` that an export with `o` takes: those between
-/// `o.from` and `o.to` (both included), then every `o.increment`-th of them.
-pub fn pick(times: impl IntoIterator<Item = f64>, o: &ExportOptions) -> Vec<usize> {
-    times
-        .into_iter()
-        .enumerate()
-        .filter(|&(_, t)| o.from.is_none_or(|f| t >= f) && o.to.is_none_or(|e| t <= e))
-        .map(|(k, _)| k)
-        .step_by(o.increment.max(1))
-        .collect()
+/// The frames an export with `o` takes.
+pub fn pick(o: &ExportOptions) -> FramePick {
+    FramePick {
+        increment: o.increment,
+        from: o.from,
+        to: o.to,
+    }
 }
 
 /// Writes frames as the options ask, one at a time.
@@ -142,22 +139,7 @@ impl Exporter {
 /// times it holds.
 pub fn export_recording(path: &Path, o: &ExportOptions) -> Result<ExportReport, IoError> {
     let mut r = RecordReader::open(path)?;
-    let picked = pick((0..r.len()).map(|k| r.time(k).unwrap_or(f64::NAN)), o);
-    if picked.is_empty() {
-        return Err(export_error(
-            path,
-            format!(
-                "no frame between {} and {}: the recording has {} frames{}",
-                bound(o.from),
-                bound(o.to),
-                r.len(),
-                match (r.time(0), r.time(r.len().saturating_sub(1))) {
-                    (Some(a), Some(b)) => format!(" from t = {a} s to {b} s"),
-                    _ => String::new(),
-                }
-            ),
-        ));
-    }
+    let picked = r.pick(&pick(o))?;
     let mut e = Exporter::new(path, r.header(), o)?;
     for k in picked {
         let f = r.frame(k)?;
@@ -176,14 +158,14 @@ pub fn export_state(
     frame: &Frame,
     o: &ExportOptions,
 ) -> Result<ExportReport, IoError> {
-    if pick([frame.t], o).is_empty() {
+    if pick(o).indices([frame.t]).is_empty() {
         return Err(export_error(
             source,
             format!(
                 "its state at t = {} s lies outside the window from {} to {}",
                 frame.t,
-                bound(o.from),
-                bound(o.to)
+                bound(o.from, "the start"),
+                bound(o.to, "the end")
             ),
         ));
     }
@@ -193,8 +175,8 @@ pub fn export_state(
 }
 
 // a window's end for a message
-fn bound(t: Option<f64>) -> String {
-    t.map_or_else(|| "the end".into(), |t| format!("t = {t} s"))
+fn bound(t: Option<f64>, open: &str) -> String {
+    t.map_or_else(|| open.into(), |t| format!("t = {t} s"))
 }
 
 pub(crate) fn export_error(path: &Path, message: String) -> IoError {
@@ -261,20 +243,5 @@ mod tests {
         }
         assert_eq!(num(1e-7), "1e-7");
         assert_eq!(num(0.25), "0.25");
-    }
-
-    #[test]
-    fn the_window_and_the_increment_pick_the_frames() {
-        let times = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
-        let o = |increment, from, to| ExportOptions {
-            increment,
-            from,
-            to,
-            ..Default::default()
-        };
-        assert_eq!(pick(times, &o(1, None, None)), [0, 1, 2, 3, 4, 5]);
-        assert_eq!(pick(times, &o(2, None, None)), [0, 2, 4]);
-        assert_eq!(pick(times, &o(2, Some(0.1), Some(0.4))), [1, 3]);
-        assert!(pick(times, &o(1, Some(0.6), None)).is_empty());
     }
 }

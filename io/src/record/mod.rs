@@ -42,12 +42,14 @@
 
 pub mod colour;
 mod frame;
+mod pick;
 mod play;
 mod reader;
 mod render;
 mod writer;
 
 pub use frame::{AreaKind, AreaRecord, ContactRecord, Frame, RecordHeader, ShapeRecord};
+pub use pick::FramePick;
 pub use play::{PlayOptions, PlayReport, areas_caption, play, still};
 pub use reader::RecordReader;
 pub use render::{Window, render};

@@ -8,6 +8,7 @@
 
 use super::colour::{Colouring, Scales, colour_of, describe, legend_of};
 use super::frame::{AreaKind, Frame, RecordHeader, ShapeRecord};
+use super::pick::FramePick;
 use super::reader::RecordReader;
 use super::render::{Window, render};
 use crate::atomic::{write_atomic, write_atomic_with};
@@ -64,23 +65,12 @@ pub fn play(path: &Path, out: &Path, o: &PlayOptions) -> Result<PlayReport, IoEr
         path: path.to_path_buf(),
         message: m,
     };
-    let picked: Vec<usize> = (0..r.len())
-        .filter(|&k| {
-            let t = r.time(k).unwrap_or(f64::NAN);
-            o.from.is_none_or(|f| t >= f) && o.to.is_none_or(|e| t <= e)
-        })
-        .step_by(o.increment.max(1))
-        .collect();
-    let (Some(&first), Some(&last)) = (picked.first(), picked.last()) else {
-        return Err(bad(format!(
-            "no frame between {:?} and {:?} s: the recording has {} frames from {:?} to {:?} s",
-            o.from,
-            o.to,
-            r.len(),
-            r.time(0),
-            r.time(r.len().saturating_sub(1))
-        )));
-    };
+    let picked = r.pick(&FramePick {
+        increment: o.increment,
+        from: o.from,
+        to: o.to,
+    })?;
+    let (first, last) = (picked[0], picked[picked.len() - 1]);
     let (f0, f1) = (r.frame(first)?, r.frame(last)?);
     let shape = |id: u64| r.shape(id).cloned();
     let window = Window::of(r.header(), &[&f0, &f1], &shape)
@@ -218,11 +208,11 @@ fn picture(
     )
 }
 
-/// The caption line that says what the marked areas are.
+/// The caption lines that say what the marked areas are.
 pub fn areas_caption(f: &Frame) -> String {
-    let mut line = String::from("\n");
+    let mut lines = String::new();
     if f.areas.iter().any(|a| a.kind == AreaKind::Occupied) {
-        line.push_str("red: area occupied by the medium   ");
+        lines.push_str("\nred: area occupied by the medium");
     }
     let windows: Vec<&str> = f
         .areas
@@ -231,9 +221,9 @@ pub fn areas_caption(f: &Frame) -> String {
         .map(|a| a.name.as_str())
         .collect();
     if !windows.is_empty() {
-        line.push_str(&format!("green: porosity windows {}", windows.join(", ")));
+        lines.push_str(&format!("\ngreen: porosity windows {}", windows.join(", ")));
     }
-    line.trim_end().to_string()
+    lines
 }
 
 // the MP4 of the frames by ffmpeg, or why there is none

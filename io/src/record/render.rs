@@ -67,7 +67,7 @@ pub type Legend<'a> = (&'a dyn Fn(f64) -> Rgb, &'a str, &'a str, &'a str);
 
 /// The picture of `frame` in `window`, `width` pixels wide, particle `i` filled with
 /// `colour(i)`, the `caption` at the top left (its first line large, the others smaller) and,
-/// with `legend`, a titled colour bar labelled with its two ends under it, at the right. With
+/// with `legend`, a titled colour bar labelled with its two ends, at the right under the caption. With
 /// `areas`, the frame's occupied area is filled in red under the grains and its porosity
 /// windows in green, as the manual's animation window marks them, the windows' bounds drawn
 /// over the grains.
@@ -134,9 +134,12 @@ pub fn render(
         c.text(6.0, 4.0 + k as f32 * (size + 6.0), size, line, [0, 0, 0]);
     }
     if let Some((ramp, title, low, high)) = legend {
+        // under the caption, so that a long caption line never runs under it
+        let lines = caption.lines().count().max(1) as f32;
         let w = width as f32 * 0.25;
-        let (x, y) = (width as f32 - w - 10.0, size + 10.0);
         let small = (size * 0.8).max(10.0);
+        let bottom = 4.0 + (lines - 1.0) * (small + 6.0) + if lines > 1.0 { small } else { size };
+        let (x, y) = (width as f32 - w - 10.0, bottom + 8.0);
         c.text(x, y, small, title, [0, 0, 0]);
         c.legend((x, y + small + 3.0, w, small * 0.6), ramp, low, high);
     }

@@ -75,27 +75,11 @@ pub struct ViewReport {
 
 /// The frames of `r` that `o` asks for: every `increment`-th of those between the two times.
 pub fn pick(r: &RecordReader, o: &ViewOptions) -> Result<Vec<usize>, IoError> {
-    let picked: Vec<usize> = (0..r.len())
-        .filter(|&k| {
-            let t = r.time(k).unwrap_or(f64::NAN);
-            o.from.is_none_or(|f| t >= f) && o.to.is_none_or(|e| t <= e)
-        })
-        .step_by(o.increment.max(1))
-        .collect();
-    if picked.is_empty() {
-        return Err(IoError::Record {
-            path: r.path().to_path_buf(),
-            message: format!(
-                "no frame between {:?} and {:?} s: the recording has {} frames from {:?} to {:?} s",
-                o.from,
-                o.to,
-                r.len(),
-                r.time(0),
-                r.time(r.len().saturating_sub(1))
-            ),
-        });
-    }
-    Ok(picked)
+    r.pick(&crate::record::FramePick {
+        increment: o.increment,
+        from: o.from,
+        to: o.to,
+    })
 }
 
 /// Writes the page of the recording at `record` as `out/view.html`, atomically.

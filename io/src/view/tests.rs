@@ -52,6 +52,7 @@ fn frame(k: usize) -> Frame {
                 normal_force: 2.0,
             })
             .collect(),
+        areas: Vec::new(),
     }
 }
 
