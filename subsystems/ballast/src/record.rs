@@ -117,12 +117,14 @@ impl FrameSource for MediumFrames {
 
 /// The area the medium `h` occupies now, `S` of its global porosity: the columns of its top
 /// surface between the box's bottom and the envelope, as one staircase outline (world, m,
-/// counter-clockwise). `None` for a medium without a surface (no particles, one column).
+/// counter-clockwise). `None` for a medium without particles in the box.
 pub fn occupied_area(sim: &Simulation, h: mbs_core::Handle<Ballast>) -> Option<AreaRecord> {
     let frame = metrics::box_frame(sim, h);
-    let surface = metrics::structure_in_box(sim, h).surface;
-    let (first, second, last) = (surface.first()?, surface.get(1)?, surface.last()?);
-    let half = 0.5 * (second.0 - first.0);
+    let (b, x) = sim.with_coords(h);
+    let top = metrics::top_surface(b, x.q, (frame.u_lo, frame.u_hi), frame.bottom)?;
+    let surface = top.surface;
+    let (first, last) = (surface.first()?, surface.last()?);
+    let half = 0.5 * top.dx;
     let bottom = frame.bottom;
     // along the bottom from the last column's right edge back would be clockwise: start at
     // the bottom left, go right along the bottom, then back over the tops

@@ -52,7 +52,7 @@ pub use segregation::{
     Along, Segregation, SegregationBin, Small, segregation, segregation_among, small_grains,
 };
 pub use surface::{
-    Structure, shrinkage, structure, structure_above, structure_with_solids, surface_under,
-    top_level_between,
+    Structure, TopSurface, shrinkage, structure, structure_above, structure_with_solids,
+    surface_under, top_level_between, top_surface,
 };
 pub use window::{Window, local_porosity, local_porosity_in, local_porosity_in_box};

@@ -124,27 +124,17 @@ pub fn structure_with_solids(
     solids: &[Vec<Vec2>],
 ) -> Structure {
     let n = b.len();
-    let Some(width) = column_width(b.shapes()) else {
+    let shapes = b.shapes();
+    let Some(TopSurface {
+        surface,
+        lo,
+        hi,
+        dx,
+    }) = top_surface(b, q, (u_lo, u_hi), bottom)
+    else {
         return Structure::default();
     };
-    let shapes = b.shapes();
-    // the columns the medium covers inside the box
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..n {
-        lo = lo.min(q[3 * i] - shapes[i].radius);
-        hi = hi.max(q[3 * i] + shapes[i].radius);
-    }
-    let (lo, hi) = (lo.max(u_lo), hi.min(u_hi));
-    if hi <= lo {
-        return Structure::default();
-    }
-    let (ncol, dx) = columns(lo, hi, width);
-    let env = column_tops(b, q, (lo, dx, ncol), bottom);
-    let surface: Vec<(f64, f64)> = env
-        .iter()
-        .enumerate()
-        .map(|(k, &e)| (lo + (k as f64 + 0.5) * dx, e.max(0.0)))
-        .collect();
+    let ncol = surface.len();
     let mut occupied: f64 = surface.iter().map(|s| s.1).sum::<f64>() * dx;
     if !solids.is_empty() {
         occupied = (occupied - solid_area_under(solids, &surface, dx, bottom)).max(0.0);
@@ -166,6 +156,57 @@ pub fn structure_with_solids(
         particle_area,
         surface,
     }
+}
+
+/// The top surface of a medium: its columns' centres `u` (m, world) and envelope heights
+/// above the bottom (m), over the span `[lo, hi]` (m, world) the medium covers, `dx` (m) wide
+/// each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TopSurface {
+    /// Column centres and heights (m).
+    pub surface: Vec<(f64, f64)>,
+    /// Left end of the columns (m, world).
+    pub lo: f64,
+    /// Right end of the columns (m, world).
+    pub hi: f64,
+    /// Column width (m).
+    pub dx: f64,
+}
+
+/// The top surface of the particles at `q` inside `[u_lo, u_hi]` (m, world) above `bottom`
+/// (m, world), as [`structure_with_solids`] measures it, without the areas; `None` for a
+/// medium without particles there.
+pub fn top_surface(
+    b: &Ballast,
+    q: &[f64],
+    (u_lo, u_hi): (f64, f64),
+    bottom: f64,
+) -> Option<TopSurface> {
+    let shapes = b.shapes();
+    let width = column_width(shapes)?;
+    // the columns the medium covers inside the box
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..b.len() {
+        lo = lo.min(q[3 * i] - shapes[i].radius);
+        hi = hi.max(q[3 * i] + shapes[i].radius);
+    }
+    let (lo, hi) = (lo.max(u_lo), hi.min(u_hi));
+    if hi <= lo {
+        return None;
+    }
+    let (ncol, dx) = columns(lo, hi, width);
+    let env = column_tops(b, q, (lo, dx, ncol), bottom);
+    let surface = env
+        .iter()
+        .enumerate()
+        .map(|(k, &e)| (lo + (k as f64 + 0.5) * dx, e.max(0.0)))
+        .collect();
+    Some(TopSurface {
+        surface,
+        lo,
+        hi,
+        dx,
+    })
 }
 
 // the area of the solids inside the columns of width `dx` centred at the surface's `u`, between
