@@ -138,6 +138,11 @@ impl Camera {
         Ok(path)
     }
 
+    // every frame shot is in the file (before a checkpoint is written)
+    pub(crate) fn flush(&mut self) -> Result<(), IoError> {
+        self.writer.flush().map(|_| ())
+    }
+
     fn shoot(&mut self, sim: &Simulation, areas: Areas<'_>) -> Result<(), IoError> {
         let mut frame = self
             .rec

@@ -150,6 +150,9 @@ pub fn run_stage(
         Ok(o) => o,
         Err(Interrupted::Simulation(e)) => {
             let _ = rec.series.flush();
+            if let Some(c) = &mut rec.camera {
+                let _ = c.flush();
+            }
             return Err(save_failure(
                 sim,
                 &rec.record(),
@@ -337,6 +340,12 @@ impl StepObserver for Recorder<'_> {
             && sim.time() >= next
         {
             self.next_checkpoint = self.cfg.checkpoint_every.map(|c| sim.time() + c);
+            // a resumed recording keeps the frames up to the checkpoint: they must be written
+            if let Some(c) = &mut self.camera
+                && let Err(e) = c.flush()
+            {
+                return ControlFlow::Break(Stop::failed(e));
+            }
             let path = self.cfg.path(&self.cfg.checkpoint_file);
             if let Err(e) =
                 checkpoint::write(&path, sim, Some(&self.record()), self.cfg.model.as_ref())

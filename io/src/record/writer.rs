@@ -1,5 +1,10 @@
 //! Writing a recording: a header, then chunks appended one by one, each handed to the system as
 //! soon as it is complete (a process killed afterwards leaves it whole on disk).
+//!
+//! A frame is encoded where the run is; its compression and its write are a worker thread's,
+//! in the order the frames came, so that the run goes on meanwhile. At most two chunks wait
+//! for the worker (memory does not grow with the frames). [`RecordWriter::flush`] waits until
+//! every chunk handed over is in the file, as a checkpoint needs before it is written.
 
 use super::frame::{Frame, RecordHeader, ShapeRecord, encode_shapes};
 use super::reader::{Scan, scan};
@@ -11,14 +16,79 @@ use std::collections::HashSet;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 /// An open recording that frames are appended to.
 pub struct RecordWriter {
-    file: File,
     path: PathBuf,
     described: HashSet<u64>,
     frames: usize,
-    bytes: u64,
+    worker: Option<Worker>,
+}
+
+// what the worker is asked
+enum Job {
+    Chunk([u8; 4], Vec<u8>, f64),
+    // answer when everything before is in the file: the file's length, or the first error
+    Flush(SyncSender<Result<u64, String>>),
+}
+
+// the thread that compresses and writes the chunks, in order
+struct Worker {
+    jobs: SyncSender<Job>,
+    thread: JoinHandle<(File, Result<u64, String>)>,
+}
+
+impl Worker {
+    fn start(file: File, bytes: u64) -> std::io::Result<Worker> {
+        let (jobs, inbox) = sync_channel(2);
+        let thread = std::thread::Builder::new()
+            .name("record-writer".into())
+            .spawn(move || work(file, bytes, inbox))?;
+        Ok(Worker { jobs, thread })
+    }
+}
+
+// the worker's loop: after the first error it only answers, with that error
+fn work(mut file: File, mut bytes: u64, inbox: Receiver<Job>) -> (File, Result<u64, String>) {
+    let mut state: Result<u64, String> = Ok(bytes);
+    for job in inbox {
+        match job {
+            Job::Chunk(tag, raw, t) => {
+                if state.is_ok() {
+                    state = packed_chunk(&tag, &raw, t)
+                        .and_then(|out| file.write_all(&out).map(|()| out.len() as u64))
+                        .map(|n| {
+                            bytes += n;
+                            bytes
+                        })
+                        .map_err(|e| e.to_string());
+                }
+            }
+            Job::Flush(answer) => {
+                let _ = answer.send(state.clone());
+            }
+        }
+    }
+    (file, state)
+}
+
+// a chunk's bytes: its header and its body compressed
+fn packed_chunk(tag: &[u8; 4], raw: &[u8], t: f64) -> std::io::Result<Vec<u8>> {
+    let mut z = ZlibEncoder::new(Vec::with_capacity(raw.len() / 2), Compression::fast());
+    z.write_all(raw)?;
+    let packed = z.finish()?;
+    let mut crc = flate2::Crc::new();
+    crc.update(&packed);
+    let mut out = Vec::with_capacity(super::CHUNK_HEADER + packed.len());
+    out.extend_from_slice(tag);
+    out.extend_from_slice(&(raw.len() as u32).to_le_bytes());
+    out.extend_from_slice(&(packed.len() as u32).to_le_bytes());
+    out.extend_from_slice(&crc.sum().to_le_bytes());
+    out.extend_from_slice(&t.to_le_bytes());
+    out.extend_from_slice(&packed);
+    Ok(out)
 }
 
 impl RecordWriter {
@@ -36,11 +106,10 @@ impl RecordWriter {
         head.extend_from_slice(&json);
         file.write_all(&head).map_err(err)?;
         Ok(Self {
-            file,
             path: path.to_path_buf(),
             described: HashSet::new(),
             frames: 0,
-            bytes: head.len() as u64,
+            worker: Some(Worker::start(file, head.len() as u64).map_err(err)?),
         })
     }
 
@@ -101,11 +170,10 @@ impl RecordWriter {
         file.seek(std::io::SeekFrom::End(0))
             .map_err(|e| IoError::file("writing", path, e))?;
         Ok(Self {
-            file,
             path: path.to_path_buf(),
             described,
             frames,
-            bytes: keep,
+            worker: Some(Worker::start(file, keep).map_err(|e| IoError::file("writing", path, e))?),
         })
     }
 
@@ -123,10 +191,10 @@ impl RecordWriter {
             .map(|(i, &id)| (id, shape(i)))
             .collect();
         if !new.is_empty() {
-            self.chunk(SHAPES_TAG, &encode_shapes(&new), 0.0)?;
+            self.chunk(SHAPES_TAG, encode_shapes(&new), 0.0)?;
             self.described.extend(new.iter().map(|(id, _)| *id));
         }
-        self.chunk(FRAME_TAG, &frame.encode(), frame.t)?;
+        self.chunk(FRAME_TAG, frame.encode(), frame.t)?;
         self.frames += 1;
         Ok(())
     }
@@ -136,35 +204,74 @@ impl RecordWriter {
         self.frames
     }
 
-    /// Bytes in the file.
-    pub fn bytes(&self) -> u64 {
-        self.bytes
+    /// Bytes in the file once every frame handed over is written ([`RecordWriter::flush`]).
+    pub fn bytes(&mut self) -> Result<u64, IoError> {
+        self.flush()
     }
 
-    /// Syncs the file to the disk (at the end of a run; a kill does not need it).
-    pub fn finish(self) -> Result<(), IoError> {
-        self.file
-            .sync_all()
+    /// Waits until every frame handed over is in the file (before a checkpoint, say); the
+    /// file's length, or the error of a write that failed.
+    pub fn flush(&mut self) -> Result<u64, IoError> {
+        let failed = |m: String| IoError::Record {
+            path: self.path.clone(),
+            message: format!("writing: {m}"),
+        };
+        let worker = self
+            .worker
+            .as_ref()
+            .ok_or_else(|| failed("the writer has ended".into()))?;
+        let (answer, reply) = sync_channel(1);
+        worker
+            .jobs
+            .send(Job::Flush(answer))
+            .map_err(|_| failed("the writer's thread has ended".into()))?;
+        reply
+            .recv()
+            .map_err(|_| failed("the writer's thread has ended".into()))?
+            .map_err(failed)
+    }
+
+    /// Writes what is left, ends the worker and syncs the file to the disk (at the end of a
+    /// run; a kill does not need it).
+    pub fn finish(mut self) -> Result<(), IoError> {
+        let failed = |m: String| IoError::Record {
+            path: self.path.clone(),
+            message: format!("writing: {m}"),
+        };
+        let Some(Worker { jobs, thread }) = self.worker.take() else {
+            return Ok(());
+        };
+        drop(jobs);
+        let (file, state) = thread
+            .join()
+            .map_err(|_| failed("the writer's thread panicked".into()))?;
+        state.map_err(failed)?;
+        file.sync_all()
             .map_err(|e| IoError::file("writing", &self.path, e))
     }
 
-    // one chunk, compressed, in a single write
-    fn chunk(&mut self, tag: &[u8; 4], raw: &[u8], t: f64) -> Result<(), IoError> {
-        let err = |e| IoError::file("writing", &self.path, e);
-        let mut z = ZlibEncoder::new(Vec::with_capacity(raw.len() / 2), Compression::fast());
-        z.write_all(raw).map_err(err)?;
-        let packed = z.finish().map_err(err)?;
-        let mut crc = flate2::Crc::new();
-        crc.update(&packed);
-        let mut out = Vec::with_capacity(super::CHUNK_HEADER + packed.len());
-        out.extend_from_slice(tag);
-        out.extend_from_slice(&(raw.len() as u32).to_le_bytes());
-        out.extend_from_slice(&(packed.len() as u32).to_le_bytes());
-        out.extend_from_slice(&crc.sum().to_le_bytes());
-        out.extend_from_slice(&t.to_le_bytes());
-        out.extend_from_slice(&packed);
-        self.file.write_all(&out).map_err(err)?;
-        self.bytes += out.len() as u64;
-        Ok(())
+    // one chunk, handed to the worker
+    fn chunk(&mut self, tag: &[u8; 4], raw: Vec<u8>, t: f64) -> Result<(), IoError> {
+        let sent = self
+            .worker
+            .as_ref()
+            .is_some_and(|w| w.jobs.send(Job::Chunk(*tag, raw, t)).is_ok());
+        match sent {
+            true => Ok(()),
+            false => Err(IoError::Record {
+                path: self.path.clone(),
+                message: "writing: the writer's thread has ended".into(),
+            }),
+        }
+    }
+}
+
+impl Drop for RecordWriter {
+    // what was handed over is written before the writer goes (a failing run's frames too)
+    fn drop(&mut self) {
+        if let Some(Worker { jobs, thread }) = self.worker.take() {
+            drop(jobs);
+            let _ = thread.join();
+        }
     }
 }
