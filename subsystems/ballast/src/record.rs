@@ -126,8 +126,8 @@ pub fn occupied_area(sim: &Simulation, h: mbs_core::Handle<Ballast>) -> Option<A
     let (first, last) = (surface.first()?, surface.last()?);
     let half = 0.5 * top.dx;
     let bottom = frame.bottom;
-    // along the bottom from the last column's right edge back would be clockwise: start at
-    // the bottom left, go right along the bottom, then back over the tops
+    // counter-clockwise: along the bottom to the right, then back to the left over the
+    // columns' tops, a step at every column edge
     let mut outline = vec![[first.0 - half, bottom], [last.0 + half, bottom]];
     for &(u, top) in surface.iter().rev() {
         outline.push([u + half, bottom + top]);
