@@ -8,6 +8,20 @@ use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
 /// A colour as RGB bytes.
 pub type Rgb = [u8; 3];
 
+// the closed path through world points, or none for fewer than two
+fn closed_path(pts: &[Vec2]) -> Option<tiny_skia::Path> {
+    let mut pb = PathBuilder::new();
+    for (i, p) in pts.iter().enumerate() {
+        if i == 0 {
+            pb.move_to(p.x as f32, p.y as f32);
+        } else {
+            pb.line_to(p.x as f32, p.y as f32);
+        }
+    }
+    pb.close();
+    pb.finish()
+}
+
 /// A picture of a world window `[lo, hi]` (m), `width` pixels wide.
 pub struct Canvas {
     pixmap: Pixmap,
@@ -44,16 +58,7 @@ impl Canvas {
 
     /// Fills a world polygon with an outline.
     pub fn polygon(&mut self, pts: &[Vec2], fill: Rgb, edge: Rgb) {
-        let mut pb = PathBuilder::new();
-        for (i, p) in pts.iter().enumerate() {
-            if i == 0 {
-                pb.move_to(p.x as f32, p.y as f32);
-            } else {
-                pb.line_to(p.x as f32, p.y as f32);
-            }
-        }
-        pb.close();
-        if let Some(path) = pb.finish() {
+        if let Some(path) = closed_path(pts) {
             self.draw(&path, fill, edge);
         }
     }
@@ -62,16 +67,7 @@ impl Canvas {
     /// over what is drawn, and strokes its outline in `fill`, `edge_width` pixels wide (none
     /// for 0).
     pub fn area(&mut self, pts: &[Vec2], fill: Rgb, alpha: u8, edge_width: f32) {
-        let mut pb = PathBuilder::new();
-        for (i, p) in pts.iter().enumerate() {
-            if i == 0 {
-                pb.move_to(p.x as f32, p.y as f32);
-            } else {
-                pb.line_to(p.x as f32, p.y as f32);
-            }
-        }
-        pb.close();
-        let Some(path) = pb.finish() else {
+        let Some(path) = closed_path(pts) else {
             return;
         };
         let mut paint = Paint {
