@@ -231,15 +231,9 @@ pub struct ModesArgs {
 pub struct PlayArgs {
     /// The recording (.xva).
     pub record: PathBuf,
-    /// Every K-th frame.
-    #[arg(long, default_value_t = 1, value_name = "K")]
-    pub increment: usize,
-    /// From this model time (s).
-    #[arg(long, value_name = "T")]
-    pub from: Option<f64>,
-    /// To this model time (s).
-    #[arg(long, value_name = "T")]
-    pub to: Option<f64>,
+    /// The frames taken.
+    #[command(flatten)]
+    pub frames: FrameArgs,
     /// Width of the pictures (pixels).
     #[arg(long, default_value_t = 800)]
     pub width: u32,
@@ -259,15 +253,9 @@ pub struct PlayArgs {
 pub struct ViewArgs {
     /// The recording (.xva).
     pub record: PathBuf,
-    /// Embed every K-th frame.
-    #[arg(long, default_value_t = 1, value_name = "K")]
-    pub increment: usize,
-    /// From this model time (s).
-    #[arg(long, value_name = "T")]
-    pub from: Option<f64>,
-    /// To this model time (s).
-    #[arg(long, value_name = "T")]
-    pub to: Option<f64>,
+    /// The frames taken.
+    #[command(flatten)]
+    pub frames: FrameArgs,
     /// Output directory of view.html.
     #[arg(long, short, default_value = "out/view", value_name = "DIR")]
     pub out: PathBuf,
@@ -323,15 +311,9 @@ pub struct ExportFramesArgs {
     /// Write a CSV table per frame, and their index frames.csv, into DIR.
     #[arg(long, value_name = "DIR")]
     pub csv: Option<PathBuf>,
-    /// Every K-th frame.
-    #[arg(long, default_value_t = 1, value_name = "K")]
-    pub increment: usize,
-    /// From this model time (s).
-    #[arg(long, value_name = "T")]
-    pub from: Option<f64>,
-    /// To this model time (s).
-    #[arg(long, value_name = "T")]
-    pub to: Option<f64>,
+    /// The frames taken.
+    #[command(flatten)]
+    pub frames: FrameArgs,
     /// The model a checkpoint belongs to.
     #[arg(long, value_name = "MODEL")]
     pub model: Option<PathBuf>,
@@ -400,4 +382,18 @@ pub struct ColourArgs {
     /// Do not mark the occupied area (red) and the porosity windows (green).
     #[arg(long)]
     pub no_areas: bool,
+}
+
+/// Which frames of a recording `play`, `view` and `export-frames` take.
+#[derive(Debug, Args, Clone)]
+pub struct FrameArgs {
+    /// Every K-th frame of those between the two times.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub increment: usize,
+    /// From this model time (s).
+    #[arg(long, value_name = "T")]
+    pub from: Option<f64>,
+    /// To this model time (s).
+    #[arg(long, value_name = "T")]
+    pub to: Option<f64>,
 }

@@ -2,7 +2,7 @@
 //! PolyData with ParaView collections and as CSV tables (`mbs_io::export`).
 
 use super::modes::restore_checkpoint;
-use super::{Failure, input, load};
+use super::{Failure, frame_pick, input, load};
 use crate::cli::{ExportFramesArgs, IntegratorArgs};
 use anyhow::anyhow;
 use mbs_ballast::record::MediumFrames;
@@ -52,13 +52,11 @@ impl std::fmt::Display for ExportFramesSummary {
 
 /// `ballast export-frames`.
 pub fn export_frames(args: &ExportFramesArgs) -> Result<ExportFramesSummary, Failure> {
-    if args.increment == 0 {
-        return Err(Failure::Input(anyhow!("--increment: give at least 1")));
-    }
+    let pick = frame_pick(&args.frames)?;
     let options = ExportOptions {
-        increment: args.increment,
-        from: args.from,
-        to: args.to,
+        increment: pick.increment,
+        from: pick.from,
+        to: pick.to,
         vtk: args.vtk.clone(),
         csv: args.csv.clone(),
     };

@@ -26,7 +26,7 @@ pub use run::{RunSummary, run};
 pub use stages::{StagesSummary, stages};
 pub use view::{ViewSummary, view};
 
-use crate::cli::{ColourArgs, IntegratorArgs, RecordArgs};
+use crate::cli::{ColourArgs, FrameArgs, IntegratorArgs, RecordArgs};
 use anyhow::{Context, Result, anyhow};
 use mbs_ballast::record::MediumFrames;
 use mbs_core::{JacobianPolicy, Method, SimOptions};
@@ -184,4 +184,17 @@ pub fn colouring(args: &ColourArgs) -> Result<Colouring, Failure> {
         ]));
     }
     Colouring::preset(args.colour.as_deref().unwrap_or("force")).map_err(|m| bad("--colour", m))
+}
+
+/// The frames the command line asks for (`--increment`, `--from`, `--to`); an increment of 0
+/// is refused.
+pub fn frame_pick(args: &FrameArgs) -> Result<mbs_io::record::FramePick, Failure> {
+    if args.increment == 0 {
+        return Err(Failure::Input(anyhow!("--increment: give at least 1")));
+    }
+    Ok(mbs_io::record::FramePick {
+        increment: args.increment,
+        from: args.from,
+        to: args.to,
+    })
 }

@@ -1,6 +1,6 @@
 //! `ballast play`: a recording's frames to PNG, an animated GIF and an MP4 (`mbs_io::record`).
 
-use super::{Failure, colouring, input, write_summary};
+use super::{Failure, colouring, frame_pick, input, write_summary};
 use crate::cli::PlayArgs;
 use anyhow::anyhow;
 use mbs_io::record::{PlayOptions, PlayReport, play as play_recording};
@@ -39,9 +39,7 @@ impl std::fmt::Display for PlaySummary {
 
 /// `ballast play`.
 pub fn play(args: &PlayArgs) -> Result<PlaySummary, Failure> {
-    if args.increment == 0 {
-        return Err(Failure::Input(anyhow!("--increment: give at least 1")));
-    }
+    let pick = frame_pick(&args.frames)?;
     if !(args.fps > 0.0 && args.fps.is_finite()) {
         return Err(Failure::Input(anyhow!(
             "--fps {}: the frame rate must be positive",
@@ -55,9 +53,9 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, Failure> {
         )));
     }
     let options = PlayOptions {
-        increment: args.increment,
-        from: args.from,
-        to: args.to,
+        increment: pick.increment,
+        from: pick.from,
+        to: pick.to,
         width: args.width,
         fps: args.fps,
         colouring: colouring(&args.colours)?,

@@ -1,9 +1,8 @@
 //! `ballast view`: a recording as a self-contained web page (`mbs_io::view`), and with
 //! `--serve` that page served on the loopback address until the command is ended.
 
-use super::{Failure, input, write_summary};
+use super::{Failure, frame_pick, input, write_summary};
 use crate::cli::ViewArgs;
-use anyhow::anyhow;
 use mbs_io::view::{ViewOptions, ViewReport, serve, write_view};
 use std::io::Write;
 use std::path::PathBuf;
@@ -45,13 +44,11 @@ impl std::fmt::Display for ViewSummary {
 /// `ballast view`: writes `DIR/view.html` and the summary; with `--serve`, prints the summary and the
 /// page's address and serves it until the process is ended.
 pub fn view(args: &ViewArgs) -> Result<ViewSummary, Failure> {
-    if args.increment == 0 {
-        return Err(Failure::Input(anyhow!("--increment: give at least 1")));
-    }
+    let pick = frame_pick(&args.frames)?;
     let options = ViewOptions {
-        increment: args.increment,
-        from: args.from,
-        to: args.to,
+        increment: pick.increment,
+        from: pick.from,
+        to: pick.to,
     };
     let report = input(write_view(&args.record, &args.out, &options))?;
     let summary = ViewSummary {
