@@ -18,6 +18,17 @@ pub fn world_polygon(shape: &Shape, q: &[f64], i: usize) -> Option<Vec<Vec2>> {
     )
 }
 
+/// [`world_polygon`] of a polygon into `out` (cleared first), without allocating once `out`
+/// is large enough; `out` is left empty for a disk.
+pub fn world_polygon_into(shape: &Shape, q: &[f64], i: usize, out: &mut Vec<Vec2>) {
+    out.clear();
+    if shape.kind == ShapeKind::Disk {
+        return;
+    }
+    let pose = Pose2::new(Vec2::new(q[3 * i], q[3 * i + 1]), q[3 * i + 2]);
+    out.extend(shape.vertices().iter().map(|p| pose.transform_point(*p)));
+}
+
 /// Area of particle `i` inside the rectangle `[lo, hi]` (m^2).
 pub fn clipped_area(shape: &Shape, q: &[f64], i: usize, lo: Vec2, hi: Vec2) -> f64 {
     let c = Vec2::new(q[3 * i], q[3 * i + 1]);

@@ -7,7 +7,7 @@
 //! that no particle reaches has the height 0 (the bottom).
 
 use super::MeasureError;
-use super::area::{clipped_area, world_polygon};
+use super::area::{clipped_area, world_polygon, world_polygon_into};
 use crate::ballast::Ballast;
 use crate::shape::{Shape, ShapeKind};
 use mbs_core::Vec2;
@@ -61,18 +61,42 @@ pub(super) fn columns(lo: f64, hi: f64, width: f64) -> (usize, f64) {
 }
 
 // the highest point of any particle on the centre line of each of `ncol` columns of width `dx`
-// from `lo` (m), as a height above `bottom` (m), or 0 where none is higher
+// from `lo` (m), as a height above `bottom` (m), or 0 where none is higher.
+//
+// A maximum does not depend on the order it is taken in, so the particles go from the last
+// to the first (a fill's later, higher grains first), and a particle whose bounding circle
+// stays under every column it spans is skipped: the result is the same, bit for bit, with
+// most grains of a deep bed never placed.
 fn column_tops(b: &Ballast, q: &[f64], (lo, dx, ncol): (f64, f64, usize), bottom: f64) -> Vec<f64> {
+    // a placed vertex lies within its bounding radius of the centre up to rounding
+    const BOUND: f64 = 1.0 + 1e-9;
     let shapes = b.shapes();
     let mut env = vec![0.0f64; ncol];
-    for i in 0..b.len() {
-        let c = q[3 * i];
+    let mut outline = Vec::new();
+    for i in (0..b.len()).rev() {
+        let (cx, cy) = (q[3 * i], q[3 * i + 1]);
         let r = shapes[i].radius;
-        let k0 = (((c - r - lo) / dx).floor().max(0.0)) as usize;
-        let k1 = ((((c + r - lo) / dx).ceil()) as usize).min(ncol);
+        let k0 = (((cx - r - lo) / dx).floor().max(0.0)) as usize;
+        let k1 = ((((cx + r - lo) / dx).ceil()) as usize).min(ncol);
+        if k0 >= k1 {
+            continue;
+        }
+        let highest = cy + BOUND * r - bottom;
+        if env[k0..k1].iter().all(|&e| e > highest) {
+            continue;
+        }
+        let polygon = shapes[i].kind == ShapeKind::Polygon;
+        if polygon {
+            world_polygon_into(&shapes[i], q, i, &mut outline);
+        }
         for (k, e) in env.iter_mut().enumerate().take(k1).skip(k0) {
             let u = lo + (k as f64 + 0.5) * dx;
-            if let Some(t) = top_at(&shapes[i], q, i, u) {
+            let top = if polygon {
+                polygon_top_at(&outline, u)
+            } else {
+                top_at(&shapes[i], q, i, u)
+            };
+            if let Some(t) = top {
                 *e = e.max(t - bottom);
             }
         }
@@ -315,4 +339,57 @@ pub fn surface_under(b: &Ballast, q: &[f64], u0: f64, u1: f64) -> Option<f64> {
 /// or, in the middle of the box, of [`top_level_between`]. `NaN` unless `h0 > 0`.
 pub fn shrinkage(h0: f64, h: f64) -> f64 {
     if h0 > 0.0 { (h0 - h) / h0 } else { f64::NAN }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenes::{Grain, PileScene};
+    use mbs_core::Rng;
+
+    // every particle on every column it spans, in index order: the definition of the envelope
+    fn column_tops_of_every_particle(
+        b: &Ballast,
+        q: &[f64],
+        (lo, dx, ncol): (f64, f64, usize),
+        bottom: f64,
+    ) -> Vec<f64> {
+        let mut env = vec![0.0f64; ncol];
+        for (i, shape) in b.shapes().iter().enumerate() {
+            for (k, e) in env.iter_mut().enumerate() {
+                if let Some(t) = top_at(shape, q, i, lo + (k as f64 + 0.5) * dx) {
+                    *e = e.max(t - bottom);
+                }
+            }
+        }
+        env
+    }
+
+    #[test]
+    fn skipping_the_grains_under_the_envelope_gives_the_envelope_of_every_grain_bit_for_bit() {
+        for grain in [Grain::Pentagon, Grain::Disk] {
+            let scene = PileScene {
+                grain,
+                n: 600,
+                per_row: 20,
+            };
+            let mut b = Ballast::new(scene.params()).unwrap();
+            b.place_particles(scene.grains());
+            // a heap of grains at random heights and angles, some under the bottom level
+            let mut rng = Rng::new(7);
+            let q: Vec<f64> = (0..b.len())
+                .flat_map(|_| {
+                    [
+                        rng.range(-0.2, 0.2),
+                        rng.range(-0.05, 0.3),
+                        rng.range(0.0, 6.3),
+                    ]
+                })
+                .collect();
+            let cols = (-0.21, 0.003, 140);
+            let fast = column_tops(&b, &q, cols, 0.01);
+            assert_eq!(fast, column_tops_of_every_particle(&b, &q, cols, 0.01));
+            assert!(fast.iter().filter(|&&e| e > 0.0).count() > 100);
+        }
+    }
 }
