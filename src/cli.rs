@@ -351,6 +351,22 @@ pub struct BenchArgs {
     /// Also write the results as JSON here.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Run each scene as a fill: until the fill's rest criterion holds (the largest speed
+    /// under 0.01 m/s for 0.05 s), `--time` being the longest it may take; the wall time is
+    /// then the time to solution.
+    #[arg(long)]
+    pub until_rest: bool,
+    /// Also run a peer code on each scene's grains, one after the other in this run, and print
+    /// the comparison: `lammps` (the `lmp` command; `bench/peers/lammps/install.sh` installs
+    /// it). Disk scenes only.
+    #[arg(long, value_parser = ["lammps"])]
+    pub peer: Option<String>,
+    /// The peer's step (s); default: Ballast's step in the same run.
+    #[arg(long, requires = "peer")]
+    pub peer_step: Option<f64>,
+    /// Where the peer's decks, logs and `comparison.json` go (a folder per scene).
+    #[arg(long, default_value = "out/peers", requires = "peer")]
+    pub peer_dir: PathBuf,
     /// Instead of scenes, measure the machine's memory bandwidth (a streaming loop over
     /// working sets of 1.5, 24 and 240 MB) on each of the thread counts: how far a loop that
     /// reads more than it computes can speed up on this machine.

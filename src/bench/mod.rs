@@ -6,18 +6,21 @@
 use crate::cli::BenchArgs;
 use anyhow::{Context, Result, anyhow, bail};
 use mbs_ballast::Ballast;
-use mbs_ballast::scenes::PileScene;
+use mbs_ballast::scenes::{Grain, PileScene};
+use mbs_ballast::stages::FillStop;
 use mbs_core::{Method, SimOptions};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 mod bandwidth;
+pub mod lammps;
 mod memory;
 mod table;
 
 pub use bandwidth::{BANDWIDTH_SETS, BandwidthResult, bandwidth};
+use lammps::PeerResult;
 pub use memory::{peak_memory, resident_memory};
-use table::{HEADER, row};
+use table::{HEADER, PEER_HEADER, peer_row, row};
 
 /// The figures of one scene run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -82,6 +85,25 @@ pub struct BenchResult {
     /// Wall time of the slowest run (s): with `wall_seconds`, the spread between runs.
     #[serde(default)]
     pub slowest_wall_seconds: f64,
+    /// The pile at the end of the run (absent from JSON written before it existed).
+    #[serde(default)]
+    pub end: PileEnd,
+}
+
+/// What the pile looks like at the end of a run: how dense and how well connected.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PileEnd {
+    /// Loaded contact points (particle–particle and particle–wall) per particle.
+    pub contacts_per_particle: f64,
+    /// Mean coordination number: twice the particle–particle pairs in contact per particle.
+    pub coordination: f64,
+    /// Top middle level of the medium above the box's bottom (m).
+    pub top_level: f64,
+    /// Packing fraction under the top surface: 1 - the global porosity.
+    pub packing_fraction: f64,
+    /// With `--until-rest`: the model time (s) at which the fill's rest criterion held, or
+    /// `None` when the run reached `--time` first.
+    pub at_rest: Option<f64>,
 }
 
 fn one() -> usize {
@@ -116,17 +138,26 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
         let swaps_at_start = swaps(&sim);
         let step = sim.nominal_step();
         let mut contacts = 0u64;
+        let mut count = |s: &mbs_core::Simulation, _: &mbs_core::StepStats| {
+            contacts += s.get(medium).loaded_contacts() as u64;
+            std::ops::ControlFlow::Continue(())
+        };
         let start = Instant::now();
-        let run = sim
-            .run_until(
-                args.time,
-                &mut |s: &mbs_core::Simulation, _: &mbs_core::StepStats| {
-                    contacts += s.get(medium).loaded_contacts() as u64;
-                    std::ops::ControlFlow::Continue(())
-                },
-            )
-            .with_context(|| format!("running {name}"))?
-            .stats;
+        let (run, at_rest) = if args.until_rest {
+            let report = mbs_ballast::stages::fill(&mut sim, args.time, &mut count)
+                .with_context(|| format!("filling {name}"))?;
+            let at_rest = match report.stop {
+                FillStop::AtRest(t) => Some(t),
+                FillStop::EndTime => None,
+            };
+            (report.run, at_rest)
+        } else {
+            let run = sim
+                .run_until(args.time, &mut count)
+                .with_context(|| format!("running {name}"))?
+                .stats;
+            (run, None)
+        };
         let wall = start.elapsed().as_secs_f64();
         let peak = peak_memory();
         let phases = sim.get(medium).phase_times;
@@ -161,12 +192,43 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
             motion_hash: format!("{:016x}", sim.motion_hash()),
             runs: 1,
             slowest_wall_seconds: wall,
+            end: pile_end(&sim, medium, run, at_rest),
         })
     })
 }
 
-/// Runs every scene (each in a child process) and returns the results and a table.
-pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
+/// The pile at the end of a run, as the fill's report measures it.
+pub fn pile_end(
+    sim: &mbs_core::Simulation,
+    medium: mbs_core::Handle<Ballast>,
+    run: mbs_core::RunStats,
+    at_rest: Option<f64>,
+) -> PileEnd {
+    let report = mbs_ballast::stages::fill::report(sim, medium, FillStop::EndTime, run);
+    let n = report.particles.max(1) as f64;
+    PileEnd {
+        contacts_per_particle: report.contacts as f64 / n,
+        coordination: report.coordination,
+        top_level: report.structure.top_level,
+        packing_fraction: 1.0 - report.structure.porosity,
+        at_rest,
+    }
+}
+
+/// What `ballast bench` measured: each scene's rows, the peer's runs, and the tables.
+#[derive(Debug, Clone)]
+pub struct BenchReport {
+    /// One row per scene and thread count.
+    pub results: Vec<BenchResult>,
+    /// The peer's run of each scene (with `--peer`).
+    pub peers: Vec<PeerResult>,
+    /// The tables as text.
+    pub table: String,
+}
+
+/// Runs every scene (each in a child process), then the peer on it when asked, and returns
+/// the results and the tables.
+pub fn bench(args: &BenchArgs) -> Result<BenchReport> {
     let scenes = if args.scenes.is_empty() {
         vec![
             "pile-pentagons-1000".to_string(),
@@ -178,9 +240,20 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
         args.scenes.clone()
     };
     let exe = std::env::current_exe().context("locating the ballast executable")?;
+    if args.peer.is_some() {
+        lammps::executable()?;
+    }
     let mut results = Vec::new();
+    let mut peers = Vec::new();
     for name in &scenes {
-        PileScene::from_name(name).ok_or_else(|| anyhow!("unknown scene \"{name}\""))?;
+        let scene =
+            PileScene::from_name(name).ok_or_else(|| anyhow!("unknown scene \"{name}\""))?;
+        if args.peer.is_some() && scene.grain != Grain::Disk {
+            bail!(
+                "{name} has polygon grains: LAMMPS's granular pair styles are for spheres, so \
+                 the peer runs the pile-disks scenes only"
+            );
+        }
         let child = |threads: usize| {
             let mut cmd = std::process::Command::new(&exe);
             cmd.arg("--threads")
@@ -196,6 +269,9 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
                 .arg(&args.jacobian);
             if let Some(h) = args.step {
                 cmd.arg("--step").arg(h.to_string());
+            }
+            if args.until_rest {
+                cmd.arg("--until-rest");
             }
             let out = cmd.output().context("running a benchmark child")?;
             if !out.status.success() {
@@ -236,6 +312,7 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
                 }
             }
         }
+        let first = results.len();
         for (b, slowest) in best.into_iter().zip(slowest) {
             let mut r = b.expect("at least one run");
             r.runs = args.repeat.max(1);
@@ -243,11 +320,43 @@ pub fn bench(args: &BenchArgs) -> Result<(Vec<BenchResult>, String)> {
             eprintln!("{}", row(&r));
             results.push(r);
         }
+        if args.peer.is_some() {
+            // the one-thread row is the one a single-core peer is compared with
+            let ours = &results[first..];
+            let ours = ours.iter().find(|r| r.threads == 1).unwrap_or(&ours[0]);
+            // to the same model time: the end, or the time the fill came to rest
+            let time = ours.end.at_rest.unwrap_or(ours.model_seconds);
+            let dt = args.peer_step.unwrap_or(ours.step);
+            let peer = lammps::run_peer(name, &scene, time, dt, &args.peer_dir.join(name))?;
+            eprintln!("{}", peer_row(ours, &peer));
+            peers.push(peer);
+        }
     }
     let mut table = String::from(HEADER);
     for r in &results {
         table.push_str(&row(r));
         table.push('\n');
     }
-    Ok((results, table))
+    if !peers.is_empty() {
+        table.push('\n');
+        table.push_str(PEER_HEADER);
+        for peer in &peers {
+            let ours = results
+                .iter()
+                .filter(|r| r.scene == peer.scene)
+                .find(|r| r.threads == 1)
+                .or_else(|| results.iter().find(|r| r.scene == peer.scene))
+                .expect("every peer run follows its scene's rows");
+            table.push_str(&peer_row(ours, peer));
+            table.push('\n');
+        }
+        let json = serde_json::to_value(&peers).context("the peer's figures as JSON")?;
+        mbs_io::write_json(&args.peer_dir.join("comparison.json"), &json)
+            .context("writing the peer comparison")?;
+    }
+    Ok(BenchReport {
+        results,
+        peers,
+        table,
+    })
 }

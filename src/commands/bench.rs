@@ -21,8 +21,8 @@ pub fn bench(args: &BenchArgs, threads: Option<usize>) -> Result<String, Failure
         let (results, table) = input(crate::bench::bandwidth(&args.thread_counts))?;
         (serde_json::to_value(results), table)
     } else {
-        let (results, table) = input(crate::bench::bench(args))?;
-        (serde_json::to_value(results), table)
+        let report = input(crate::bench::bench(args))?;
+        (serde_json::to_value(report.results), report.table)
     };
     if let Some(p) = &args.json {
         input(mbs_io::write_json(p, &input(json)?))?;

@@ -5,8 +5,11 @@
 //! 996 Hz (`k_c` = 6260 rad/s), damping ratio 0.4, starting from a loose square lattice of
 //! 2 cm spacing, 30 grains per row in a box 0.60 m wide (N = 1,000 and 10,000; lattice tops at
 //! 0.67 m and 6.67 m) or 300 per row in a box 6 m wide (N = 100,000), at rest, under gravity.
-//! `pile-disks-N-rowW` lays `W` grains per row instead, in a box `0.02 W` m wide (to separate
-//! the effect of the medium's width from that of its size).
+//! Each grain is shifted sideways from its lattice site by a seeded random amount, uniform in
+//! ±0.5 mm, so that the columns buckle as a real fill does: a perfectly aligned lattice of disks
+//! carries only vertical forces and stacks into columns that never fall over (the `-aligned`
+//! variant, kept for comparison). `pile-disks-N-rowW` lays `W` grains per row instead, in a box
+//! `0.02 W` m wide (to separate the effect of the medium's width from that of its size).
 
 use crate::ballast::{Ballast, NewParticle};
 use crate::config::*;
@@ -33,12 +36,21 @@ pub struct PileScene {
     pub n: usize,
     /// Grains per lattice row.
     pub per_row: usize,
+    /// Every grain on its lattice site (no sideways shift): the `-aligned` variant.
+    pub aligned: bool,
 }
+
+/// The largest sideways shift of a grain from its lattice site (m).
+pub const LATTICE_SHIFT: f64 = 5e-4;
 
 impl PileScene {
     /// The scene of a benchmark name: `pile-pentagons-1000`, `pile-disks-10000`,
-    /// `pile-disks-30000-row300`, ...
+    /// `pile-disks-30000-row300`, `pile-disks-1000-aligned`, ...
     pub fn from_name(name: &str) -> Option<PileScene> {
+        let (name, aligned) = match name.strip_suffix("-aligned") {
+            Some(base) => (base, true),
+            None => (name, false),
+        };
         let rest = name.strip_prefix("pile-")?;
         let (grain, rest) = if let Some(rest) = rest.strip_prefix("pentagons-") {
             (Grain::Pentagon, rest)
@@ -52,7 +64,12 @@ impl PileScene {
                 (n, Self::default_row(n))
             }
         };
-        (n > 0 && per_row > 0).then_some(PileScene { grain, n, per_row })
+        (n > 0 && per_row > 0).then_some(PileScene {
+            grain,
+            n,
+            per_row,
+            aligned,
+        })
     }
 
     // the rows: 30 grains up to 10,000, 300 from 100,000 on
@@ -66,10 +83,15 @@ impl PileScene {
             Grain::Pentagon => "pentagons",
             Grain::Disk => "disks",
         };
-        if self.per_row == Self::default_row(self.n) {
+        let base = if self.per_row == Self::default_row(self.n) {
             format!("pile-{g}-{}", self.n)
         } else {
             format!("pile-{g}-{}-row{}", self.n, self.per_row)
+        };
+        if self.aligned {
+            format!("{base}-aligned")
+        } else {
+            base
         }
     }
 
@@ -119,15 +141,24 @@ impl PileScene {
         }
     }
 
-    /// The grains on their lattice: centres 2 cm apart, the lowest row 1 cm above the bottom.
+    /// The grains on their lattice: centres 2 cm apart, the lowest row 1 cm above the bottom,
+    /// each shifted sideways by up to [`LATTICE_SHIFT`] unless the scene is aligned. The
+    /// shifts have a random stream of their own, so that the aligned variant has the same
+    /// sizes and orientations.
     pub fn grains(&self) -> Vec<NewParticle> {
         let mut rng = Rng::new(0x5eed ^ self.n as u64);
+        let mut shifts = Rng::new(0x5_41f7 ^ self.n as u64);
         let x0 = -0.01 * self.per_row as f64 + 0.01;
         (0..self.n)
             .map(|i| {
                 let (row, col) = (i / self.per_row, i % self.per_row);
                 let d = rng.range(0.012, 0.018);
                 let angle = rng.range(0.0, std::f64::consts::TAU);
+                let shift = if self.aligned {
+                    0.0
+                } else {
+                    shifts.range(-LATTICE_SHIFT, LATTICE_SHIFT)
+                };
                 let shape = match self.grain {
                     Grain::Disk => Shape::disk(0.5 * d, 0.2),
                     Grain::Pentagon => {
@@ -145,7 +176,7 @@ impl PileScene {
                     density: 2600.0,
                     fraction: 0,
                     pose: Pose2::new(
-                        Vec2::new(x0 + 0.02 * col as f64, 0.01 + 0.02 * row as f64),
+                        Vec2::new(x0 + 0.02 * col as f64 + shift, 0.01 + 0.02 * row as f64),
                         angle,
                     ),
                     vel: Vec2::zeros(),
@@ -207,6 +238,8 @@ mod tests {
             "pile-disks-10000",
             "pile-disks-30000-row300",
             "pile-pentagons-7-row7",
+            "pile-disks-1000-aligned",
+            "pile-pentagons-300-row20-aligned",
         ] {
             assert_eq!(PileScene::from_name(name).unwrap().name(), name);
         }
@@ -217,6 +250,34 @@ mod tests {
             "pile-cubes-10",
         ] {
             assert_eq!(PileScene::from_name(bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_grains_are_shifted_sideways_by_at_most_half_a_millimetre_without_touching() {
+        let shifted = PileScene::from_name("pile-disks-1000").unwrap().grains();
+        let aligned = PileScene::from_name("pile-disks-1000-aligned")
+            .unwrap()
+            .grains();
+        let dx: Vec<f64> = shifted
+            .iter()
+            .zip(&aligned)
+            .map(|(s, a)| {
+                // the same grain at the same height and angle, only moved sideways
+                assert_eq!(s.shape.radius, a.shape.radius);
+                assert_eq!(s.pose.angle, a.pose.angle);
+                assert_eq!(s.pose.pos.y, a.pose.pos.y);
+                s.pose.pos.x - a.pose.pos.x
+            })
+            .collect();
+        assert!(dx.iter().all(|d| d.abs() <= LATTICE_SHIFT));
+        assert!(dx.iter().filter(|&&d| d > 0.5 * LATTICE_SHIFT).count() > 200);
+        assert!(dx.iter().filter(|&&d| d < -0.5 * LATTICE_SHIFT).count() > 200);
+        // neighbours in a row keep a gap of at least 2 cm - 1.8 cm - 2 x 0.5 mm
+        for w in shifted.windows(2).step_by(1) {
+            let gap =
+                (w[1].pose.pos - w[0].pose.pos).norm() - w[0].shape.radius - w[1].shape.radius;
+            assert!(gap > 0.9e-3, "gap {gap}");
         }
     }
 }

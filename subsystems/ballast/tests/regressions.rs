@@ -161,6 +161,7 @@ fn a_run_restored_in_a_medium_of_several_strips_continues_to_the_same_bits() {
         grain: Grain::Pentagon,
         n: 1200,
         per_row: 200,
+        aligned: false,
     };
     let options = SimOptions {
         method: Method::SymplecticEuler,

@@ -372,6 +372,7 @@ mod tests {
                 grain,
                 n: 600,
                 per_row: 20,
+                aligned: false,
             };
             let mut b = Ballast::new(scene.params()).unwrap();
             b.place_particles(scene.grains());

@@ -1,0 +1,145 @@
+//! `ballast bench` on honest scenes: the shifted lattice buckles into a pile, `--until-rest`
+//! times the fill to its rest criterion, and `--peer lammps` runs LAMMPS on the same grains in
+//! the same run (installed by `bench/peers/lammps/install.sh` when it is missing).
+
+mod common;
+use common::*;
+use std::path::Path;
+use std::process::Command;
+
+// the figures of one bench run of `scenes` (from its --json file), and its printed tables
+fn bench(dir: &str, scenes: &[&str], extra: &[&str]) -> (String, serde_json::Value) {
+    let json = scratch(dir).join("bench.json");
+    let json_arg = arg(&json);
+    let mut args = vec!["--threads", "1", "bench"];
+    args.extend_from_slice(scenes);
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--json", &json_arg]);
+    let out = ok(&args);
+    let v = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    (out, v)
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"))
+}
+
+// 300 disks of 1.2-1.8 cm, 30 a row, ten rows: landed by 0.4 s
+const SCENE: &str = "pile-disks-300-row30";
+const MEAN_DIAMETER: f64 = 0.015;
+
+#[test]
+fn the_shifted_disk_lattice_buckles_into_a_pile_where_the_aligned_one_stands_in_columns() {
+    let aligned = format!("{SCENE}-aligned");
+    let (out, v) = bench("bench-shifted", &[&aligned, SCENE], &["--time", "0.6"]);
+    assert!(
+        out.contains("end Z") && out.contains("end packing"),
+        "{out}"
+    );
+    let (a, s) = (&v[0]["end"], &v[1]["end"]);
+    // aligned disks carry only vertical forces: each touches the one below and above
+    assert!(f(&a["coordination"]) < 2.2, "aligned {a}");
+    // shifted ones fall over into a pile of about three neighbours each, and pack closer
+    assert!(f(&s["coordination"]) > 2.6, "shifted {s}");
+    assert!(
+        f(&s["packing_fraction"]) > f(&a["packing_fraction"]) + 0.03,
+        "aligned {a}, shifted {s}"
+    );
+    assert!(f(&s["contacts_per_particle"]) > f(&a["contacts_per_particle"]) + 0.3);
+}
+
+fn lammps_installed() -> bool {
+    if Command::new("lmp").arg("-h").output().is_ok() {
+        return true;
+    }
+    let script = root().join("bench/peers/lammps/install.sh");
+    let o = Command::new("bash")
+        .arg(&script)
+        .output()
+        .expect("bash runs");
+    assert!(
+        o.status.success(),
+        "{} failed: {}",
+        script.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    true
+}
+
+#[test]
+fn lammps_on_the_same_grains_to_the_same_rest_time_gives_the_same_pile() {
+    assert!(lammps_installed());
+    let peers = scratch("bench-peer-dir");
+    let (out, v) = bench(
+        "bench-peer",
+        &[SCENE],
+        &[
+            "--until-rest",
+            "--time",
+            "3",
+            "--peer",
+            "lammps",
+            "--peer-dir",
+            &arg(&peers),
+        ],
+    );
+    // Ballast's fill came to rest, and the peer ran to that time at the same step
+    let ours = &v[0];
+    let at_rest = f(&ours["end"]["at_rest"]);
+    assert!((0.3..3.0).contains(&at_rest), "at rest at {at_rest} s");
+    let cmp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(peers.join("comparison.json")).unwrap())
+            .unwrap();
+    let peer = &cmp[0];
+    assert_eq!(peer["scene"], SCENE);
+    assert_eq!(peer["steps"], ours["steps"]);
+    assert_eq!(f(&peer["step"]), f(&ours["step"]));
+    assert!(f(&peer["model_seconds_per_second"]) > 0.0);
+    // both speeds and their ratio are printed, with both piles
+    for word in ["ballast/peer", "ballast ", "lammps "] {
+        assert!(out.contains(word), "{word:?} in {out}");
+    }
+    // the deck holds the scene's grains
+    let deck = peers.join(SCENE);
+    let data = std::fs::read_to_string(deck.join("data.lammps")).unwrap();
+    assert!(data.contains("\n300 atoms\n"), "{data}");
+    assert!(Path::new(&deck.join("log.lammps")).is_file());
+    // the two piles agree as far as their contact laws agree: the same height within half a
+    // grain, the same packing within 0.03, about three neighbours per grain in both
+    let (a, b) = (&ours["end"], &peer["end"]);
+    assert!(
+        (f(&a["top_level"]) - f(&b["top_level"])).abs() < 0.5 * MEAN_DIAMETER,
+        "ballast {a}, lammps {b}"
+    );
+    assert!(
+        (f(&a["packing_fraction"]) - f(&b["packing_fraction"])).abs() < 0.03,
+        "ballast {a}, lammps {b}"
+    );
+    for end in [a, b] {
+        assert!(f(&end["coordination"]) > 2.6, "{end}");
+    }
+    // LAMMPS's own contact count says what Ballast's measure of its positions says
+    let z = f(&peer["peer_coordination"]);
+    assert!((z - f(&b["coordination"])).abs() < 0.1, "{z} and {b}");
+}
+
+#[test]
+fn the_peer_refuses_polygon_scenes_before_running_them() {
+    assert!(lammps_installed());
+    let o = ballast(&[
+        "bench",
+        "pile-pentagons-300-row30",
+        "--time",
+        "0.001",
+        "--peer",
+        "lammps",
+        "--peer-dir",
+        &arg(&scratch("bench-peer-pentagons")),
+    ]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("pile-pentagons-300-row30 has polygon grains"),
+        "{e}"
+    );
+}
