@@ -356,6 +356,16 @@ pub struct BenchArgs {
     /// then the time to solution.
     #[arg(long)]
     pub until_rest: bool,
+    /// The particle contacts' tangential stiffness ratio `c_t / c` (the scenes' is 1; LAMMPS's
+    /// default is 2/7 = 0.2857).
+    #[arg(long, value_parser = non_negative_ratio)]
+    pub tangential_ratio: Option<f64>,
+    /// Instead of one run per scene, search the largest fixed step at which each scene still
+    /// comes to rest with the pile of its automatic step (the same packing, coordination and
+    /// height within tolerances): the automatic step's run, then steps growing by half the
+    /// automatic one until one fails, then bisection. `--time` bounds each fill.
+    #[arg(long, conflicts_with_all = ["step", "peer", "until_rest"])]
+    pub find_step: bool,
     /// Also run a peer code on each scene's grains, one after the other in this run, and print
     /// the comparison: `lammps` (the `lmp` command; `bench/peers/lammps/install.sh` installs
     /// it). Disk scenes only.
@@ -412,4 +422,16 @@ pub struct FrameArgs {
     /// To this model time (s).
     #[arg(long, value_name = "T")]
     pub to: Option<f64>,
+}
+
+// a finite ratio of at least 0
+fn non_negative_ratio(s: &str) -> Result<f64, String> {
+    let r: f64 = s
+        .parse()
+        .map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if r.is_finite() && r >= 0.0 {
+        Ok(r)
+    } else {
+        Err(format!("{s} is not a finite ratio of at least 0"))
+    }
 }

@@ -143,3 +143,71 @@ fn the_peer_refuses_polygon_scenes_before_running_them() {
         "{e}"
     );
 }
+
+#[test]
+fn a_softer_tangential_spring_lengthens_the_automatic_step_and_reaches_the_peers_deck() {
+    assert!(lammps_installed());
+    let (_, stiff) = bench("bench-ratio-1", &[SCENE], &["--time", "0.005"]);
+    let peers = scratch("bench-ratio-peer");
+    let (_, soft) = bench(
+        "bench-ratio-27",
+        &[SCENE],
+        &[
+            "--time",
+            "0.005",
+            "--tangential-ratio",
+            "0.2857",
+            "--peer",
+            "lammps",
+            "--peer-dir",
+            &arg(&peers),
+        ],
+    );
+    let (h1, h27) = (f(&stiff[0]["step"]), f(&soft[0]["step"]));
+    assert!(h27 > 1.2 * h1, "steps {h1} and {h27}");
+    // LAMMPS gets K_t = 0.2857 K_n
+    let deck = std::fs::read_to_string(peers.join(SCENE).join("in.lammps")).unwrap();
+    let words: Vec<&str> = deck
+        .lines()
+        .find(|l| l.starts_with("pair_style gran/hooke/history"))
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    let (kn, kt): (f64, f64) = (words[2].parse().unwrap(), words[3].parse().unwrap());
+    assert!((kt / kn - 0.2857).abs() < 1e-12, "{deck}");
+}
+
+#[test]
+fn find_step_reports_the_largest_step_that_still_comes_to_rest_with_the_same_pile() {
+    let json = scratch("bench-find-step").join("search.json");
+    let out = ok(&[
+        "bench",
+        "pile-disks-60-row20",
+        "--find-step",
+        "--time",
+        "2",
+        "--json",
+        &arg(&json),
+    ]);
+    assert!(out.contains("largest passing"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let s = &v[0];
+    let auto = f(&s["reference"]["step"]);
+    let largest = f(&s["largest_passing"]);
+    assert!(largest >= auto, "{largest} < {auto}");
+    let trials = s["trials"].as_array().unwrap();
+    assert!(!trials.is_empty());
+    // every step that passed came to rest, and the largest is one of them
+    for t in trials {
+        if t["failed"].is_null() {
+            assert!(t["run"]["end"]["at_rest"].is_number(), "{t}");
+        }
+    }
+    assert!(
+        largest == auto
+            || trials
+                .iter()
+                .any(|t| t["failed"].is_null() && f(&t["run"]["step"]) == largest)
+    );
+}

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 mod bandwidth;
+pub mod find_step;
 pub mod lammps;
 mod memory;
 mod table;
@@ -104,6 +105,16 @@ pub struct PileEnd {
     /// With `--until-rest`: the model time (s) at which the fill's rest criterion held, or
     /// `None` when the run reached `--time` first.
     pub at_rest: Option<f64>,
+    /// The largest grain speed (m/s): a settled pile's is small, an unstable step's is not.
+    #[serde(default)]
+    pub max_speed: f64,
+    /// The largest contact depth over the mean grain diameter: a stable step keeps it a few
+    /// thousandths.
+    #[serde(default)]
+    pub max_depth_ratio: f64,
+    /// The mean grain diameter (m; a disk's, or a polygon's circumscribed circle's).
+    #[serde(default)]
+    pub mean_diameter: f64,
 }
 
 fn one() -> usize {
@@ -130,7 +141,7 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
         .context("starting the thread pool")?;
     pool.install(|| {
         let baseline = resident_memory();
-        let mut sim = scene.simulation(options);
+        let mut sim = scene.simulation_with(scene_params(&scene, args), options);
         let medium = sim
             .find::<Ballast>()
             .ok_or_else(|| anyhow!("{name} has no medium"))?;
@@ -197,6 +208,55 @@ pub fn run_scene(name: &str, args: &BenchArgs, threads: usize) -> Result<BenchRe
     })
 }
 
+/// The scene's parameters with the arguments' changes: the tangential stiffness ratio.
+pub fn scene_params(scene: &PileScene, args: &BenchArgs) -> mbs_ballast::config::BallastParams {
+    let mut params = scene.params();
+    if let Some(r) = args.tangential_ratio {
+        params.contact.particle.stick_stiffness_ratio = Some(r);
+    }
+    params
+}
+
+/// Runs `name` with `args` on `threads` threads in a child process of `exe` (the ballast
+/// command) and reads its figures.
+pub fn child_run(
+    exe: &std::path::Path,
+    name: &str,
+    args: &BenchArgs,
+    threads: usize,
+) -> Result<BenchResult> {
+    let mut cmd = std::process::Command::new(exe);
+    cmd.arg("--threads")
+        .arg(threads.to_string())
+        .arg("bench")
+        .arg("--child")
+        .arg(name)
+        .arg("--time")
+        .arg(args.time.to_string())
+        .arg("--integrator")
+        .arg(&args.integrator)
+        .arg("--jacobian")
+        .arg(&args.jacobian);
+    if let Some(h) = args.step {
+        cmd.arg("--step").arg(h.to_string());
+    }
+    if let Some(r) = args.tangential_ratio {
+        cmd.arg("--tangential-ratio").arg(r.to_string());
+    }
+    if args.until_rest {
+        cmd.arg("--until-rest");
+    }
+    let out = cmd.output().context("running a benchmark child")?;
+    if !out.status.success() {
+        bail!(
+            "{name} on {threads} threads failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    serde_json::from_slice::<BenchResult>(&out.stdout)
+        .with_context(|| format!("reading the figures of {name}"))
+}
+
 /// The pile at the end of a run, as the fill's report measures it.
 pub fn pile_end(
     sim: &mbs_core::Simulation,
@@ -212,6 +272,9 @@ pub fn pile_end(
         top_level: report.structure.top_level,
         packing_fraction: 1.0 - report.structure.porosity,
         at_rest,
+        max_speed: report.kinematics.max_speed,
+        max_depth_ratio: max_depth_ratio(sim.get(medium)),
+        mean_diameter: mean_diameter(sim.get(medium)),
     }
 }
 
@@ -222,6 +285,8 @@ pub struct BenchReport {
     pub results: Vec<BenchResult>,
     /// The peer's run of each scene (with `--peer`).
     pub peers: Vec<PeerResult>,
+    /// The step search of each scene (with `--find-step`).
+    pub searches: Vec<find_step::StepSearch>,
     /// The tables as text.
     pub table: String,
 }
@@ -243,6 +308,24 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport> {
     if args.peer.is_some() {
         lammps::executable()?;
     }
+    if args.find_step {
+        let mut searches = Vec::new();
+        for name in &scenes {
+            PileScene::from_name(name).ok_or_else(|| anyhow!("unknown scene \"{name}\""))?;
+            searches.push(find_step::find_step(&exe, name, args)?);
+        }
+        let mut table = String::new();
+        for s in &searches {
+            table.push_str(&find_step::summary(s));
+            table.push('\n');
+        }
+        return Ok(BenchReport {
+            results: Vec::new(),
+            peers: Vec::new(),
+            searches,
+            table,
+        });
+    }
     let mut results = Vec::new();
     let mut peers = Vec::new();
     for name in &scenes {
@@ -254,35 +337,7 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport> {
                  the peer runs the pile-disks scenes only"
             );
         }
-        let child = |threads: usize| {
-            let mut cmd = std::process::Command::new(&exe);
-            cmd.arg("--threads")
-                .arg(threads.to_string())
-                .arg("bench")
-                .arg("--child")
-                .arg(name)
-                .arg("--time")
-                .arg(args.time.to_string())
-                .arg("--integrator")
-                .arg(&args.integrator)
-                .arg("--jacobian")
-                .arg(&args.jacobian);
-            if let Some(h) = args.step {
-                cmd.arg("--step").arg(h.to_string());
-            }
-            if args.until_rest {
-                cmd.arg("--until-rest");
-            }
-            let out = cmd.output().context("running a benchmark child")?;
-            if !out.status.success() {
-                bail!(
-                    "{name} on {threads} threads failed: {}",
-                    String::from_utf8_lossy(&out.stderr)
-                );
-            }
-            serde_json::from_slice::<BenchResult>(&out.stdout)
-                .with_context(|| format!("reading the figures of {name}"))
-        };
+        let child = |threads: usize| child_run(&exe, name, args, threads);
         // the thread counts take turns in each round, so that a machine whose speed drifts
         // slows them alike; the fastest of a count's runs is its figure (the others were
         // slowed by the machine), and every run of every count must end in the same state
@@ -327,7 +382,14 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport> {
             // to the same model time: the end, or the time the fill came to rest
             let time = ours.end.at_rest.unwrap_or(ours.model_seconds);
             let dt = args.peer_step.unwrap_or(ours.step);
-            let peer = lammps::run_peer(name, &scene, time, dt, &args.peer_dir.join(name))?;
+            let peer = lammps::run_peer(
+                name,
+                &scene,
+                scene_params(&scene, args),
+                time,
+                dt,
+                &args.peer_dir.join(name),
+            )?;
             eprintln!("{}", peer_row(ours, &peer));
             peers.push(peer);
         }
@@ -357,6 +419,25 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport> {
     Ok(BenchReport {
         results,
         peers,
+        searches: Vec::new(),
         table,
     })
+}
+
+// the mean diameter of the grains' bounding circles (m)
+fn mean_diameter(b: &Ballast) -> f64 {
+    let n = b.len().max(1) as f64;
+    b.shapes().iter().map(|s| 2.0 * s.radius).sum::<f64>() / n
+}
+
+// the deepest loaded contact over the mean grain diameter
+fn max_depth_ratio(b: &Ballast) -> f64 {
+    let mean_diameter = mean_diameter(b);
+    let deepest = b
+        .contact_forces()
+        .iter()
+        .filter(|r| r.law.normal > 0.0)
+        .map(|r| r.penetration)
+        .fold(0.0, f64::max);
+    deepest / mean_diameter
 }

@@ -3,11 +3,11 @@
 use super::BenchResult;
 use super::lammps::PeerResult;
 
-pub(super) const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  swaps/p-s  broad ns  narrow ns  forces ns  other ns  runs  slowest s  end c/p  end Z   end top m  end packing  at rest s  hash              motion\n";
+pub(super) const HEADER: &str = "scene                 N threads method          step s   steps  wall s  particle-steps/s  model s/s  contacts/step  newton/step  bytes/particle  medium B/p  swaps/p-s  broad ns  narrow ns  forces ns  other ns  runs  slowest s  end c/p  end Z   end top m  end packing  at rest s  end v m/s  depth/d  hash              motion\n";
 
 pub(super) fn row(r: &BenchResult) -> String {
     format!(
-        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>10.2} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2} {:>8.2} {:>6.2} {:>10.4} {:>12.4} {:>10}  {}  {}",
+        "{:<20} {:>6} {:>3} {:<16} {:.2e} {:>6} {:>7.2} {:>16.3e} {:>10.4} {:>14.1} {:>12.2} {:>15.0} {:>11.0} {:>10.2} {:>9.1} {:>10.1} {:>10.1} {:>9.1} {:>5} {:>10.2} {:>8.2} {:>6.2} {:>10.4} {:>12.4} {:>10} {:>10.3e} {:>8.4}  {}  {}",
         r.scene,
         r.particles,
         r.threads,
@@ -35,6 +35,8 @@ pub(super) fn row(r: &BenchResult) -> String {
         r.end
             .at_rest
             .map_or_else(|| "-".to_string(), |t| format!("{t:.4}")),
+        r.end.max_speed,
+        r.end.max_depth_ratio,
         r.state_hash,
         r.motion_hash
     )

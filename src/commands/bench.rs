@@ -22,7 +22,12 @@ pub fn bench(args: &BenchArgs, threads: Option<usize>) -> Result<String, Failure
         (serde_json::to_value(results), table)
     } else {
         let report = input(crate::bench::bench(args))?;
-        (serde_json::to_value(report.results), report.table)
+        let json = if args.find_step {
+            serde_json::to_value(report.searches)
+        } else {
+            serde_json::to_value(report.results)
+        };
+        (json, report.table)
     };
     if let Some(p) = &args.json {
         input(mbs_io::write_json(p, &input(json)?))?;

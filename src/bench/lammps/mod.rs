@@ -70,12 +70,13 @@ pub fn executable() -> Result<PathBuf> {
         })
 }
 
-/// Runs LAMMPS on the grains of `scene` (named `name` in the figures) for `time` (s) of model
+/// Runs LAMMPS on the grains of `scene` with `params` (named `name` in the figures) for `time` (s) of model
 /// time at the step `dt` (s), in `dir` (made if missing): writes `data.lammps` and
 /// `in.lammps`, runs them on one core, and measures the pile at the end.
 pub fn run_peer(
     name: &str,
     scene: &PileScene,
+    params: mbs_ballast::config::BallastParams,
     time: f64,
     dt: f64,
     dir: &Path,
@@ -84,7 +85,7 @@ pub fn run_peer(
         bail!("the peer needs a positive step and time (step {dt} s, time {time} s)");
     }
     let exe = executable()?;
-    let sim = scene.simulation(SimOptions::default());
+    let sim = scene.simulation_with(params, SimOptions::default());
     let medium = sim
         .find::<Ballast>()
         .ok_or_else(|| anyhow!("{} has no medium", scene.name()))?;
@@ -138,6 +139,10 @@ pub fn run_peer(
         q[3 * i] = p[0];
         q[3 * i + 1] = p[1];
     }
+    let max_speed = positions
+        .iter()
+        .map(|p| p[2].hypot(p[3]))
+        .fold(0.0, f64::max);
     let model_seconds = steps as f64 * dt;
     Ok(PeerResult {
         scene: name.to_string(),
@@ -151,7 +156,10 @@ pub fn run_peer(
         kn: law.kn,
         kn_wall: law.kn_wall,
         gamma_n: law.gamma_n,
-        end: measured_end(&sim, medium, &q),
+        end: PileEnd {
+            max_speed,
+            ..measured_end(&sim, medium, &q)
+        },
         peer_coordination: last_contact_sum / b.len().max(1) as f64,
         dir: dir.to_path_buf(),
     })
@@ -171,34 +179,62 @@ fn check_mass(b: &Ballast, log: &str) -> Result<()> {
 
 /// The pile of `medium` with its grains at `q` (m and rad, `3 n`), measured as Ballast
 /// measures its own: the top level and packing fraction of the fill's report, the
-/// particle–particle pairs and the wall contacts that overlap.
+/// particle–particle pairs and the wall contacts that overlap, and the deepest overlap (its
+/// speeds are not in `q`: `max_speed` is 0).
 pub fn measured_end(sim: &Simulation, medium: mbs_core::Handle<Ballast>, q: &[f64]) -> PileEnd {
     let b = sim.get(medium);
     let (x_lo, x_hi, _) = deck::interior(b.params()).unwrap_or((f64::MIN, f64::MAX, 0.0));
     let structure = mbs_ballast::metrics::structure(b, q, x_lo, x_hi);
     let radii: Vec<f64> = b.shapes().iter().map(|s| s.radius).collect();
-    let (pairs, walls) = overlaps(q, &radii, (x_lo, x_hi));
+    let Overlaps {
+        pairs,
+        walls,
+        deepest,
+    } = overlaps(q, &radii, (x_lo, x_hi));
     let n = b.len().max(1) as f64;
+    let mean_diameter = radii.iter().map(|r| 2.0 * r).sum::<f64>() / n;
     PileEnd {
         contacts_per_particle: (pairs + walls) as f64 / n,
         coordination: 2.0 * pairs as f64 / n,
         top_level: structure.top_level,
         packing_fraction: 1.0 - structure.porosity,
         at_rest: None,
+        max_speed: 0.0,
+        max_depth_ratio: deepest / mean_diameter,
+        mean_diameter,
     }
+}
+
+// what the disks' overlaps say
+struct Overlaps {
+    // touching disk pairs
+    pairs: usize,
+    // disks reaching a side wall or the floor
+    walls: usize,
+    // the deepest overlap (m)
+    deepest: f64,
 }
 
 // the disk pairs that overlap and the disks that reach a side wall or the floor, by a sweep
 // over x
-fn overlaps(q: &[f64], radii: &[f64], (x_lo, x_hi): (f64, f64)) -> (usize, usize) {
+fn overlaps(q: &[f64], radii: &[f64], (x_lo, x_hi): (f64, f64)) -> Overlaps {
     let n = radii.len();
     let r_max = radii.iter().copied().fold(0.0, f64::max);
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| q[3 * a].total_cmp(&q[3 * b]));
-    let (mut pairs, mut walls) = (0, 0);
+    let mut found = Overlaps {
+        pairs: 0,
+        walls: 0,
+        deepest: 0.0,
+    };
     for (k, &i) in order.iter().enumerate() {
         let (xi, yi, ri) = (q[3 * i], q[3 * i + 1], radii[i]);
-        walls += usize::from(xi - ri < x_lo) + usize::from(xi + ri > x_hi) + usize::from(yi < ri);
+        for depth in [x_lo - (xi - ri), xi + ri - x_hi, ri - yi] {
+            if depth > 0.0 {
+                found.walls += 1;
+                found.deepest = found.deepest.max(depth);
+            }
+        }
         for &j in &order[k + 1..] {
             let dx = q[3 * j] - xi;
             if dx > ri + r_max {
@@ -207,11 +243,12 @@ fn overlaps(q: &[f64], radii: &[f64], (x_lo, x_hi): (f64, f64)) -> (usize, usize
             let dy = q[3 * j + 1] - yi;
             let reach = ri + radii[j];
             if dx * dx + dy * dy < reach * reach {
-                pairs += 1;
+                found.pairs += 1;
+                found.deepest = found.deepest.max(reach - dx.hypot(dy));
             }
         }
     }
-    (pairs, walls)
+    found
 }
 
 #[cfg(test)]
@@ -223,7 +260,8 @@ mod tests {
         // three disks of radius 1 in a row, the first two overlapping, the last on the right
         // wall, all on the floor
         let q = [0.0, 0.9, 0.0, 1.5, 0.9, 0.0, 4.5, 0.9, 0.0];
-        let (pairs, walls) = overlaps(&q, &[1.0, 1.0, 1.0], (-10.0, 5.0));
-        assert_eq!((pairs, walls), (1, 4));
+        let o = overlaps(&q, &[1.0, 1.0, 1.0], (-10.0, 5.0));
+        assert_eq!((o.pairs, o.walls), (1, 4));
+        assert!((o.deepest - 0.5).abs() < 1e-15, "{}", o.deepest);
     }
 }

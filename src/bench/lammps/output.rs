@@ -52,28 +52,31 @@ pub fn printed_mass(log: &str) -> Option<f64> {
         .and_then(|m| m.trim().parse().ok())
 }
 
-/// The `x y` (m) of atoms 1 to `n` from a custom dump with the columns `id x y ...`.
-pub fn final_positions(dump: &str, n: usize) -> Result<Vec<[f64; 2]>> {
+/// The `x y vx vy` (m, m/s) of atoms 1 to `n` from a custom dump with the columns
+/// `id x y vx vy`.
+pub fn final_positions(dump: &str, n: usize) -> Result<Vec<[f64; 4]>> {
     let start = dump
         .lines()
         .position(|l| l.starts_with("ITEM: ATOMS"))
         .ok_or_else(|| anyhow!("the dump has no ITEM: ATOMS section"))?;
-    let mut out = vec![[f64::NAN; 2]; n];
+    let mut out = vec![[f64::NAN; 4]; n];
     let mut seen = 0;
     for line in dump.lines().skip(start + 1) {
         let w: Vec<&str> = line.split_whitespace().collect();
         let parse = |k: usize| -> Option<f64> { w.get(k)?.parse().ok() };
-        let (Some(id), Some(x), Some(y)) = (
+        let (Some(id), Some(x), Some(y), Some(vx), Some(vy)) = (
             w.first().and_then(|s| s.parse::<usize>().ok()),
             parse(1),
             parse(2),
+            parse(3),
+            parse(4),
         ) else {
-            bail!("the dump line {line:?} is not `id x y ...`");
+            bail!("the dump line {line:?} is not `id x y vx vy`");
         };
         if id == 0 || id > n {
             bail!("the dump names atom {id} of {n}");
         }
-        out[id - 1] = [x, y];
+        out[id - 1] = [x, y, vx, vy];
         seen += 1;
     }
     if seen != n {
@@ -114,7 +117,7 @@ Loop time of 1.75 on 1 procs for 20000 steps with 1000 atoms\n";
         let dump = "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff fm pp\n0 1\n0 1\n-0.5 0.5\nITEM: ATOMS id x y vx vy\n2 0.5 0.25 0 0\n1 0.1 0.2 0 0\n";
         assert_eq!(
             final_positions(dump, 2).unwrap(),
-            vec![[0.1, 0.2], [0.5, 0.25]]
+            vec![[0.1, 0.2, 0.0, 0.0], [0.5, 0.25, 0.0, 0.0]]
         );
         let e = final_positions(dump, 3).unwrap_err().to_string();
         assert!(e.contains("2 atoms of 3"), "{e}");
