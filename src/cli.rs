@@ -82,6 +82,9 @@ pub struct IntegratorArgs {
     /// Override the step (s).
     #[arg(long, value_name = "H")]
     pub step: Option<f64>,
+    /// Run a fixed explicit step above the stable step (refused otherwise).
+    #[arg(long)]
+    pub allow_unstable_step: bool,
     /// Directories searched for plugin libraries given by bare name.
     #[arg(long = "plugin-dir", value_name = "DIR")]
     pub plugin_dirs: Vec<PathBuf>,

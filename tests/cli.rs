@@ -56,7 +56,8 @@ fn check_summarizes_library_models() {
         "[ballast] section",
         "infill       Rectangle: 100 particles",
         "integrator: velocity-verlet",
-        "(auto, safety 0.5)",
+        "step automatic (safety 0.5;",
+        "explicit stable step 3.329e-4 s, 0.50 of it",
     ] {
         assert!(out.contains(line), "check lacks {line:?}:\n{out}");
     }

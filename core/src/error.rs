@@ -41,6 +41,25 @@ pub enum CoreError {
         /// The step (s).
         h: f64,
     },
+    /// A fixed explicit step above the stable step of the stiffest element.
+    #[error(
+        "the step {step:.3e} s is {:.2}x the explicit stable step {stable:.3e} s of the stiffest contact: such a step diverges or never comes to rest",
+        step / stable
+    )]
+    UnstableStep {
+        /// The chosen step (s).
+        step: f64,
+        /// The stable step (s): 2 / the largest natural frequency.
+        stable: f64,
+    },
+    /// A step so small that adding it to the time changes nothing.
+    #[error("the step {step:e} s does not advance the time {t} s (it is below its rounding)")]
+    StepTooSmall {
+        /// The step (s).
+        step: f64,
+        /// The time it fails to advance (s).
+        t: f64,
+    },
     /// A Newton matrix block is singular.
     #[error("singular Newton matrix in the block starting at dof {dof}")]
     SingularJacobian {

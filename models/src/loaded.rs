@@ -455,11 +455,12 @@ impl fmt::Display for ModelSummary {
         let o = &self.options;
         writeln!(
             f,
-            "  integrator: {}, step {} s{}, end {} s, jacobian {} ({}), newton tol {} max {} halvings {}{}",
+            "  integrator: {}, step {}, end {} s, jacobian {} ({}), newton tol {} max {} halvings {}{}",
             o.method.name(),
-            o.step,
-            o.auto_step
-                .map_or(String::new(), |s| format!(" (auto, safety {s})")),
+            o.auto_step.map_or(format!("{} s", o.step), |s| format!(
+                "automatic (safety {s}; {} s without a stiff element)",
+                o.step
+            )),
             o.end_time,
             match o.jacobian {
                 mbs_core::JacobianPolicy::BlockDiagonal => "block-diagonal",

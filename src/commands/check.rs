@@ -17,7 +17,8 @@ pub fn check(model: &Path, plugin_dirs: &[PathBuf]) -> Result<String, Failure> {
         s.push_str(&section.summary());
     }
     // a model that loads must also build: its subsystems are checked here
-    input(loaded.simulation())?;
+    let sim = input(loaded.simulation())?;
+    s.push_str(&step_line(&sim));
     // and its stages compile, each against the model in force during it
     if !loaded.stages.is_empty() {
         let plan = input(mbs_stages::compile_chain(
@@ -40,4 +41,23 @@ pub fn check(model: &Path, plugin_dirs: &[PathBuf]) -> Result<String, Failure> {
         }
     }
     Ok(s)
+}
+
+// the step the run takes beside the explicit stable step of the model's stiffest contact
+fn step_line(sim: &mbs_core::Simulation) -> String {
+    let o = sim.options();
+    let chosen = sim.nominal_step();
+    let Some(stable) = sim.stable_step() else {
+        return format!("step: {chosen:.3e} s (no subsystem names a stable step)\n");
+    };
+    let how = match (o.auto_step, o.method.is_explicit()) {
+        (Some(safety), _) => format!("automatic, safety {safety}"),
+        (None, true) if chosen > stable => "fixed, ABOVE the stable step: a run refuses it".into(),
+        (None, true) => "fixed".into(),
+        (None, false) => "fixed, implicit method".into(),
+    };
+    format!(
+        "step: {chosen:.3e} s ({how}); explicit stable step {stable:.3e} s, {:.2} of it\n",
+        chosen / stable
+    )
 }

@@ -1,8 +1,8 @@
 //! `ballast fill`: the filling stage with checkpoints, resumable, then a picture and a summary.
 
 use super::{
-    Failure, colouring, end_time, fresh_simulation, input, load, plots, recording, stage_failure,
-    write_summary,
+    Failure, check_step, colouring, end_time, fresh_simulation, input, load, plots, recording,
+    stage_failure, write_summary,
 };
 use crate::cli::FillArgs;
 use crate::progress::Progress;
@@ -83,6 +83,12 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         )?,
         None => fresh_simulation(&loaded)?,
     };
+    check_step(
+        &sim,
+        &args.model,
+        &args.integrator,
+        end_time(args.until, &loaded.options),
+    )?;
     let mut stage =
         input(Fill::new(&sim).map_err(|e| {
             anyhow::anyhow!("{}: {e}; `ballast fill` needs one", args.model.display())

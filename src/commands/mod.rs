@@ -122,6 +122,31 @@ pub(crate) fn fresh_simulation(loaded: &LoadedModel) -> Result<mbs_core::Simulat
     Ok(sim)
 }
 
+/// Refuses, before a run of `model` to `end_time` (s), a step that cannot advance the time
+/// or, unless `--allow-unstable-step`, a fixed explicit step above the stable step, naming
+/// where the step came from.
+pub(crate) fn check_step(
+    sim: &mbs_core::Simulation,
+    model: &Path,
+    args: &IntegratorArgs,
+    end_time: f64,
+) -> Result<(), Failure> {
+    sim.check_step(end_time, args.allow_unstable_step)
+        .map_err(|e| {
+            let hint = match e {
+                mbs_core::CoreError::UnstableStep { .. } => {
+                    "; lower it, use integrator.auto_step, or pass --allow-unstable-step"
+                }
+                _ => "",
+            };
+            let source = match args.step {
+                Some(_) => "--step".to_string(),
+                None => format!("{}: integrator.step", model.display()),
+            };
+            Failure::Input(anyhow!("{source}: {e}{hint}"))
+        })
+}
+
 /// The end time of a run: `--until`, else the options'.
 pub(crate) fn end_time(until: Option<f64>, options: &SimOptions) -> f64 {
     until.unwrap_or(options.end_time)

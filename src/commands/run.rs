@@ -2,7 +2,7 @@
 //! and energies, a summary and the final state.
 
 use super::{
-    Failure, end_time, fresh_simulation, input, load, plots, recording, stage_failure,
+    Failure, check_step, end_time, fresh_simulation, input, load, plots, recording, stage_failure,
     write_summary,
 };
 use crate::cli::RunArgs;
@@ -75,6 +75,8 @@ impl std::fmt::Display for RunSummary {
 pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
     let loaded = input(load(&args.model, &args.integrator))?;
     let mut sim = fresh_simulation(&loaded)?;
+    let until = end_time(args.until, &loaded.options);
+    check_step(&sim, &args.model, &args.integrator, until)?;
     let cfg = StageConfig {
         name: "run".into(),
         out_dir: args.out.clone(),

@@ -1,6 +1,6 @@
 //! `ballast stages`: the chain of a model's `[[stages]]`, each stage in `DIR/NN-name/`.
 
-use super::{Failure, colouring, input, load, stage_failure, write_summary};
+use super::{Failure, check_step, colouring, input, load, stage_failure, write_summary};
 use crate::cli::StagesArgs;
 use crate::progress::Progress;
 use mbs_ballast::Ballast;
@@ -47,6 +47,14 @@ impl std::fmt::Display for StagesSummary {
 pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> {
     let loaded = input(load(&args.model, &args.integrator))?;
     let plan = input(compile_chain(&loaded, &mbs_ballast::stages::kinds()))?;
+    // the chain's step, checked on the model's simulation at its start, to the chain's end
+    let chain_end: f64 = plan.stages.iter().map(|s| s.duration).sum();
+    check_step(
+        &input(loaded.simulation())?,
+        &args.model,
+        &args.integrator,
+        chain_end,
+    )?;
     let cfg = ChainConfig {
         out: args.out.clone(),
         from: args.from.clone(),

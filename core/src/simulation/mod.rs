@@ -245,6 +245,39 @@ impl Simulation {
         o.step
     }
 
+    /// The explicit stable step (s): `2 / omega_max` of the stiffest subsystem element, the
+    /// automatic step at safety 1; `None` when no subsystem names a frequency.
+    pub fn stable_step(&self) -> Option<f64> {
+        let w = self
+            .subsystems
+            .iter()
+            .filter_map(|s| s.max_frequency())
+            .fold(0.0, f64::max);
+        (w > 0.0).then(|| 2.0 / w)
+    }
+
+    /// Checks the options' step before a run to `end_time` (s): a fixed explicit step must not
+    /// exceed [`Simulation::stable_step`] (unless `allow_unstable`), and a step must advance
+    /// the time up to the end time.
+    pub fn check_step(&self, end_time: f64, allow_unstable: bool) -> Result<(), CoreError> {
+        let o = &self.options;
+        let step = self.nominal_step();
+        let t = end_time.max(self.state.t);
+        if t + step == t {
+            return Err(CoreError::StepTooSmall { step, t });
+        }
+        if o.method.is_explicit()
+            && o.auto_step.is_none()
+            && o.adaptive.is_none()
+            && !allow_unstable
+            && let Some(stable) = self.stable_step()
+            && step > stable
+        {
+            return Err(CoreError::UnstableStep { step, stable });
+        }
+        Ok(())
+    }
+
     // the dofs of every subsystem now, main system first
     pub(crate) fn current_layout(&self) -> Vec<usize> {
         std::iter::once(self.main.ndof())

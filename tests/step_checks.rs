@@ -1,0 +1,103 @@
+//! A step that cannot work is refused before the run, naming where it came from: a fixed
+//! explicit step above the stable step of the stiffest contact (unless
+//! `--allow-unstable-step`), and a step too small to advance the time.
+
+mod common;
+use common::*;
+
+// box-test1 with a fixed step `h` (s) in its file, in `dir`
+fn box_test1_with_step(dir: &str, h: f64) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(library("box-test1.toml")).unwrap();
+    let bst = arg(&library("test1.bst"));
+    let text = text
+        .replace("auto_step = 0.5", &format!("step = {h:e}"))
+        .replace(
+            "geometry_file = \"test1.bst\"",
+            &format!("geometry_file = {bst:?}"),
+        );
+    let path = scratch(dir).join("box-fixed-step.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_fixed_step_three_times_the_stable_one_is_refused_naming_the_option_and_the_ratio() {
+    let out = scratch("unstable-step-out");
+    let o = ballast(&[
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--step",
+        "1e-3",
+        "--out",
+        &arg(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    for part in [
+        "--step: the step 1.000e-3 s is 3.00x the explicit stable step 3.329e-4 s",
+        "--allow-unstable-step",
+    ] {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+    assert!(!out.join("fill.csv").exists(), "nothing ran");
+}
+
+#[test]
+fn the_models_own_fixed_step_above_the_stable_one_is_refused_naming_the_file_and_key() {
+    let model = box_test1_with_step("unstable-step-model", 1e-3);
+    let o = ballast(&["run", &arg(&model), "--out", &arg(&scratch("unstable-run"))]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains(&format!("{}: integrator.step: the step", model.display())),
+        "{e}"
+    );
+    // check shows it beside the stable step before anything runs
+    let c = ok(&["check", &arg(&model)]);
+    assert!(c.contains("ABOVE the stable step"), "{c}");
+}
+
+#[test]
+fn an_unstable_step_runs_when_allowed_and_a_stable_fixed_one_runs_anyway() {
+    let out = scratch("allowed-step-out");
+    ok(&[
+        "-q",
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--step",
+        "1e-3",
+        "--allow-unstable-step",
+        "--until",
+        "0.01",
+        "--out",
+        &arg(&out),
+    ]);
+    let model = box_test1_with_step("stable-step-model", 2e-4);
+    ok(&[
+        "-q",
+        "fill",
+        &arg(&model),
+        "--until",
+        "0.01",
+        "--out",
+        &arg(&scratch("stable-step-out")),
+    ]);
+}
+
+#[test]
+fn a_step_below_the_rounding_of_the_end_time_is_refused_before_the_run() {
+    let o = ballast(&[
+        "stages",
+        &arg(&library("box-test1-stages.toml")),
+        "--step",
+        "1e-320",
+        "--out",
+        &arg(&scratch("tiny-step-out")),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--step: the step 1e-320 s does not advance the time"),
+        "{e}"
+    );
+}
