@@ -123,7 +123,7 @@ pub struct FillArgs {
     /// Output directory.
     #[arg(long, short, default_value = "out/fill", value_name = "DIR")]
     pub out: PathBuf,
-    /// Continue from the checkpoint in the output directory.
+    /// Continue from the checkpoint in the output directory (an error when there is none).
     #[arg(long)]
     pub resume: bool,
     /// Write a checkpoint every so many seconds of model time (default: 0.05 s).

@@ -72,7 +72,14 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     let out = &args.out;
     let checkpoint_path = out.join("checkpoint.mbs");
     let resumed = match args.resume {
-        true => input(checkpoint::read_if_present(&checkpoint_path))?,
+        true => Some(
+            input(checkpoint::read_if_present(&checkpoint_path))?.ok_or_else(|| {
+                Failure::Input(anyhow::anyhow!(
+                    "--resume: there is no checkpoint {} to continue from (run without --resume to start afresh)",
+                    checkpoint_path.display()
+                ))
+            })?,
+        ),
         false => None,
     };
     let mut sim = match &resumed {

@@ -1,6 +1,7 @@
 //! A step that cannot work is refused before the run, naming where it came from: a fixed
 //! explicit step above the stable step of the stiffest contact (unless
-//! `--allow-unstable-step`), and a step too small to advance the time.
+//! `--allow-unstable-step`), and a step too small to advance the time; and a fill resumed
+//! from a checkpoint that is not there.
 
 mod common;
 use common::*;
@@ -100,4 +101,23 @@ fn a_step_below_the_rounding_of_the_end_time_is_refused_before_the_run() {
         e.contains("--step: the step 1e-320 s does not advance the time"),
         "{e}"
     );
+}
+
+#[test]
+fn resuming_a_fill_without_a_checkpoint_is_refused_naming_the_missing_file() {
+    let out = scratch("resume-nothing");
+    let o = ballast(&[
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--resume",
+        "--out",
+        &arg(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--resume: there is no checkpoint") && e.contains("checkpoint.mbs"),
+        "{e}"
+    );
+    assert!(!out.join("fill.csv").exists());
 }
