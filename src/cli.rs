@@ -328,8 +328,9 @@ pub struct ExportFramesArgs {
 /// `ballast bench`.
 #[derive(Debug, Args, Clone)]
 pub struct BenchArgs {
-    /// Scenes: pile-pentagons-N or pile-disks-N, with -rowW for W grains per lattice row
-    /// (default: the 1,000 and 10,000 piles).
+    /// Scenes: pile-pentagons-N or pile-disks-N, with -rowW for W grains per lattice row and
+    /// -aligned for the lattice without its sideways shift (default: the 1,000 and 10,000
+    /// piles); with `--find-step`, also model files.
     pub scenes: Vec<String>,
     /// Model time per scene (s).
     #[arg(long, default_value_t = 1.0)]
@@ -367,8 +368,13 @@ pub struct BenchArgs {
     /// comes to rest with the pile of its automatic step (the same packing, coordination and
     /// height within tolerances): the automatic step's run, then steps growing by half the
     /// automatic one until one fails, then bisection. `--time` bounds each fill.
+    /// Scenes and model files (`*.toml` with a `[ballast]` section, searched through `ballast
+    /// fill` runs) alike.
     #[arg(long, conflicts_with_all = ["step", "peer", "until_rest"])]
     pub find_step: bool,
+    /// Where `--find-step` puts the fills of a model file (a folder per model and step).
+    #[arg(long, default_value = "out/find-step", requires = "find_step")]
+    pub search_dir: PathBuf,
     /// Also run a peer code on each scene's grains, one after the other in this run, and print
     /// the comparison: `lammps` (the `lmp` command; `bench/peers/lammps/install.sh` installs
     /// it). Disk scenes only.

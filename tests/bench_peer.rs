@@ -211,3 +211,41 @@ fn find_step_reports_the_largest_step_that_still_comes_to_rest_with_the_same_pil
                 .any(|t| t["failed"].is_null() && f(&t["run"]["step"]) == largest)
     );
 }
+
+#[test]
+fn find_step_searches_a_library_fill_through_its_own_fill_runs() {
+    let dir = scratch("bench-find-step-model");
+    let json = dir.join("search.json");
+    let out = ok(&[
+        "bench",
+        &arg(&library("box-test1.toml")),
+        "--find-step",
+        "--time",
+        "6",
+        "--search-dir",
+        &arg(&dir.join("fills")),
+        "--json",
+        &arg(&json),
+    ]);
+    assert!(out.contains("box-test1.toml: automatic step"), "{out}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let s = &v[0];
+    let auto = f(&s["reference"]["step"]);
+    // box-test1 runs velocity Verlet at half its stable step: the step it allows lies
+    // between the automatic one and four times it
+    let largest = f(&s["largest_passing"]);
+    assert!(
+        largest > auto && largest < 4.0 * auto,
+        "{largest} against {auto}"
+    );
+    // each fill of the search has its folder, the automatic one included
+    assert!(dir.join("fills/box-test1/automatic/summary.json").is_file());
+    let failing = s["trials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|t| !t["failed"].is_null())
+        .count();
+    assert!(failing >= 1, "the search found a failing step: {s}");
+}

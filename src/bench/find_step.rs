@@ -10,28 +10,62 @@
 //! until one fails (at most 8), then halves the interval between the last pass and the first
 //! failure three times. Chaos makes the verdict near the limit noisy: the figure is the
 //! largest step that passed below the first failure, not a proof that every smaller one does.
+//!
+//! A model file (`*.toml` with a `[ballast]` section) is searched the same way through `ballast
+//! fill` runs of its own (`--step H --allow-unstable-step`, one thread, into a folder per step
+//! under `--search-dir`); its depth is not checked (the fill's summary does not give it) and
+//! its wall time is the whole command's.
 
-use super::{BenchResult, child_run};
+use super::{BenchResult, PileEnd, child_run};
 use crate::cli::BenchArgs;
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, bail};
+use mbs_ballast::stages::{FillReport, FillStop};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One fill of the search: its step, its cost and its pile.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FillRun {
+    /// The step (s).
+    pub step: f64,
+    /// Accepted steps.
+    pub steps: u64,
+    /// Model time at the end (s).
+    pub model_seconds: f64,
+    /// Wall time (s).
+    pub wall_seconds: f64,
+    /// The pile at the end.
+    pub end: PileEnd,
+}
+
+impl From<BenchResult> for FillRun {
+    fn from(r: BenchResult) -> Self {
+        FillRun {
+            step: r.step,
+            steps: r.steps,
+            model_seconds: r.model_seconds,
+            wall_seconds: r.wall_seconds,
+            end: r.end,
+        }
+    }
+}
 
 /// One tried step and its verdict.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Trial {
     /// The run's figures.
-    pub run: BenchResult,
+    pub run: FillRun,
     /// `None` when it passed, else why it failed.
     pub failed: Option<String>,
 }
 
-/// The result of a search on one scene.
+/// The result of a search on one scene or model.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StepSearch {
-    /// Scene name.
+    /// Scene name or model file.
     pub scene: String,
     /// The automatic step (s) and its fill: the reference.
-    pub reference: BenchResult,
+    pub reference: FillRun,
     /// Every fixed step tried, in the order tried.
     pub trials: Vec<Trial>,
     /// The largest step that passed (s): at least the automatic one.
@@ -39,7 +73,7 @@ pub struct StepSearch {
 }
 
 /// Why `run` does not give the reference's pile, or `None` when it does.
-pub fn verdict(reference: &BenchResult, run: &BenchResult) -> Option<String> {
+pub fn verdict(reference: &FillRun, run: &FillRun) -> Option<String> {
     let (a, b) = (&reference.end, &run.end);
     if b.at_rest.is_none() {
         return Some(format!(
@@ -76,19 +110,110 @@ pub fn verdict(reference: &BenchResult, run: &BenchResult) -> Option<String> {
 
 /// Searches the largest passing step of scene `name` (one thread, each run a fill in a child
 /// process of `exe`), printing each trial as it ends.
-pub fn find_step(exe: &std::path::Path, name: &str, args: &BenchArgs) -> Result<StepSearch> {
-    let fill = |step: Option<f64>| {
+pub fn find_step(exe: &Path, name: &str, args: &BenchArgs) -> Result<StepSearch> {
+    let fill = |step: Option<f64>| -> Result<FillRun> {
         let mut a = args.clone();
         a.until_rest = true;
         a.step = step;
-        child_run(exe, name, &a, 1)
+        Ok(child_run(exe, name, &a, 1)?.into())
     };
+    search(name, args.time, &fill)
+}
+
+/// Searches the largest passing step of the fill of the model file `model`, each run a
+/// `ballast fill` of `exe` into a folder of its own under `dir`.
+pub fn find_step_of_model(
+    exe: &Path,
+    model: &Path,
+    args: &BenchArgs,
+    dir: &Path,
+) -> Result<StepSearch> {
+    let fill = |step: Option<f64>| -> Result<FillRun> {
+        let out = dir.join(match step {
+            Some(h) => format!("step-{h:.4e}"),
+            None => "automatic".into(),
+        });
+        let mut cmd = std::process::Command::new(exe);
+        cmd.args(["--threads", "1", "-q", "fill"])
+            .arg(model)
+            .arg("--until")
+            .arg(args.time.to_string())
+            .arg("--out")
+            .arg(&out);
+        if let Some(h) = step {
+            cmd.arg("--step")
+                .arg(h.to_string())
+                .arg("--allow-unstable-step");
+        }
+        let o = cmd.output().context("running a fill of the search")?;
+        if !o.status.success() {
+            // a diverging step fails the run: that is a verdict, not an error of the search
+            let why = String::from_utf8_lossy(&o.stderr).trim().to_string();
+            return Ok(failed_fill(step.unwrap_or(f64::NAN), why));
+        }
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("summary.json"))
+                .with_context(|| format!("reading {}", out.join("summary.json").display()))?,
+        )?;
+        let report: FillReport = serde_json::from_value(summary["report"].clone())
+            .context("the fill's report in its summary")?;
+        let wall = summary["wall_seconds"].as_f64().unwrap_or(0.0);
+        Ok(fill_run(&report, wall))
+    };
+    search(&model.display().to_string(), args.time, &fill)
+}
+
+// a fill that failed outright (diverged): never at rest; its message goes to the log
+fn failed_fill(step: f64, why: String) -> FillRun {
+    eprintln!("    the fill failed: {why}");
+    FillRun {
+        step,
+        steps: 0,
+        model_seconds: f64::NAN,
+        wall_seconds: 0.0,
+        end: PileEnd {
+            max_speed: f64::INFINITY,
+            ..Default::default()
+        },
+    }
+}
+
+// a model's fill as the search sees it
+fn fill_run(r: &FillReport, wall_seconds: f64) -> FillRun {
+    let n = r.particles.max(1) as f64;
+    FillRun {
+        step: r.run.max_step,
+        steps: r.run.steps,
+        model_seconds: r.time,
+        wall_seconds,
+        end: PileEnd {
+            contacts_per_particle: r.contacts as f64 / n,
+            coordination: r.coordination,
+            top_level: r.structure.top_level,
+            packing_fraction: 1.0 - r.structure.porosity,
+            at_rest: match r.stop {
+                FillStop::AtRest(t) => Some(t),
+                FillStop::EndTime => None,
+            },
+            max_speed: r.kinematics.max_speed,
+            // the equivalent circle of the mean grain area
+            mean_diameter: 2.0 * (r.area / n / std::f64::consts::PI).sqrt(),
+            max_depth_ratio: 0.0,
+        },
+    }
+}
+
+// the search itself, over fills made by `fill` (None: the automatic step)
+fn search(
+    name: &str,
+    time: f64,
+    fill: &dyn Fn(Option<f64>) -> Result<FillRun>,
+) -> Result<StepSearch> {
     let reference = fill(None)?;
     if reference.end.at_rest.is_none() {
-        return Err(anyhow!(
-            "{name} did not come to rest at its automatic step within {} s: give a longer --time",
-            args.time
-        ));
+        bail!(
+            "{name} did not come to rest at its automatic step within {time} s: give a longer --time"
+        );
     }
     let auto = reference.step;
     eprintln!(
@@ -98,7 +223,8 @@ pub fn find_step(exe: &std::path::Path, name: &str, args: &BenchArgs) -> Result<
     );
     let mut trials = Vec::new();
     let try_step = |h: f64, trials: &mut Vec<Trial>| -> Result<bool> {
-        let run = fill(Some(h))?;
+        let mut run = fill(Some(h))?;
+        run.step = h;
         let failed = verdict(&reference, &run);
         eprintln!(
             "  step {h:.3e} s ({:.2}x): {}, {:.2} s of wall time",
@@ -166,22 +292,15 @@ pub fn summary(s: &StepSearch) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::PileEnd;
 
-    fn run(end: PileEnd) -> BenchResult {
-        let mut r: BenchResult = serde_json::from_value(serde_json::json!({
-            "scene": "s", "particles": 1, "threads": 1, "method": "m", "jacobian": "j",
-            "step": 1e-5, "steps": 1, "model_seconds": 1.0, "wall_seconds": 1.0,
-            "particle_steps_per_second": 1.0, "model_seconds_per_second": 1.0,
-            "contacts_per_step": 0.0, "newton_iterations_per_step": 0.0,
-            "peak_memory_bytes": 0, "bytes_per_particle": 0.0,
-            "broad_ns_per_particle_step": 0.0, "narrow_ns_per_particle_step": 0.0,
-            "forces_ns_per_particle_step": 0.0, "other_ns_per_particle_step": 0.0,
-            "state_hash": "", "motion_hash": ""
-        }))
-        .unwrap();
-        r.end = end;
-        r
+    fn run(end: PileEnd) -> FillRun {
+        FillRun {
+            step: 1e-5,
+            steps: 1,
+            model_seconds: 1.0,
+            wall_seconds: 1.0,
+            end,
+        }
     }
 
     #[test]

@@ -311,6 +311,13 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport> {
     if args.find_step {
         let mut searches = Vec::new();
         for name in &scenes {
+            if name.ends_with(".toml") {
+                let model = std::path::Path::new(name);
+                let stem = model.file_stem().unwrap_or_default();
+                let dir = args.search_dir.join(stem);
+                searches.push(find_step::find_step_of_model(&exe, model, args, &dir)?);
+                continue;
+            }
             PileScene::from_name(name).ok_or_else(|| anyhow!("unknown scene \"{name}\""))?;
             searches.push(find_step::find_step(&exe, name, args)?);
         }
