@@ -3,6 +3,9 @@
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
+/// The most worker threads `--threads` accepts (each one has a stack of its own).
+pub const MAX_THREADS: u16 = 1024;
+
 /// Planar multibody simulator of railway ballast and other granular media.
 ///
 /// Models are TOML files (see models/library for examples). Every command writes its results
@@ -10,9 +13,11 @@ use std::path::PathBuf;
 #[derive(Debug, Parser)]
 #[command(name = "ballast", version, about, long_about = None, propagate_version = true)]
 pub struct Cli {
-    /// Worker threads for the contact loops (default: all cores). Results do not depend on it.
-    #[arg(short = 'j', long, global = true, value_name = "N")]
-    pub threads: Option<usize>,
+    /// Worker threads for the contact loops, 1 to 1024 (default: all cores). Results do not
+    /// depend on it.
+    #[arg(short = 'j', long, global = true, value_name = "N",
+          value_parser = clap::value_parser!(u16).range(1..=MAX_THREADS as i64))]
+    pub threads: Option<u16>,
     /// No progress bar.
     #[arg(short, long, global = true)]
     pub quiet: bool,
@@ -80,7 +85,7 @@ pub struct IntegratorArgs {
     #[arg(long, value_name = "POLICY")]
     pub jacobian: Option<String>,
     /// Override the step (s).
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_negative_numbers = true, value_parser = positive_seconds)]
     pub step: Option<f64>,
     /// Run a fixed explicit step above the stable step (refused otherwise).
     #[arg(long)]
@@ -96,7 +101,7 @@ pub struct RunArgs {
     /// The model file (.toml).
     pub model: PathBuf,
     /// End time (s); default: the model's `integrator.end_time`.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = positive_seconds)]
     pub until: Option<f64>,
     /// Output directory.
     #[arg(long, short, default_value = "out/run", value_name = "DIR")]
@@ -118,7 +123,7 @@ pub struct FillArgs {
     /// The model file (.toml) with a [ballast] section.
     pub model: PathBuf,
     /// Longest model time (s); default: the model's `integrator.end_time`.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = positive_seconds)]
     pub until: Option<f64>,
     /// Output directory.
     #[arg(long, short, default_value = "out/fill", value_name = "DIR")]
@@ -127,10 +132,11 @@ pub struct FillArgs {
     #[arg(long)]
     pub resume: bool,
     /// Write a checkpoint every so many seconds of model time (default: 0.05 s).
-    #[arg(long, value_name = "S", default_value_t = 0.05)]
+    #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true,
+          value_parser = positive_seconds)]
     pub checkpoint_every: f64,
     /// Width of the picture (pixels).
-    #[arg(long, default_value_t = 1200)]
+    #[arg(long, default_value_t = 1200, value_parser = picture_width)]
     pub picture_width: u32,
     /// Colours of the picture.
     #[command(flatten)]
@@ -151,7 +157,8 @@ pub struct FillArgs {
 pub struct RecordArgs {
     /// Record into DIR/record.xva: a frame whenever the model time passes a multiple of S
     /// seconds (docs/recording.md).
-    #[arg(long, value_name = "S", conflicts_with = "record_every")]
+    #[arg(long, value_name = "S", conflicts_with = "record_every",
+          allow_negative_numbers = true, value_parser = positive_seconds)]
     pub record_interval: Option<f64>,
     /// Record a frame every N accepted steps.
     #[arg(long, value_name = "N")]
@@ -181,10 +188,11 @@ pub struct StagesArgs {
     pub resume: bool,
     /// A checkpoint every so many seconds of model time, in stages that do not give
     /// `checkpoint_every`.
-    #[arg(long, value_name = "S", default_value_t = 0.05)]
+    #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true,
+          value_parser = positive_seconds)]
     pub checkpoint_every: f64,
     /// Width of the pictures (pixels).
-    #[arg(long, default_value_t = 1200)]
+    #[arg(long, default_value_t = 1200, value_parser = picture_width)]
     pub picture_width: u32,
     /// Colours of the pictures.
     #[command(flatten)]
@@ -222,7 +230,7 @@ pub struct ModesArgs {
     #[arg(long, default_value = "out/modes")]
     pub out: PathBuf,
     /// Width of the pictures (pixels).
-    #[arg(long, default_value_t = 1200)]
+    #[arg(long, default_value_t = 1200, value_parser = picture_width)]
     pub width: u32,
     /// Directories searched for plugin libraries given by bare name.
     #[arg(long = "plugin-dir", value_name = "DIR")]
@@ -238,7 +246,7 @@ pub struct PlayArgs {
     #[command(flatten)]
     pub frames: FrameArgs,
     /// Width of the pictures (pixels).
-    #[arg(long, default_value_t = 800)]
+    #[arg(long, default_value_t = 800, value_parser = picture_width)]
     pub width: u32,
     /// Frames per second of the animations.
     #[arg(long, default_value_t = 25.0)]
@@ -442,5 +450,32 @@ fn non_negative_ratio(s: &str) -> Result<f64, String> {
         Ok(r)
     } else {
         Err(format!("{s} is not a finite ratio of at least 0"))
+    }
+}
+
+// a time or interval in seconds: finite and positive
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    let t: f64 = s
+        .parse()
+        .map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if t.is_finite() && t > 0.0 {
+        Ok(t)
+    } else {
+        Err(format!("{s} s is not a positive finite time"))
+    }
+}
+
+/// The widest picture the commands draw (pixels).
+pub const MAX_PICTURE_WIDTH: u32 = 16384;
+
+// a picture width in pixels: 16 to 16384
+fn picture_width(s: &str) -> Result<u32, String> {
+    let w: u32 = s
+        .parse()
+        .map_err(|e| format!("{s:?} is not a whole number of pixels: {e}"))?;
+    if (16..=MAX_PICTURE_WIDTH).contains(&w) {
+        Ok(w)
+    } else {
+        Err(format!("{w} pixels is not in 16..={MAX_PICTURE_WIDTH}"))
     }
 }

@@ -20,14 +20,14 @@ pub fn main_with(args: Vec<String>) -> u8 {
         }
     };
     if let Some(n) = cli.threads {
-        if n == 0 {
-            eprintln!("error: --threads must be at least 1");
-            return 2;
-        }
         // the global pool; results do not depend on its size
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global();
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.into())
+            .build_global()
+        {
+            eprintln!("error: --threads {n}: the thread pool could not start: {e}");
+            return 1;
+        }
     }
     let result = rayon::scope(|_| dispatch(&cli));
     match result {
@@ -55,6 +55,6 @@ fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
         Geometry(a) => commands::geometry(a),
         Export(a) => commands::export(a),
         ExportFrames(a) => commands::export_frames(a).map(|s| s.to_string()),
-        Bench(a) => commands::bench(a, cli.threads),
+        Bench(a) => commands::bench(a, cli.threads.map(usize::from)),
     }
 }

@@ -537,3 +537,39 @@ fn bench_bandwidth_prints_the_streaming_rate_per_working_set_and_thread_count() 
         "the first thread count is the reference"
     );
 }
+
+#[test]
+fn bad_numbers_on_the_command_line_are_usage_errors_naming_the_option() {
+    let model = arg(&library("box-test1.toml"));
+    for (args, names) in [
+        (
+            vec!["fill", &model, "--until", "-1"],
+            "'--until <T>': -1 s is not a positive",
+        ),
+        (
+            vec!["fill", &model, "--step", "0"],
+            "'--step <H>': 0 s is not a positive",
+        ),
+        (
+            vec!["fill", &model, "--checkpoint-every", "-0.1"],
+            "'--checkpoint-every <S>'",
+        ),
+        (
+            vec!["run", &model, "--record-interval", "inf"],
+            "'--record-interval <S>'",
+        ),
+        (
+            vec!["fill", &model, "--picture-width", "0"],
+            "0 pixels is not in 16..=16384",
+        ),
+        (
+            vec!["--threads", "1000000", "check", &model],
+            "1000000 is not in 1..=1024",
+        ),
+        (vec!["-j", "0", "check", &model], "'--threads <N>'"),
+    ] {
+        let o = ballast(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(names), "{args:?}: {}", stderr(&o));
+    }
+}

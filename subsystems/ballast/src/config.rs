@@ -97,6 +97,76 @@ pub(crate) fn positive(path: &str, x: f64) -> Result<(), ConfigError> {
     }
 }
 
+/// The lengths a model may give (m): a micrometre to a hundred kilometres. Outside, the
+/// geometry's arithmetic loses its digits (or overflows) long before the physics means anything.
+pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e5);
+
+// a length (m) in LENGTH_RANGE
+fn length(path: &str, x: f64) -> Result<(), ConfigError> {
+    let (lo, hi) = LENGTH_RANGE;
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            format!(
+                "must be a length between {lo:e} m and {hi:e} m, got {} m",
+                shown(x)
+            ),
+        ))
+    }
+}
+
+/// A number as a reader takes it in: plain when moderate, in exponent form when not.
+pub(crate) fn shown(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+// a length (m) that may be 0, else in LENGTH_RANGE
+fn length_or_zero(path: &str, x: f64) -> Result<(), ConfigError> {
+    if x == 0.0 { Ok(()) } else { length(path, x) }
+}
+
+/// The memory a particle of a medium takes at most while it runs (bytes): its state, shape,
+/// contacts, broad-phase boxes and workspace, with room to spare (docs/benchmarks.md measures
+/// 0.6 to 3.2 kB).
+pub const BYTES_PER_PARTICLE: u64 = 4096;
+
+/// The physical memory of this machine (bytes), from `/proc/meminfo`; 16 GiB where it cannot
+/// be read.
+pub fn machine_memory() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|m| {
+            m.lines()
+                .find_map(|l| l.strip_prefix("MemTotal:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        })
+        .map_or(16 << 30, |kb| kb * 1024)
+}
+
+// a particle count the machine's memory can hold
+fn particle_count(path: &str, n: usize) -> Result<(), ConfigError> {
+    let need = (n as u64).saturating_mul(BYTES_PER_PARTICLE);
+    let have = machine_memory();
+    if need <= have {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            format!(
+                "{n} particles would take about {:.1} GB ({BYTES_PER_PARTICLE} bytes each), more than this machine's {:.1} GB",
+                need as f64 / 1e9,
+                have as f64 / 1e9
+            ),
+        ))
+    }
+}
+
 fn non_negative(path: &str, x: f64) -> Result<(), ConfigError> {
     if x >= 0.0 && x.is_finite() {
         Ok(())
@@ -447,7 +517,7 @@ impl BallastParams {
                 "give either geometry_file or an inline [geometry] table, not both",
             ));
         }
-        positive("thickness", self.thickness)?;
+        length("thickness", self.thickness)?;
         match (&self.box_, &self.container) {
             (Some(_), Some(_)) => {
                 return Err(invalid(
@@ -462,19 +532,26 @@ impl BallastParams {
                 ));
             }
             (Some(b), None) => {
-                positive("box.width", b.width)?;
-                positive("box.height", b.height)?;
-                positive("box.wall_thickness", b.wall_thickness)?;
-                if !b.shift.is_finite() {
-                    return Err(invalid("box.shift", "must be finite"));
+                length("box.width", b.width)?;
+                length("box.height", b.height)?;
+                length("box.wall_thickness", b.wall_thickness)?;
+                if !(b.shift.abs() <= LENGTH_RANGE.1) {
+                    return Err(invalid(
+                        "box.shift",
+                        format!(
+                            "must be within {:e} m of 0, got {} m",
+                            LENGTH_RANGE.1, b.shift
+                        ),
+                    ));
                 }
             }
             (None, Some(c)) => c.validate(self)?,
         }
         let i = &self.infill;
-        positive("infill.width", i.width)?;
-        non_negative("infill.bottom", i.bottom)?;
-        non_negative("infill.gap", i.gap)?;
+        particle_count("infill.count", i.count)?;
+        length("infill.width", i.width)?;
+        length_or_zero("infill.bottom", i.bottom)?;
+        length_or_zero("infill.gap", i.gap)?;
         if !i.vertical_translation.is_finite() {
             return Err(invalid("infill.vertical_translation", "must be finite"));
         }
@@ -496,7 +573,7 @@ impl BallastParams {
             )?;
         }
         if let Some(f) = &self.feeding {
-            positive("feeding.drop_height", f.drop_height)?;
+            length("feeding.drop_height", f.drop_height)?;
             non_negative("feeding.feed_speed", f.feed_speed)?;
         }
         if let Some(g) = &self.ground_layer {

@@ -923,3 +923,20 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn sizes_beyond_a_micrometre_to_a_hundred_kilometres_name_the_size_and_its_range() {
+    for bad in ["1e-200", "1e200"] {
+        let err = load_err(&BASE.replacen(
+            "horizontal_sizes = [0.01, 0.02]",
+            &format!("horizontal_sizes = [{bad}, 0.02]"),
+            1,
+        ));
+        assert_eq!(err.element(), Some("fractions[0].horizontal_sizes[0]"));
+        assert!(
+            err.to_string()
+                .contains(&format!("must lie in [1e-6, 100000], found {bad}")),
+            "{err}"
+        );
+    }
+}

@@ -191,3 +191,38 @@ fn a_model_without_ballast_keeps_the_cores_default_method() {
     assert_eq!(m.options.method, mbs_core::SimOptions::default().method);
     assert_eq!(m.options.auto_step, None);
 }
+
+#[test]
+fn absurd_lengths_and_counts_are_refused_at_their_keys() {
+    for (from, to, message) in [
+        (
+            "width = 1.0",
+            "width = 1e300",
+            "box.toml:9:9: ballast.box.width: must be a length between 1e-6 m and 1e5 m, got 1e300 m",
+        ),
+        (
+            "wall_thickness = 0.1",
+            "wall_thickness = 1e-9",
+            "box.toml:11:18: ballast.box.wall_thickness: must be a length between",
+        ),
+        (
+            "count = 12",
+            "count = 1000000000",
+            "box.toml:13:9: ballast.infill.count: 1000000000 particles would take about 4096.0 GB",
+        ),
+        (
+            "count = 12",
+            "count = 9223372036854775807",
+            "box.toml:13:9: ballast.infill.count: 9223372036854775807 particles",
+        ),
+        (
+            "seed = 7",
+            "seed = 7\nthickness = inf",
+            "ballast.thickness: must be a length",
+        ),
+    ] {
+        let text = model(&SECTION.replace(from, to));
+        let e = load(&text).unwrap_err().to_string();
+        assert!(e.contains(message), "{to}: {e}");
+    }
+}

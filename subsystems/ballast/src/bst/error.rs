@@ -65,7 +65,7 @@ pub enum BstError {
     #[error("fractions: at least one fraction is needed")]
     NoFractions,
     /// A number that must be positive is not.
-    #[error("{element}: must be positive, found {value}")]
+    #[error("{element}: must be positive, found {}", crate::config::shown(*value))]
     NotPositive {
         /// Path of the element.
         element: String,
@@ -73,7 +73,7 @@ pub enum BstError {
         value: f64,
     },
     /// A number that must be non-negative is negative (or NaN).
-    #[error("{element}: must be non-negative, found {value}")]
+    #[error("{element}: must be non-negative, found {}", crate::config::shown(*value))]
     Negative {
         /// Path of the element.
         element: String,
@@ -89,7 +89,12 @@ pub enum BstError {
         value: f64,
     },
     /// A number lies outside its range.
-    #[error("{element}: must lie in [{min}, {max}], found {value}")]
+    #[error(
+        "{element}: must lie in [{}, {}], found {}",
+        crate::config::shown(*min),
+        crate::config::shown(*max),
+        crate::config::shown(*value)
+    )]
     OutOfRange {
         /// Path of the element.
         element: String,
