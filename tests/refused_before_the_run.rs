@@ -121,3 +121,32 @@ fn resuming_a_fill_without_a_checkpoint_is_refused_naming_the_missing_file() {
     );
     assert!(!out.join("fill.csv").exists());
 }
+
+#[test]
+fn an_automatic_step_too_small_to_run_is_refused_naming_the_stiffest_input() {
+    // a ground layer a hundred billion times too viscous: the automatic step falls to 3e-12 s
+    let text = std::fs::read_to_string(library("box-test1.toml"))
+        .unwrap()
+        .replace("damping = 7.5 ", "damping = 1e12 ")
+        .replace(
+            "geometry_file = \"test1.bst\"",
+            &format!("geometry_file = {:?}", arg(&library("test1.bst"))),
+        );
+    let model = scratch("too-many-steps").join("viscous.toml");
+    std::fs::write(&model, text).unwrap();
+    let o = ballast(&[
+        "fill",
+        &arg(&model),
+        "--out",
+        &arg(&scratch("too-many-out")),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    for part in [
+        "integrator.auto_step: the step 3.031e-12 s would take",
+        "more than 1e9",
+        "the stiffest element is ballast.ground_layer.damping",
+    ] {
+        assert!(e.contains(part), "{part:?} in {e}");
+    }
+}

@@ -60,6 +60,23 @@ pub enum CoreError {
         /// The time it fails to advance (s).
         t: f64,
     },
+    /// A step so small that the run would take more steps than any machine does.
+    #[error(
+        "the step {step:.3e} s would take {steps:.2e} steps to reach {end} s, more than {max:.0e}{}",
+        cause.as_ref().map_or(String::new(), |c| format!(": the stiffest element is {c}"))
+    )]
+    TooManySteps {
+        /// The step (s).
+        step: f64,
+        /// The steps the run would take.
+        steps: f64,
+        /// The end time (s).
+        end: f64,
+        /// The most steps a run may take.
+        max: f64,
+        /// The model input that sets the step, when known.
+        cause: Option<String>,
+    },
     /// A Newton matrix block is singular.
     #[error("singular Newton matrix in the block starting at dof {dof}")]
     SingularJacobian {

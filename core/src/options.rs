@@ -115,6 +115,14 @@ pub enum OptionsError {
     /// No Newton iteration allowed.
     #[error("`newton_max_iterations` must be at least 1")]
     NoIterations,
+    /// More halvings than a step can take before it is below any time's rounding.
+    #[error(
+        "`max_halvings` must be at most {MAX_HALVINGS} (a step halved {MAX_HALVINGS} times is below the rounding of any time), got {value}"
+    )]
+    TooManyHalvings {
+        /// The value given.
+        value: u32,
+    },
     /// The adaptive step was asked of an explicit method.
     #[error(
         "the adaptive step needs an implicit method (implicit-euler, bdf2 or park), not {method}"
@@ -140,11 +148,15 @@ impl OptionsError {
             OptionsError::NotPositive { option, .. } => option,
             OptionsError::AutoStep { .. } => "auto_step",
             OptionsError::NoIterations => "newton_max_iterations",
+            OptionsError::TooManyHalvings { .. } => "max_halvings",
             OptionsError::AdaptiveNeedsImplicit { .. } => "adaptive",
             OptionsError::AdaptiveBounds { .. } => "adaptive.max_step",
         }
     }
 }
+
+/// The most halvings of a failed step: 2^-60 of any step is below the rounding of the time.
+pub const MAX_HALVINGS: u32 = 60;
 
 impl SimOptions {
     /// Checks every option: steps, times and tolerances positive and finite, the safety
@@ -179,6 +191,11 @@ impl SimOptions {
         }
         if self.newton.max_iterations == 0 {
             return Err(OptionsError::NoIterations);
+        }
+        if self.newton.max_halvings > MAX_HALVINGS {
+            return Err(OptionsError::TooManyHalvings {
+                value: self.newton.max_halvings,
+            });
         }
         if let Some(ad) = self.adaptive {
             if self.method.is_explicit() {

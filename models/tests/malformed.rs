@@ -187,6 +187,12 @@ const CASES: &[(&str, usize, &str, &str)] = &[
         "`step` must be positive and finite, got 0 s",
     ),
     (
+        "too-many-halvings",
+        19,
+        "integrator.max_halvings",
+        "`max_halvings` must be at most 60",
+    ),
+    (
         "unknown-method",
         17,
         "integrator.method",

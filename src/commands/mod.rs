@@ -139,9 +139,13 @@ pub(crate) fn check_step(
                 }
                 _ => "",
             };
+            let key = match sim.options().auto_step {
+                Some(_) => "auto_step",
+                None => "step",
+            };
             let source = match args.step {
                 Some(_) => "--step".to_string(),
-                None => format!("{}: integrator.step", model.display()),
+                None => format!("{}: integrator.{key}", model.display()),
             };
             Failure::Input(anyhow!("{source}: {e}{hint}"))
         })

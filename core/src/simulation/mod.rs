@@ -37,6 +37,10 @@ use crate::subsystem::{Coords, Subsystem};
 use crate::workspace::Workspace;
 use std::sync::Arc;
 
+/// The most steps a run may take (a billion: about a day at a microsecond a step, years for a
+/// medium of many grains); a step that would need more is refused before the run.
+pub const MAX_STEPS: f64 = 1e9;
+
 /// A running simulation.
 pub struct Simulation {
     pub(crate) model: Arc<Model>,
@@ -257,14 +261,28 @@ impl Simulation {
     }
 
     /// Checks the options' step before a run to `end_time` (s): a fixed explicit step must not
-    /// exceed [`Simulation::stable_step`] (unless `allow_unstable`), and a step must advance
-    /// the time up to the end time.
+    /// exceed [`Simulation::stable_step`] (unless `allow_unstable`), a step must advance the
+    /// time up to the end time, and the run must take at most [`MAX_STEPS`] steps.
     pub fn check_step(&self, end_time: f64, allow_unstable: bool) -> Result<(), CoreError> {
         let o = &self.options;
         let step = self.nominal_step();
         let t = end_time.max(self.state.t);
         if t + step == t {
             return Err(CoreError::StepTooSmall { step, t });
+        }
+        let steps = (t - self.state.t) / step;
+        if steps > MAX_STEPS {
+            // the element that sets the frequency, when the step is the automatic one
+            let cause = o
+                .auto_step
+                .and_then(|_| self.subsystems.iter().find_map(|s| s.stiffest_element()));
+            return Err(CoreError::TooManySteps {
+                step,
+                steps,
+                end: t,
+                max: MAX_STEPS,
+                cause,
+            });
         }
         if o.method.is_explicit()
             && o.auto_step.is_none()

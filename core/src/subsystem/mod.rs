@@ -133,6 +133,12 @@ pub trait Subsystem: Any + Send {
         None
     }
 
+    /// The model input that sets [`Subsystem::max_frequency`] (its key, as an error names it
+    /// when the step it gives is too small to run), if the subsystem can tell.
+    fn stiffest_element(&self) -> Option<String> {
+        None
+    }
+
     /// Kinetic energy of the subsystem (J, per unit thickness where that applies).
     fn kinetic_energy(&self, x: Coords<'_>) -> f64;
 

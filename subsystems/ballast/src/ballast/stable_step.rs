@@ -8,6 +8,12 @@ impl Ballast {
     /// The frequency (rad/s) that sets the explicit stable step (None without particles),
     /// derived below.
     pub(super) fn stable_frequency(&self) -> Option<f64> {
+        self.stable_frequency_and_source().map(|(w, _)| w)
+    }
+
+    /// [`Ballast::stable_frequency`] and the parameter that sets it: a pair type's
+    /// `contact.*` constants or the ground layer's damping.
+    pub(super) fn stable_frequency_and_source(&self) -> Option<(f64, &'static str)> {
         // A contact at distance R from the centre of mass moves the contact point with
         // effective mass 1 / (1/m + R^2/J): with the UM parametrization its frequency is
         // k_c sqrt(1 + m R^2 / J). Up to Z = 6 stiff contacts (a dense 2-D packing) act in
@@ -40,11 +46,18 @@ impl Ballast {
         }
         let p = &self.model.params;
         let mut omega: f64 = 0.0;
-        for pair in [
-            p.pair(None),
-            p.pair(Some(SurfaceRole::VerticalWall)),
-            p.pair(Some(SurfaceRole::HorizontalWall)),
-            p.pair(Some(SurfaceRole::External)),
+        let mut source = "contact.particle";
+        for (pair, name) in [
+            (p.pair(None), "contact.particle"),
+            (
+                p.pair(Some(SurfaceRole::VerticalWall)),
+                "contact.vertical_wall",
+            ),
+            (
+                p.pair(Some(SurfaceRole::HorizontalWall)),
+                "contact.horizontal_wall",
+            ),
+            (p.pair(Some(SurfaceRole::External)), "contact.external"),
         ] {
             let k = pair.constants(m_min);
             if k.stiffness <= 0.0 {
@@ -60,10 +73,15 @@ impl Ballast {
                 // the tangential mode's limit expressed on the normal frequency
                 x_crit = x_crit.min(xt * w / wt);
             }
-            omega = omega.max(2.0 * w / x_crit);
+            if 2.0 * w / x_crit > omega {
+                (omega, source) = (2.0 * w / x_crit, name);
+            }
         }
         // an explicit step of 2 / lambda also bounds a viscous rate lambda
-        Some(omega.max(damping_rate))
+        if damping_rate > omega {
+            return Some((damping_rate, "ground_layer.damping and angular_damping"));
+        }
+        Some((omega, source))
     }
 
     /// Computes the stable frequency if the particles changed since it was last computed.

@@ -141,6 +141,11 @@ impl Subsystem for Ballast {
         self.current_max_frequency()
     }
 
+    fn stiffest_element(&self) -> Option<String> {
+        self.stable_frequency_and_source()
+            .map(|(_, source)| format!("ballast.{source}"))
+    }
+
     fn kinetic_energy(&self, x: Coords<'_>) -> f64 {
         self.particles.kinetic_energy(x.v)
     }
