@@ -128,9 +128,14 @@ pub struct FillArgs {
     /// Output directory.
     #[arg(long, short, default_value = "out/fill", value_name = "DIR")]
     pub out: PathBuf,
-    /// Continue from the checkpoint in the output directory (an error when there is none).
+    /// Continue from the checkpoint in the output directory (an error when there is none, or
+    /// when it is a state of another model).
     #[arg(long)]
     pub resume: bool,
+    /// With `--resume`: continue a checkpoint of another model (or of this model file before
+    /// an edit) under this one.
+    #[arg(long, requires = "resume")]
+    pub force_model_change: bool,
     /// Write a checkpoint every so many seconds of model time (default: 0.05 s).
     #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true,
           value_parser = positive_seconds)]

@@ -23,6 +23,7 @@ fn the_fill_function_gives_the_binarys_medium_and_a_summary_to_inspect() {
         until: Some(0.12),
         out: by_call.clone(),
         resume: false,
+        force_model_change: false,
         checkpoint_every: 0.05,
         picture_width: 1200,
         colours: Default::default(),

@@ -82,6 +82,22 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         ),
         false => None,
     };
+    // a checkpoint of another model continues only when asked
+    let stamp = mbs_stages::model_stamp(&loaded);
+    if let Some(theirs) = resumed.as_ref().and_then(|c| c.model.as_ref())
+        && *theirs != stamp
+        && !args.force_model_change
+    {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "--resume: {} is a state of the model \"{}\" (fingerprint {:016x}), not of {} (\"{}\", fingerprint {:016x}): another model, or this file edited since; pass --force-model-change to continue it under this one",
+            checkpoint_path.display(),
+            theirs.name,
+            theirs.fingerprint,
+            args.model.display(),
+            stamp.name,
+            stamp.fingerprint
+        )));
+    }
     let mut sim = match &resumed {
         Some(c) => input(
             loaded
@@ -108,7 +124,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         end_time: end_time(args.until, &loaded.options),
         series_every: loaded.output.every,
         checkpoint_every: Some(args.checkpoint_every),
-        model: Some(mbs_stages::model_stamp(&loaded)),
+        model: Some(stamp),
         record: recording(&args.record, out)?,
     };
     input(cfg.validate())?;
