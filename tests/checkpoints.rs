@@ -63,15 +63,11 @@ fn a_truncated_padded_or_flipped_checkpoint_is_refused_naming_the_damage() {
 fn a_checkpoint_of_another_model_resumes_only_when_forced() {
     let out = filled("checkpoint-other-model");
     // the same box with another friction
-    let text = std::fs::read_to_string(library("box-test1.toml"))
-        .unwrap()
-        .replace("friction = 0.5 ", "friction = 0.6 ")
-        .replace(
-            "geometry_file = \"test1.bst\"",
-            &format!("geometry_file = {:?}", arg(&library("test1.bst"))),
-        );
-    let other = scratch("checkpoint-other-model-file").join("box-friction.toml");
-    std::fs::write(&other, text).unwrap();
+    let other = box_test1_edited(
+        &scratch("checkpoint-other-model-file"),
+        "box-friction.toml",
+        &[("friction = 0.5 ", "friction = 0.6 ")],
+    );
     let o = resume(&other, &out, &[]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);

@@ -6,19 +6,14 @@
 mod common;
 use common::*;
 
-// box-test1 with a fixed step `h` (s) in its file, in `dir`
+// box-test1 with a fixed step `h` (s) in its file, in a scratch folder `dir`
 fn box_test1_with_step(dir: &str, h: f64) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(library("box-test1.toml")).unwrap();
-    let bst = arg(&library("test1.bst"));
-    let text = text
-        .replace("auto_step = 0.5", &format!("step = {h:e}"))
-        .replace(
-            "geometry_file = \"test1.bst\"",
-            &format!("geometry_file = {bst:?}"),
-        );
-    let path = scratch(dir).join("box-fixed-step.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    let step = format!("step = {h:e}");
+    box_test1_edited(
+        &scratch(dir),
+        "box-fixed-step.toml",
+        &[("auto_step = 0.5", &step)],
+    )
 }
 
 #[test]
@@ -125,15 +120,11 @@ fn resuming_a_fill_without_a_checkpoint_is_refused_naming_the_missing_file() {
 #[test]
 fn an_automatic_step_too_small_to_run_is_refused_naming_the_stiffest_input() {
     // a ground layer a hundred billion times too viscous: the automatic step falls to 3e-12 s
-    let text = std::fs::read_to_string(library("box-test1.toml"))
-        .unwrap()
-        .replace("damping = 7.5 ", "damping = 1e12 ")
-        .replace(
-            "geometry_file = \"test1.bst\"",
-            &format!("geometry_file = {:?}", arg(&library("test1.bst"))),
-        );
-    let model = scratch("too-many-steps").join("viscous.toml");
-    std::fs::write(&model, text).unwrap();
+    let model = box_test1_edited(
+        &scratch("too-many-steps"),
+        "viscous.toml",
+        &[("damping = 7.5 ", "damping = 1e12 ")],
+    );
     let o = ballast(&[
         "fill",
         &arg(&model),

@@ -23,6 +23,23 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// `box-test1.toml` with each `(from, to)` of `edits` replaced (every one must be found),
+/// written as `file` into `dir`, its geometry file named by its absolute path.
+pub fn box_test1_edited(dir: &Path, file: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut text = std::fs::read_to_string(library("box-test1.toml")).unwrap();
+    let bst = format!("geometry_file = {:?}", arg(&library("test1.bst")));
+    for (from, to) in edits
+        .iter()
+        .chain(&[("geometry_file = \"test1.bst\"", bst.as_str())])
+    {
+        assert!(text.contains(from), "box-test1.toml has no {from:?}");
+        text = text.replace(from, to);
+    }
+    let path = dir.join(file);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// Runs the `ballast` binary.
 pub fn ballast(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ballast"))
