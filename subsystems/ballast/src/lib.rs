@@ -15,6 +15,7 @@ pub mod hard_box;
 pub mod history;
 pub mod infill;
 pub mod law;
+pub mod limits;
 pub mod metrics;
 pub mod modal;
 pub mod narrow;

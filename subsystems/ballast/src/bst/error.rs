@@ -65,7 +65,7 @@ pub enum BstError {
     #[error("fractions: at least one fraction is needed")]
     NoFractions,
     /// A number that must be positive is not.
-    #[error("{element}: must be positive, found {}", crate::config::shown(*value))]
+    #[error("{element}: must be positive, found {}", crate::limits::shown(*value))]
     NotPositive {
         /// Path of the element.
         element: String,
@@ -73,7 +73,7 @@ pub enum BstError {
         value: f64,
     },
     /// A number that must be non-negative is negative (or NaN).
-    #[error("{element}: must be non-negative, found {}", crate::config::shown(*value))]
+    #[error("{element}: must be non-negative, found {}", crate::limits::shown(*value))]
     Negative {
         /// Path of the element.
         element: String,
@@ -91,9 +91,9 @@ pub enum BstError {
     /// A number lies outside its range.
     #[error(
         "{element}: must lie in [{}, {}], found {}",
-        crate::config::shown(*min),
-        crate::config::shown(*max),
-        crate::config::shown(*value)
+        crate::limits::shown(*min),
+        crate::limits::shown(*max),
+        crate::limits::shown(*value)
     )]
     OutOfRange {
         /// Path of the element.

@@ -125,7 +125,7 @@ impl Fraction {
             for (k, &s) in sizes.iter().enumerate() {
                 positive(|| format!("fractions[{i}].{key}[{k}]"), s)?;
                 // a grain from a micrometre to a hundred kilometres (m), as every length
-                let (lo, hi) = crate::config::LENGTH_RANGE;
+                let (lo, hi) = crate::limits::LENGTH_RANGE;
                 in_range(|| format!("fractions[{i}].{key}[{k}]"), s, lo, hi)?;
             }
         }

@@ -1,0 +1,104 @@
+//! The checks every value of a `.blt` or `[ballast]` section passes: signs, the range of a
+//! length, and a particle count the machine's memory can hold. Each names the value's path.
+
+use crate::config::ConfigError;
+
+/// The error of the value at `path`.
+pub(crate) fn invalid(path: &str, message: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid {
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
+pub(crate) fn positive(path: &str, x: f64) -> Result<(), ConfigError> {
+    if x > 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            format!("must be positive and finite, got {x}"),
+        ))
+    }
+}
+
+/// The lengths a model may give (m): a micrometre to a hundred kilometres. Outside, the
+/// geometry's arithmetic loses its digits (or overflows) long before the physics means anything.
+pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e5);
+
+/// A length (m) in [`LENGTH_RANGE`].
+pub(crate) fn length(path: &str, x: f64) -> Result<(), ConfigError> {
+    let (lo, hi) = LENGTH_RANGE;
+    if (lo..=hi).contains(&x) {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            format!(
+                "must be a length between {lo:e} m and {hi:e} m, got {} m",
+                shown(x)
+            ),
+        ))
+    }
+}
+
+/// A number as a reader takes it in: plain when moderate, in exponent form when not.
+pub(crate) fn shown(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// A length (m) that may be 0, else in [`LENGTH_RANGE`].
+pub(crate) fn length_or_zero(path: &str, x: f64) -> Result<(), ConfigError> {
+    if x == 0.0 { Ok(()) } else { length(path, x) }
+}
+
+/// The memory a particle of a medium takes at most while it runs (bytes): its state, shape,
+/// contacts, broad-phase boxes and workspace, with room to spare (docs/benchmarks.md measures
+/// 0.6 to 3.2 kB).
+pub const BYTES_PER_PARTICLE: u64 = 4096;
+
+/// The physical memory of this machine (bytes), from `/proc/meminfo`; 16 GiB where it cannot
+/// be read.
+pub fn machine_memory() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|m| {
+            m.lines()
+                .find_map(|l| l.strip_prefix("MemTotal:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        })
+        .map_or(16 << 30, |kb| kb * 1024)
+}
+
+/// A particle count the machine's memory can hold.
+pub(crate) fn particle_count(path: &str, n: usize) -> Result<(), ConfigError> {
+    let need = (n as u64).saturating_mul(BYTES_PER_PARTICLE);
+    let have = machine_memory();
+    if need <= have {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            format!(
+                "{n} particles would take about {:.1} GB ({BYTES_PER_PARTICLE} bytes each), more than this machine's {:.1} GB",
+                need as f64 / 1e9,
+                have as f64 / 1e9
+            ),
+        ))
+    }
+}
+
+pub(crate) fn non_negative(path: &str, x: f64) -> Result<(), ConfigError> {
+    if x >= 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            format!("must be non-negative and finite, got {x}"),
+        ))
+    }
+}
