@@ -573,3 +573,25 @@ fn bad_numbers_on_the_command_line_are_usage_errors_naming_the_option() {
         assert!(stderr(&o).contains(names), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn geometry_refuses_a_count_beyond_memory_and_an_infinite_thickness_before_drawing() {
+    let bst = arg(&library("test1.bst"));
+    let out = arg(&scratch("geometry-refused"));
+    for (extra, names) in [
+        (
+            ["--count", "1000000000"],
+            "--count: 1000000000 particles would take about 4096.0 GB",
+        ),
+        (
+            ["--thickness", "inf"],
+            "--thickness: must be a length between 1e-6 m and 1e5 m",
+        ),
+    ] {
+        let mut args = vec!["geometry", bst.as_str(), "--out", out.as_str()];
+        args.extend(extra);
+        let o = ballast(&args);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(names), "{extra:?}: {}", stderr(&o));
+    }
+}

@@ -16,9 +16,10 @@ pub fn geometry(args: &GeometryArgs) -> Result<String, Failure> {
     if args.count == 0 {
         return Err(Failure::Input(anyhow!("--count must be at least 1")));
     }
-    if !(args.thickness > 0.0) {
-        return Err(Failure::Input(anyhow!("--thickness must be positive")));
-    }
+    mbs_ballast::limits::check_particle_count(args.count)
+        .map_err(|m| Failure::Input(anyhow!("--count: {m}")))?;
+    mbs_ballast::limits::check_length(args.thickness)
+        .map_err(|m| Failure::Input(anyhow!("--thickness: {m}")))?;
     let generator = input(ParticleGenerator::new(&stats))?;
     let mut rng = mbs_core::Rng::new(args.seed);
     let particles = generator.generate_many(args.count, &mut rng);

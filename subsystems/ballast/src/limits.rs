@@ -26,20 +26,22 @@ pub(crate) fn positive(path: &str, x: f64) -> Result<(), ConfigError> {
 /// geometry's arithmetic loses its digits (or overflows) long before the physics means anything.
 pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e5);
 
-/// A length (m) in [`LENGTH_RANGE`].
-pub(crate) fn length(path: &str, x: f64) -> Result<(), ConfigError> {
+/// Whether `x` (m) is a length in [`LENGTH_RANGE`]: the message says why not.
+pub fn check_length(x: f64) -> Result<(), String> {
     let (lo, hi) = LENGTH_RANGE;
     if (lo..=hi).contains(&x) {
         Ok(())
     } else {
-        Err(invalid(
-            path,
-            format!(
-                "must be a length between {lo:e} m and {hi:e} m, got {} m",
-                shown(x)
-            ),
+        Err(format!(
+            "must be a length between {lo:e} m and {hi:e} m, got {} m",
+            shown(x)
         ))
     }
+}
+
+/// A length (m) in [`LENGTH_RANGE`].
+pub(crate) fn length(path: &str, x: f64) -> Result<(), ConfigError> {
+    check_length(x).map_err(|m| invalid(path, m))
 }
 
 /// A number as a reader takes it in: plain when moderate, in exponent form when not.
@@ -74,22 +76,24 @@ pub fn machine_memory() -> u64 {
         .map_or(16 << 30, |kb| kb * 1024)
 }
 
-/// A particle count the machine's memory can hold.
-pub(crate) fn particle_count(path: &str, n: usize) -> Result<(), ConfigError> {
+/// Whether this machine's memory holds `n` particles: the message gives the estimate.
+pub fn check_particle_count(n: usize) -> Result<(), String> {
     let need = (n as u64).saturating_mul(BYTES_PER_PARTICLE);
     let have = machine_memory();
     if need <= have {
         Ok(())
     } else {
-        Err(invalid(
-            path,
-            format!(
-                "{n} particles would take about {:.1} GB ({BYTES_PER_PARTICLE} bytes each), more than this machine's {:.1} GB",
-                need as f64 / 1e9,
-                have as f64 / 1e9
-            ),
+        Err(format!(
+            "{n} particles would take about {:.1} GB ({BYTES_PER_PARTICLE} bytes each), more than this machine's {:.1} GB",
+            need as f64 / 1e9,
+            have as f64 / 1e9
         ))
     }
+}
+
+/// A particle count the machine's memory can hold.
+pub(crate) fn particle_count(path: &str, n: usize) -> Result<(), ConfigError> {
+    check_particle_count(n).map_err(|m| invalid(path, m))
 }
 
 pub(crate) fn non_negative(path: &str, x: f64) -> Result<(), ConfigError> {
