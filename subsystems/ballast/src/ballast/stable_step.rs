@@ -19,9 +19,11 @@ impl Ballast {
         // k_c sqrt(1 + m R^2 / J). Up to Z = 6 stiff contacts (a dense 2-D packing) act in
         // parallel: omega_max = k_c sqrt(Z (1 + m R^2 / J)).
         //
-        // Explicit stability of a damped mode (symplectic Euler, velocity Verlet): with
-        // x = h omega, |trace| < 1 + det gives x^2 + 4 beta x - 4 < 0, i.e.
-        // x < 2 (sqrt(1 + beta^2) - beta), for the normal spring-dashpot; the sticking spring
+        // Explicit stability of a damped mode under symplectic Euler: with x = h omega,
+        // |trace| < 1 + det gives x^2 + 4 beta x - 4 < 0, i.e.
+        // x < 2 (sqrt(1 + beta^2) - beta), for the normal spring-dashpot (velocity Verlet,
+        // whose damping sees the predicted velocity v_n + h a_n, allows less: 0.96 instead of
+        // 1.35 at beta = 0.4; docs/benchmarks.md "The step a contact really allows"); the sticking spring
         // advanced by h v_t adds a damping c_t h, so 3 x^2 + 4 beta_t x - 4 < 0, i.e.
         // x < (sqrt(16 beta_t^2 + 48) - 4 beta_t) / 6. The simulation takes
         // h = safety * 2 / omega, so the reported omega is omega_max * 2 / x_crit.
