@@ -186,13 +186,14 @@ pub enum ModelError {
         /// The core's message.
         message: String,
     },
-    /// A URDF include failed.
-    #[error("{at}: {source}")]
+    /// A URDF include failed (its message in the display, not also as a source, so that a
+    /// chain of causes does not print it twice).
+    #[error("{at}: {error}")]
     Urdf {
         /// The `[[urdf]]` entry.
         at: Location,
         /// What went wrong in the URDF.
-        source: Box<crate::urdf::UrdfImportError>,
+        error: Box<crate::urdf::UrdfImportError>,
     },
     /// A plugin library or element could not be loaded or created.
     #[error("{at}: plugin library \"{library}\": {message}")]

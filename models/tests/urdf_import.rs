@@ -311,3 +311,23 @@ fn the_library_arm_falls_clockwise_in_the_xz_view() {
         sim.state().q[shoulder]
     );
 }
+
+#[test]
+fn a_urdf_nested_a_hundred_thousand_deep_is_refused_before_the_parser_recurses() {
+    let dir = std::env::temp_dir().join(format!("urdf-deep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let deep = format!(
+        "<robot name=\"r\">\n<link name=\"a\"/>\n{}{}</robot>\n",
+        "<x>".repeat(100_000),
+        "</x>".repeat(100_000)
+    );
+    std::fs::write(dir.join("deep.urdf"), deep).unwrap();
+    let text = "version = 1\n[model]\nname = \"deep\"\nplane = \"XZ\"\n[[urdf]]\nfile = \"deep.urdf\"\nparent = \"base\"\n";
+    let e = mbs_models::load_str(text, &dir.join("deep.toml"), &Default::default()).unwrap_err();
+    let s = e.to_string();
+    assert!(matches!(e, ModelError::Urdf { .. }), "{s}");
+    assert!(
+        s.contains("deep.toml:6:8") && s.contains("line 3: elements nest deeper than 64 levels"),
+        "{s}"
+    );
+}

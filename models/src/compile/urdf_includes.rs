@@ -21,7 +21,7 @@ impl Compiler<'_> {
             let file = urdf::resolve_uri(&inc.file, &self.dir, &package_paths).map_err(|e| {
                 ModelError::Urdf {
                     at: self.at(&p.clone().key("file")),
-                    source: Box::new(e),
+                    error: Box::new(e),
                 }
             })?;
             if !file.is_file() {
@@ -33,7 +33,7 @@ impl Compiler<'_> {
             }
             let robot = urdf::read(&file).map_err(|e| ModelError::Urdf {
                 at: self.at(&p.clone().key("file")),
-                source: Box::new(e),
+                error: Box::new(e),
             })?;
             let angle = match (inc.angle, inc.angle_deg) {
                 (Some(_), Some(_)) => {
@@ -63,7 +63,7 @@ impl Compiler<'_> {
             let robot = urdf::import(&robot, self.file.model.plane, &opts).map_err(|e| {
                 ModelError::Urdf {
                     at: self.at(&p),
-                    source: Box::new(e),
+                    error: Box::new(e),
                 }
             })?;
             for (b, link) in robot.bodies.iter().zip(&robot.link_of_body) {

@@ -17,6 +17,7 @@
 //! One step per file: the link tree (`tree.rs`), joint chains (`joints.rs`), link bodies
 //! (`links.rs`) and their outlines (`outline.rs`), and mesh files ([`mesh`]).
 
+mod depth;
 mod error;
 mod joints;
 mod links;
@@ -87,6 +88,15 @@ pub fn read(path: &Path) -> Result<urdf_rs::Robot, UrdfImportError> {
         file: path.to_path_buf(),
         message: e.to_string(),
     })?;
+    if let Some(line) = depth::too_deep(&text, depth::MAX_URDF_DEPTH) {
+        return Err(UrdfImportError::Parse {
+            file: path.to_path_buf(),
+            message: format!(
+                "line {line}: elements nest deeper than {} levels (a robot needs a handful)",
+                depth::MAX_URDF_DEPTH
+            ),
+        });
+    }
     urdf_rs::read_from_string(&text).map_err(|e| UrdfImportError::Parse {
         file: path.to_path_buf(),
         message: e.to_string(),
