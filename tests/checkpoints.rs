@@ -78,3 +78,28 @@ fn a_checkpoint_of_another_model_resumes_only_when_forced() {
     let o = resume(&other, &out, &["--force-model-change"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn a_checkpoint_that_cannot_be_written_is_an_output_failure_with_exit_1_and_the_state_saved() {
+    // a directory where the checkpoint goes: the first checkpoint of the fill fails
+    let out = scratch("checkpoint-unwritable");
+    std::fs::create_dir_all(out.join("checkpoint.mbs")).unwrap();
+    let o = ballast(&[
+        "-q",
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--until",
+        "0.06",
+        "--out",
+        &arg(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("writing the results failed (the simulation itself did not)")
+            && e.contains("checkpoint.mbs: Is a directory"),
+        "{e}"
+    );
+    // the last good state is kept, and it reads
+    mbs_io::checkpoint::read(&out.join("failure-state.mbs")).unwrap();
+}

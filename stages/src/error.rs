@@ -28,6 +28,16 @@ pub enum StageError {
         /// What is wrong.
         message: String,
     },
+    /// Writing the stage's files failed during the run (a full disk, a directory where a file
+    /// goes): the simulation was fine, and its last good state was saved where `saved` says.
+    #[error("{}", output_note(.saved))]
+    Output {
+        /// What could not be written.
+        #[source]
+        source: mbs_core::CoreError,
+        /// Where the last good state is, or why it could not be saved.
+        saved: Result<PathBuf, String>,
+    },
     /// The simulation failed; the last good state was saved where `saved` says.
     #[error("{}", saved_note(.saved))]
     Simulation {
@@ -46,5 +56,15 @@ fn saved_note(saved: &Result<PathBuf, String>) -> String {
             p.display()
         ),
         Err(e) => format!("the simulation failed, and saving its last good state failed: {e}"),
+    }
+}
+
+fn output_note(saved: &Result<PathBuf, String>) -> String {
+    match saved {
+        Ok(p) => format!(
+            "writing the results failed (the simulation itself did not); its last good state is in {}",
+            p.display()
+        ),
+        Err(e) => format!("writing the results failed, and so did saving the last good state: {e}"),
     }
 }

@@ -297,7 +297,14 @@ fn save_failure(
             }
             s
         });
-    StageError::Simulation { source, saved }
+    // an observer that could not write its files is an output failure, not the simulation's
+    let output = matches!(&source, mbs_core::CoreError::Observer(o)
+        if (o.0.as_ref() as &(dyn std::error::Error + 'static)).downcast_ref::<IoError>().is_some());
+    if output {
+        StageError::Output { source, saved }
+    } else {
+        StageError::Simulation { source, saved }
+    }
 }
 
 // the stage's criterion, then the series and the checkpoints, after every step
