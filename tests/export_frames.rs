@@ -14,38 +14,7 @@ use std::sync::OnceLock;
 // one fill of box-test1 to 0.3 s for every test, a frame every 0.05 s (7 frames) with contacts
 fn recorded() -> &'static Path {
     static OUT: OnceLock<PathBuf> = OnceLock::new();
-    OUT.get_or_init(|| {
-        let out = scratch("export-fill");
-        ok(&[
-            "-q",
-            "fill",
-            &arg(&library("box-test1.toml")),
-            "--until",
-            "0.3",
-            "--record-interval",
-            "0.05",
-            "--record-contacts",
-            "--out",
-            &arg(&out),
-        ]);
-        out
-    })
-}
-
-// the virtual environment of scripts/python-env.sh (numpy, pandas, VTK), made once
-fn python() -> PathBuf {
-    let venv = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python-env");
-    let out = std::process::Command::new("bash")
-        .arg(root().join("scripts/python-env.sh"))
-        .arg(&venv)
-        .output()
-        .expect("bash runs");
-    assert!(
-        out.status.success(),
-        "scripts/python-env.sh failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    PathBuf::from(String::from_utf8_lossy(&out.stdout).trim())
+    OUT.get_or_init(|| recorded_fill(&scratch("export-fill"), "0.05"))
 }
 
 // what one of tests/python/*.py prints about DIR

@@ -18,35 +18,7 @@ const CHROMIUM: &str = "/usr/bin/chromium";
 
 // a fill of box-test1 to 0.3 s, a frame every 0.02 s (16 frames), with its contacts
 fn recorded(name: &str) -> PathBuf {
-    let out = scratch(name);
-    ok(&[
-        "-q",
-        "fill",
-        &arg(&library("box-test1.toml")),
-        "--until",
-        "0.3",
-        "--record-interval",
-        "0.02",
-        "--record-contacts",
-        "--out",
-        &arg(&out),
-    ]);
-    out.join("record.xva")
-}
-
-// runs a script of scripts/ and returns what it printed
-fn script(name: &str, args: &[&str]) -> String {
-    let o = Command::new("bash")
-        .arg(root().join("scripts").join(name))
-        .args(args)
-        .output()
-        .expect("bash runs");
-    assert!(
-        o.status.success(),
-        "scripts/{name} failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).trim().to_string()
+    recorded_fill(&scratch(name), "0.02").join("record.xva")
 }
 
 // the browser and the driver's node_modules, installed if missing

@@ -40,6 +40,46 @@ pub fn box_test1_edited(dir: &Path, file: &str, edits: &[(&str, &str)]) -> PathB
     path
 }
 
+/// Fills box-test1 to 0.3 s into `out`, recording a frame every `interval` seconds with the
+/// contacts; returns `out`.
+pub fn recorded_fill(out: &Path, interval: &str) -> PathBuf {
+    ok(&[
+        "-q",
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--until",
+        "0.3",
+        "--record-interval",
+        interval,
+        "--record-contacts",
+        "--out",
+        &arg(out),
+    ]);
+    out.to_path_buf()
+}
+
+/// Runs `scripts/NAME` with `args`, requires success, and returns what it printed (trimmed).
+pub fn script(name: &str, args: &[&str]) -> String {
+    let o = Command::new("bash")
+        .arg(root().join("scripts").join(name))
+        .args(args)
+        .output()
+        .expect("bash runs");
+    assert!(
+        o.status.success(),
+        "scripts/{name} failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).trim().to_string()
+}
+
+/// The Python of the virtual environment that `scripts/python-env.sh` makes once (numpy,
+/// pandas, VTK).
+pub fn python() -> PathBuf {
+    let venv = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python-env");
+    PathBuf::from(script("python-env.sh", &[&arg(&venv)]))
+}
+
 /// Runs the `ballast` binary.
 pub fn ballast(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ballast"))
