@@ -19,6 +19,10 @@ pub enum CoreError {
         /// Time (s).
         t: f64,
     },
+    /// An accepted step failed a physical check ([`crate::Subsystem::check_physics`]): the
+    /// run is diverging, and the state is the step's start.
+    #[error("{0}")]
+    Unphysical(Box<UnphysicalStep>),
     /// Newton did not converge even after halving the step the allowed number of times.
     #[error(
         "the step at t = {t:.6e} s failed to converge after {halvings} halvings (last step {h:.3e} s): {reason}"
@@ -129,4 +133,44 @@ pub enum CoreError {
         /// The type it names.
         type_name: &'static str,
     },
+}
+
+/// A step refused by a physical check: which body, what, how far beyond the limit, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnphysicalStep {
+    /// Subsystem name.
+    pub subsystem: String,
+    /// The body.
+    pub element: String,
+    /// What was measured.
+    pub quantity: String,
+    /// Its value (in `unit`).
+    pub value: f64,
+    /// The limit (in `unit`).
+    pub limit: f64,
+    /// Unit, with a leading space, or empty.
+    pub unit: String,
+    /// Time of the step's start, the state kept (s).
+    pub t: f64,
+    /// The likely cause, e.g. the step against the stable step.
+    pub cause: String,
+}
+
+impl std::fmt::Display for UnphysicalStep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the step from t = {:.6e} s was refused: {} in subsystem \"{}\" reached a {} of \
+             {:.3e}{}, beyond the {:.3e}{} a stable run stays under; {}",
+            self.t,
+            self.element,
+            self.subsystem,
+            self.quantity,
+            self.value,
+            self.unit,
+            self.limit,
+            self.unit,
+            self.cause
+        )
+    }
 }

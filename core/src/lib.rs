@@ -38,7 +38,7 @@ mod workspace;
 
 pub use assembly::{DofMap, JacobianPolicy, JacobianSink, KrmCoeffs};
 pub use drive::Drive;
-pub use error::CoreError;
+pub use error::{CoreError, UnphysicalStep};
 pub use force::{ForceElement, ForceError, ForceInput, ForceSlot, Port, PortKind};
 pub use geometry::Polygon;
 pub use integrator::{Method, RunStats, StepStats};
@@ -55,6 +55,6 @@ pub use schedule::{DriveClock, ForceSwitch, Schedule};
 pub use simulation::{EditCoords, Ending, Handle, RunOutcome, Simulation};
 pub use state::State;
 pub use subsystem::{
-    BodyLoads, ContactBody, Contactable, Coords, PayloadWriter, SnapshotStream, StepContext,
-    Subsystem, SubsystemSnapshot,
+    BodyLoads, ContactBody, Contactable, Coords, PayloadWriter, Sanity, Seen, SnapshotStream,
+    StepContext, Subsystem, SubsystemSnapshot, Unphysical,
 };

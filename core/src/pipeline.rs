@@ -270,9 +270,6 @@ impl Simulation {
         if !std::mem::take(&mut self.ws.known_finite) {
             self.check_finite(&self.ws.q, &self.ws.v)?;
         }
-        self.shift_history(a);
-        std::mem::swap(&mut self.state.q, &mut self.ws.q);
-        std::mem::swap(&mut self.state.v, &mut self.ws.v);
         let ctx = StepContext {
             t: self.state.t + h,
             t_start: self.state.t,
@@ -281,6 +278,10 @@ impl Simulation {
             policy: self.options.jacobian,
             point: StepContext::new_point(),
         };
+        self.check_physics_of_step(&ctx)?;
+        self.shift_history(a);
+        std::mem::swap(&mut self.state.q, &mut self.ws.q);
+        std::mem::swap(&mut self.state.v, &mut self.ws.v);
         self.state.t += h;
         let (q, v) = (
             std::mem::take(&mut self.state.q),

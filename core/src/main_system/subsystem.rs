@@ -17,6 +17,10 @@ impl Contactable for MainSystem {
     fn contact_bodies(&self) -> &[ContactBody] {
         &self.contact
     }
+
+    fn body_name(&self, body: crate::model::BodyId) -> Option<&str> {
+        self.model.bodies.get(body.0).map(|b| b.name.as_str())
+    }
 }
 
 impl Subsystem for MainSystem {

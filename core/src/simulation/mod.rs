@@ -10,7 +10,8 @@
 //!    Jacobian c_m M + c_r R + c_k K => solve => (q, v)` until the correction is below the
 //!    tolerance; on failure the step is halved and retried.
 //! 5. `accept`: `(q, v) => state`, history shift, subsystem `end_step` (contact histories,
-//!    feeding), non-finite check before anything is committed.
+//!    feeding), the non-finite check and the physical checks (depths, speeds, positions)
+//!    before anything is committed.
 //! 6. `observe`: observers read the state and may stop the run ([`Simulation::run_until`]).
 //!
 //! Explicit methods reuse 3, the force part of 4, and 5-6.
@@ -21,6 +22,7 @@
 
 mod edit;
 mod handles;
+mod physics_checks;
 mod run;
 mod schedule;
 
@@ -49,6 +51,8 @@ pub struct Simulation {
     pub(crate) subsystems: Vec<Box<dyn Subsystem>>,
     pub(crate) state: State,
     pub(crate) ws: Workspace,
+    // whether every accepted step is checked physically (see `physics_checks`)
+    pub(crate) checks_physics: bool,
 }
 
 impl Simulation {
@@ -77,6 +81,7 @@ impl Simulation {
                 subsystems: Vec::new(),
             },
             ws: Workspace::default(),
+            checks_physics: true,
         };
         sim.rebuild_coordinates(true);
         sim.state.h = sim.nominal_step();

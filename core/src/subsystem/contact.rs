@@ -34,6 +34,11 @@ pub struct ContactBody {
 pub trait Contactable {
     /// The bodies that have a contact outline, at the current configuration.
     fn contact_bodies(&self) -> &[ContactBody];
+
+    /// The name of a body, for messages (`None` when the view does not know it).
+    fn body_name(&self, _body: BodyId) -> Option<&str> {
+        None
+    }
 }
 
 impl Contactable for () {

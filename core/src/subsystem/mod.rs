@@ -11,10 +11,12 @@
 
 mod contact;
 mod context;
+mod sanity;
 mod snapshot;
 
 pub use contact::{BodyLoads, ContactBody, Contactable};
 pub use context::{Coords, StepContext};
+pub use sanity::{Sanity, Seen, Unphysical};
 pub use snapshot::{PayloadWriter, SnapshotStream, SubsystemSnapshot};
 
 use crate::assembly::{JacobianSink, KrmCoeffs};
@@ -126,6 +128,19 @@ pub trait Subsystem: Any + Send {
         x: Coords<'_>,
         env: &dyn Contactable,
     ) -> Result<(), CoreError>;
+
+    /// The cheap physical checks of an accepted step that ends at `x`, before it is
+    /// committed: contact depths at the last force evaluation, speeds and positions of the
+    /// new state against what the model can produce (see [`Sanity`]). `env` is the main
+    /// system at the last evaluation. The default checks nothing.
+    fn check_physics(
+        &mut self,
+        _ctx: &StepContext,
+        _x: Coords<'_>,
+        _env: &dyn Contactable,
+    ) -> Sanity {
+        Sanity::default()
+    }
 
     /// The largest natural frequency of the subsystem's stiffest element (rad/s), used to pick
     /// a stable explicit step.

@@ -16,6 +16,11 @@ pub struct Beads {
     pub rest: Vec<f64>,
     /// Bumped when beads are added.
     pub version: u64,
+    /// A physical check of the beads' distance from their rest heights: its limit (m) and
+    /// whether it looks at the new state or at the last force evaluation.
+    pub check: Option<(f64, Seen)>,
+    /// The positions of the last force evaluation (m).
+    pub evaluated: Vec<f64>,
 }
 
 impl Beads {
@@ -24,6 +29,8 @@ impl Beads {
         Self {
             rest: rest.to_vec(),
             version: 0,
+            check: None,
+            evaluated: Vec::new(),
         }
     }
 
@@ -73,7 +80,34 @@ impl Subsystem for Beads {
         for i in 0..self.rest.len() {
             f[i] += -K * (x.q[i] - self.rest[i]) - C * x.v[i];
         }
+        self.evaluated = x.q.to_vec();
         Ok(())
+    }
+    fn check_physics(
+        &mut self,
+        _ctx: &StepContext,
+        x: Coords<'_>,
+        _env: &dyn Contactable,
+    ) -> Sanity {
+        let mut s = Sanity::default();
+        if let Some((limit, seen)) = self.check {
+            let q = match seen {
+                Seen::NewState => x.q,
+                Seen::LastEvaluation => &self.evaluated,
+            };
+            for (i, (q, r)) in q.iter().zip(&self.rest).enumerate() {
+                s.consider(Unphysical {
+                    element: format!("bead {i}"),
+                    quantity: "distance from rest".into(),
+                    value: (q - r).abs(),
+                    limit,
+                    unit: "m",
+                    seen,
+                    hint: None,
+                });
+            }
+        }
+        s
     }
     fn load_jacobian(
         &mut self,

@@ -192,6 +192,9 @@ fn the_ground_layer_gives_the_terminal_speed_m_g_over_mu() {
         options(Method::Bdf2, 1e-3),
     );
     let m = ballast(&sim).masses()[0];
+    // the grain falls freely through where the box's floor would be (the scene has no box
+    // bodies), which the physical checks refuse
+    sim.set_physics_checks(false);
     // the relaxation time is m / mu = 0.33 s: after 6 s the speed is terminal
     sim.run_until(6.0, &mut ()).unwrap();
     let terminal = -m * 9.81 / 7.5;

@@ -21,6 +21,7 @@
 //! | `loads.rs` | the force sums, accelerations, body reactions and contact measures |
 //! | `jacobian.rs` | the blocks of the loads' Jacobian |
 //! | `stable_step.rs` | the explicit stable frequency |
+//! | `sanity.rs` | the physical checks of every step: depths, speeds, leaving the container |
 //! | `snapshot.rs` | save, stream and restore |
 //! | `parallel.rs` | [`PARALLEL_MIN`] and the chunked loops |
 //! | `subsystem.rs` | the [`Subsystem`](mbs_core::Subsystem) implementation, which delegates |
@@ -46,6 +47,7 @@ mod loads;
 mod parallel;
 mod particles;
 mod poses;
+mod sanity;
 mod snapshot;
 mod stable_step;
 mod subsystem;
@@ -55,6 +57,7 @@ mod tests;
 pub use contacts::{BodyRef, Committed, Contact, ContactKey, PairType};
 pub use parallel::PARALLEL_MIN;
 pub use particles::{NewParticle, ParticleInfo};
+pub use sanity::{DEPTH_LIMIT, SPEED_FACTOR};
 
 use crate::broad_phase::StripedSweepAndPrune;
 use crate::config::BallastParams;
@@ -119,6 +122,9 @@ pub struct Ballast {
     /// Contacts kept beyond their sensitivity depth so far (a sign of soft contacts or fast
     /// impacts: penetrations should stay well below the particle size).
     pub tracked: u64,
+    /// The closest the steps so far came to failing each physical check: the largest ratio
+    /// of the contact depth, the speed and the distance outside the interior to its limit.
+    pub worst_check: [f64; 3],
     /// Wall time spent in each phase so far (workspace, not state: never saved or hashed).
     pub phase_times: PhaseTimes,
 }
@@ -175,6 +181,7 @@ impl Ballast {
             parallel: Parallelism::default(),
             narrow_calls: 0,
             tracked: 0,
+            worst_check: [0.0; 3],
             phase_times: PhaseTimes::default(),
         })
     }

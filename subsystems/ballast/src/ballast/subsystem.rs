@@ -4,7 +4,7 @@
 use super::Ballast;
 use super::loads::Sums;
 use mbs_core::{
-    BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, SnapshotStream,
+    BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, Sanity, SnapshotStream,
     StepContext, Subsystem, SubsystemSnapshot,
 };
 
@@ -135,6 +135,10 @@ impl Subsystem for Ballast {
             self.particles.feed_below(x.q, drop);
         }
         Ok(())
+    }
+
+    fn check_physics(&mut self, ctx: &StepContext, x: Coords<'_>, env: &dyn Contactable) -> Sanity {
+        self.physics_findings(ctx, x, env)
     }
 
     fn max_frequency(&self) -> Option<f64> {
