@@ -1,5 +1,6 @@
 //! Atomic writes: a temporary file in the same directory, synced, then renamed over the
-//! final name, so that a crash never leaves a half-written file under it.
+//! final name and the directory synced, so that a crash never leaves a half-written file
+//! under it and a write that returned survives a power cut.
 
 use std::fs;
 use std::io::Write;
@@ -26,7 +27,7 @@ pub fn write_atomic_with(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = path.with_file_name(crate::crash::temporary_name(&name, std::process::id()));
     // removes the temporary file unless it was renamed: after a failed write or rename, and
     // when `write` panics
     struct Temporary<'a>(&'a Path, bool);
@@ -41,9 +42,23 @@ pub fn write_atomic_with(
     let mut f = std::io::BufWriter::new(fs::File::create(&tmp)?);
     write(&mut f)?;
     f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    crate::kill_point("atomic-before-rename");
     fs::rename(&tmp, path)?;
     guard.1 = true;
+    // the rename itself is durable once the directory is synced
+    sync_directory(dir.unwrap_or(Path::new(".")));
     Ok(())
+}
+
+// syncs a directory's entries (Unix; elsewhere, and where a directory cannot be opened, the
+// rename is left to the file system)
+fn sync_directory(dir: &Path) {
+    #[cfg(unix)]
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
 }
 
 /// Writes `value` as pretty JSON to `path`, atomically.

@@ -7,6 +7,7 @@
 //!   for plots;
 //! * [`checkpoint`]: checkpoints, the simulation state with the record of the stage that was
 //!   running;
+//! * [`crash`]: the temporaries a dead process left, and the kill points of the crash tests;
 //! * [`picture`]: PNG pictures of a world window (polygons, disks, colour ramps);
 //! * [`plot`]: PNG line plots of time series (a plot per column of a series, or columns
 //!   against another);
@@ -20,6 +21,7 @@
 
 pub mod atomic;
 pub mod checkpoint;
+pub mod crash;
 pub mod error;
 pub mod export;
 pub mod picture;
@@ -32,6 +34,7 @@ pub mod view;
 
 pub use atomic::{write_atomic, write_atomic_with, write_json};
 pub use checkpoint::{Checkpoint, StageRecord};
+pub use crash::{kill_point, remove_stale_temporaries};
 pub use error::IoError;
 pub use picture::{Canvas, Rgb};
 pub use plot::{Curve, PlotSpec, column_label, line_plot_png, plot_series, plot_xy};

@@ -1,16 +1,18 @@
 //! `ballast fill`: the filling stage with checkpoints, resumable, then a picture and a summary.
 
 use super::{
-    Failure, check_step, colouring, end_time, fresh_simulation, input, load, plots, recording,
-    stage_failure, write_summary,
+    Failure, check_step, colouring, end_time, fresh_simulation, input, load, recording,
+    stage_failure,
 };
 use crate::cli::FillArgs;
 use crate::progress::Progress;
 use anyhow::Context;
 use mbs_ballast::record::still_png;
 use mbs_ballast::stages::{Fill, FillReport};
+use mbs_core::Simulation;
+use mbs_io::IoError;
 use mbs_io::checkpoint;
-use mbs_stages::{StageConfig, run_stage};
+use mbs_stages::{Stage, StageConfig, StageError, StageRun, run_stage_with};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -35,10 +37,18 @@ pub struct FillSummary {
     pub motion_hash: String,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// The summary of a fill that had already ended when it was resumed, as it was written
+    /// then (printed instead of this one).
+    #[serde(skip)]
+    pub existing: Option<String>,
 }
 
 impl std::fmt::Display for FillSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(text) = &self.existing {
+            writeln!(f, "the fill had already ended; its summary:")?;
+            return write!(f, "{text}");
+        }
         let r = &self.report;
         writeln!(f, "model       {}", self.model)?;
         let axes: Vec<char> = self.plane.chars().collect();
@@ -66,7 +76,8 @@ impl std::fmt::Display for FillSummary {
 
 /// `ballast fill`: writes `checkpoint.mbs`, `fill.csv`, `final.png` and the summaries into the
 /// output directory; `--resume` continues from its checkpoint to the bits of an
-/// uninterrupted fill.
+/// uninterrupted fill, and of a fill that had already ended prints its summary and changes
+/// nothing.
 pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     let loaded = input(load(&args.model, &args.integrator))?;
     let out = &args.out;
@@ -131,38 +142,87 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     let mut progress = Progress::new("fill", sim.time(), cfg.end_time, quiet);
     let start = Instant::now();
     let record = resumed.as_ref().and_then(|c| c.stage.as_ref());
-    let run = run_stage(&mut sim, &mut stage, &cfg, record, &mut |t| {
-        progress.update(t)
-    });
+    let colours = colouring(&args.colours)?;
+    let reporter = stage.clone();
+    let mut summary = None;
+    // the picture and the summaries, before the final checkpoint (see `run_stage_with`)
+    let mut results = |sim: &Simulation, _: &dyn Stage, run: &StageRun| {
+        let s = fill_summary(sim, &reporter, run, args, &colours, &loaded, start)?;
+        summary = Some(s);
+        Ok(())
+    };
+    let run = run_stage_with(
+        &mut sim,
+        &mut stage,
+        &cfg,
+        record,
+        &mut |t| progress.update(t),
+        &mut results,
+    );
     progress.finish();
-    let run = run.map_err(stage_failure)?;
-    let png = out.join("final.png");
-    let picture = input(still_png(
-        &sim,
-        "fill",
-        &[],
-        &colouring(&args.colours)?,
-        args.picture_width,
-        !args.colours.no_areas,
-    ))?;
-    input(
-        mbs_io::write_atomic(&png, &picture).map_err(|e| mbs_io::IoError::file("writing", &png, e)),
-    )?;
-    let summary = FillSummary {
+    run.map_err(stage_failure)?;
+    summary.ok_or_else(|| Failure::Input(anyhow::anyhow!("the fill wrote no summary")))
+}
+
+// writes the fill's picture and summaries, or, for a fill that had ended before it was
+// resumed (no step taken), reads the summary it wrote then and changes nothing
+fn fill_summary(
+    sim: &Simulation,
+    fill: &Fill,
+    run: &StageRun,
+    args: &FillArgs,
+    colours: &mbs_io::record::colour::Colouring,
+    loaded: &mbs_models::LoadedModel,
+    start: Instant,
+) -> Result<FillSummary, StageError> {
+    let out = &args.out;
+    // the integrator totals of the whole fill, also when it was resumed: those of the state
+    let whole = mbs_core::RunOutcome {
+        stats: sim.state().stats,
+        ending: run.outcome.ending.clone(),
+    };
+    let txt = out.join("summary.txt");
+    let mut summary = FillSummary {
         model: loaded.model.name.clone(),
         method: sim.options().method.name().into(),
         plane: loaded.model.plane.to_string(),
-        report: stage.report(&sim, &run.outcome),
+        report: fill.report(sim, &whole),
         wall_seconds: start.elapsed().as_secs_f64(),
         resumed: run.resumed,
         motion_hash: format!("{:016x}", sim.motion_hash()),
-        files: [run.checkpoint, run.series.clone()]
-            .into_iter()
-            .chain(run.recording)
-            .chain([png, out.join("summary.json"), out.join("summary.txt")])
-            .chain(plots(args.plots, &run.series, out)?)
-            .collect(),
+        files: Vec::new(),
+        existing: None,
     };
-    write_summary(out, &summary)?;
+    if run.resumed
+        && run.outcome.stats.steps == 0
+        && out.join("summary.json").is_file()
+        && let Ok(existing) = std::fs::read_to_string(&txt)
+    {
+        summary.existing = Some(existing);
+        return Ok(summary);
+    }
+    let png = out.join("final.png");
+    let picture = still_png(
+        sim,
+        "fill",
+        &[],
+        colours,
+        args.picture_width,
+        !args.colours.no_areas,
+    )?;
+    mbs_io::write_atomic(&png, &picture).map_err(|e| IoError::file("writing", &png, e))?;
+    let plots = match args.plots {
+        true => mbs_io::plot_series_set(&run.series, &out.join("plots"))?,
+        false => Vec::new(),
+    };
+    summary.files = [run.checkpoint.clone(), run.series.clone()]
+        .into_iter()
+        .chain(run.recording.clone())
+        .chain([png, out.join("summary.json"), txt.clone()])
+        .chain(plots)
+        .collect();
+    mbs_io::write_json(&out.join("summary.json"), &summary)?;
+    mbs_io::write_atomic(&txt, summary.to_string().as_bytes())
+        .map_err(|e| IoError::file("writing", &txt, e))?;
     Ok(summary)
 }

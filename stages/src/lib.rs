@@ -22,5 +22,5 @@ pub use chain::{
 };
 pub use error::StageError;
 pub use plain::PlainRun;
-pub use runner::{StageConfig, StageRun, model_stamp, run_stage};
+pub use runner::{StageConfig, StageRun, model_stamp, run_stage, run_stage_with};
 pub use stage::Stage;

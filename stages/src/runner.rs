@@ -9,10 +9,13 @@
 //! After every accepted step the stage's criterion is asked first (it may update the stage's
 //! record), then the step is recorded: a series row when the run's step number is a multiple
 //! of `series_every` (a grid that a resumed run shares), and a checkpoint, with the stage's
-//! record and the series flushed, once `checkpoint_every` of model time has passed since the
-//! last one. At the end the series gets the final state's row and a last checkpoint is
-//! written. A resumed stage keeps the rows of its series up to its checkpoint that lie on the
-//! grid, and continues to the bits of an uninterrupted run.
+//! record, once `checkpoint_every` of model time has passed since the last one: the series is
+//! written and synced first, so that no checkpoint is ever newer than the series beside it.
+//! At the end the series gets the final state's row and a last checkpoint is written. A
+//! resumed stage keeps the rows of its series up to its checkpoint that lie on the grid, and
+//! continues to the bits of an uninterrupted run; one whose criterion already held at its
+//! checkpoint (a stage killed after its last checkpoint) takes no step. The temporary files
+//! of a process that died in the stage's directory are removed when it starts.
 
 use crate::error::StageError;
 use crate::recording::Camera;
@@ -108,9 +111,30 @@ pub fn run_stage(
     resumed: Option<&StageRecord>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<StageRun, StageError> {
+    run_stage_with(sim, stage, cfg, resumed, progress, &mut |_, _, _| Ok(()))
+}
+
+/// The caller's result files of a stage, written by [`run_stage_with`] before its final
+/// checkpoint.
+pub type StageResults<'a> =
+    dyn FnMut(&Simulation, &dyn Stage, &StageRun) -> Result<(), StageError> + 'a;
+
+/// [`run_stage`], with the caller's own result files (a picture, the summaries) written by
+/// `results` after the series and before the final checkpoint: a run killed before that
+/// checkpoint is resumed from the one before and writes them again, one killed after it had
+/// written them all, so a resume that finds the stage ended has nothing to redo.
+pub fn run_stage_with(
+    sim: &mut Simulation,
+    stage: &mut dyn Stage,
+    cfg: &StageConfig,
+    resumed: Option<&StageRecord>,
+    progress: &mut dyn FnMut(f64),
+    results: &mut StageResults<'_>,
+) -> Result<StageRun, StageError> {
     cfg.validate()?;
     std::fs::create_dir_all(&cfg.out_dir)
         .map_err(|e| IoError::file("creating", &cfg.out_dir, e))?;
+    mbs_io::remove_stale_temporaries(&cfg.out_dir);
     let started_at = match resumed {
         Some(r) => {
             if r.kind != stage.kind() {
@@ -124,9 +148,27 @@ pub fn run_stage(
         }
         None => sim.time(),
     };
+    // a stage resumed from its last checkpoint, its criterion already met or its end time
+    // reached, takes no step: its series keeps the final row it wrote
+    let ended = match resumed {
+        Some(_) => match stage.after_step(sim, &StepStats::default()) {
+            ControlFlow::Break(Stop::Done(reason)) => Some(reason),
+            _ => None,
+        },
+        None => None,
+    };
+    let no_step = resumed.is_some()
+        && (ended.is_some() || sim.time() >= cfg.end_time - 1e-12 * cfg.end_time.abs().max(1.0));
     let every = cfg.series_every.max(1);
     let series_path = cfg.path(&cfg.series_file);
-    let mut series = open_series(sim, stage, &series_path, every, resumed.map(|_| started_at));
+    let mut series = open_series(
+        sim,
+        stage,
+        &series_path,
+        every,
+        resumed.map(|_| started_at),
+        no_step,
+    );
     if series.is_empty() {
         series.push(row(sim, stage));
     }
@@ -146,7 +188,14 @@ pub fn run_stage(
         progress,
         camera,
     };
-    let outcome = match integrate(sim, &mut rec, cfg.end_time) {
+    let run = match ended {
+        Some(reason) => Ok(RunOutcome {
+            stats: RunStats::default(),
+            ending: Ending::Stopped(reason),
+        }),
+        None => integrate(sim, &mut rec, cfg.end_time),
+    };
+    let outcome = match run {
         Ok(o) => o,
         Err(Interrupted::Simulation(e)) => {
             let _ = rec.series.flush();
@@ -177,15 +226,23 @@ pub fn run_stage(
         .flush()
         .map_err(|e| IoError::file("writing", &series_path, e))?;
     let checkpoint = cfg.path(&cfg.checkpoint_file);
-    checkpoint::write(&checkpoint, sim, Some(&rec.record()), cfg.model.as_ref())?;
-    Ok(StageRun {
+    let run = StageRun {
         outcome,
         started_at,
         resumed: resumed.is_some(),
         series: series_path,
         checkpoint,
         recording,
-    })
+    };
+    results(sim, &*rec.stage, &run)?;
+    mbs_io::kill_point("before-final-checkpoint");
+    checkpoint::write(
+        &run.checkpoint,
+        sim,
+        Some(&rec.record()),
+        cfg.model.as_ref(),
+    )?;
+    Ok(run)
 }
 
 // why the integration of a stage stopped short
@@ -247,14 +304,15 @@ fn add_run(total: &mut RunStats, part: &RunStats) {
 }
 
 // the series of a fresh stage, or a resumed stage's rows up to its checkpoint: its first row
-// (at `started_at`, the stage's start) and those that lie on the grid of step numbers (not a
-// final row)
+// (at `started_at`, the stage's start) and those that lie on the grid of step numbers, and the
+// final row of the checkpoint's own state when the stage had ended there (`ended`)
 fn open_series(
     sim: &Simulation,
     stage: &dyn Stage,
     path: &Path,
     every: u64,
     started_at: Option<f64>,
+    ended: bool,
 ) -> Series {
     let mut header = vec!["t_s".to_string(), "step".to_string()];
     header.extend(stage.columns(sim));
@@ -265,7 +323,7 @@ fn open_series(
     let mut s = Series::resume(path.to_path_buf(), header, sim.time());
     s.retain(|r| {
         let k = r[1] as u64;
-        k <= steps && (k.is_multiple_of(every) || r[0] == started_at)
+        k <= steps && (k.is_multiple_of(every) || r[0] == started_at || (ended && k == steps))
     });
     s
 }
@@ -353,16 +411,20 @@ impl StepObserver for Recorder<'_> {
             {
                 return ControlFlow::Break(Stop::failed(e));
             }
+            // the series first, synced, then the checkpoint: a kill between the two leaves a
+            // series that reaches past the checkpoint, which a resume cuts back to it
+            let series = self.cfg.path(&self.cfg.series_file);
+            if let Err(e) = self.series.flush() {
+                return ControlFlow::Break(Stop::failed(IoError::file("writing", series, e)));
+            }
+            mbs_io::kill_point("between-series-and-checkpoint");
             let path = self.cfg.path(&self.cfg.checkpoint_file);
             if let Err(e) =
                 checkpoint::write(&path, sim, Some(&self.record()), self.cfg.model.as_ref())
             {
                 return ControlFlow::Break(Stop::failed(e));
             }
-            let series = self.cfg.path(&self.cfg.series_file);
-            if let Err(e) = self.series.flush() {
-                return ControlFlow::Break(Stop::failed(IoError::file("writing", series, e)));
-            }
+            mbs_io::kill_point("after-checkpoint");
         }
         (self.progress)(sim.time());
         flow

@@ -18,7 +18,9 @@ pub trait Stage {
     fn row(&self, sim: &Simulation, out: &mut Vec<f64>);
 
     /// Called after every accepted step, before it is recorded: the stage's end criterion,
-    /// which may stop the run with a reason. It may update the stage's own record.
+    /// which may stop the run with a reason. It may update the stage's own record. Asked
+    /// again at a state it has already seen (a resumed stage asks at its checkpoint, to tell a
+    /// stage that had already ended), it must give the same answer and leave the same record.
     fn after_step(&mut self, _sim: &Simulation, _stats: &StepStats) -> Flow {
         ControlFlow::Continue(())
     }

@@ -1,0 +1,172 @@
+//! Crash-consistent output folders: a fill killed at any moment, between any two of its file
+//! operations or at a random time, and resumed, ends with the files of the uninterrupted fill,
+//! bit for bit, and no temporary file left; a resumed fill that had already ended changes
+//! nothing and prints its summary.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+const UNTIL: &str = "0.3";
+const EVERY: &str = "0.02";
+
+// the fill of box-test1 to UNTIL with a checkpoint every EVERY, into `out`
+fn fill_command(out: &Path, resume: bool) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_ballast"));
+    c.args([
+        "-q",
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--out",
+        &arg(out),
+    ]);
+    c.args(["--until", UNTIL, "--checkpoint-every", EVERY]);
+    if resume {
+        c.arg("--resume");
+    }
+    c
+}
+
+// the files whose bits a resume must reproduce
+fn outputs(out: &Path) -> Vec<(String, Vec<u8>)> {
+    ["fill.csv", "checkpoint.mbs", "final.png"]
+        .iter()
+        .map(|f| {
+            (
+                f.to_string(),
+                std::fs::read(out.join(f)).unwrap_or_default(),
+            )
+        })
+        .collect()
+}
+
+// the temporary files left in `out`
+fn temporaries(out: &Path) -> Vec<String> {
+    std::fs::read_dir(out)
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.contains(".tmp-"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn reference() -> Vec<(String, Vec<u8>)> {
+    let out = scratch("crash-reference");
+    let o = fill_command(&out, false).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    outputs(&out)
+}
+
+// resumes the killed fill in `out` (from scratch when it died before its first checkpoint)
+// and checks its files against the reference
+fn resume_and_compare(out: &Path, what: &str, reference: &[(String, Vec<u8>)]) {
+    let resume = out.join("checkpoint.mbs").is_file();
+    let o = fill_command(out, resume).output().unwrap();
+    assert!(o.status.success(), "{what}: {}", stderr(&o));
+    for ((name, want), (_, got)) in reference.iter().zip(outputs(out)) {
+        assert!(
+            *want == got,
+            "{what}: {name} differs from the uninterrupted fill's"
+        );
+    }
+    assert_eq!(
+        temporaries(out),
+        Vec::<String>::new(),
+        "{what}: temporaries left"
+    );
+}
+
+#[test]
+fn a_fill_killed_between_any_two_file_operations_resumes_to_the_uninterrupted_files() {
+    let reference = reference();
+    // 14 checkpoints of two atomic writes each (series, then checkpoint), then the final
+    // series, the picture, the two summaries and the final checkpoint: 33 writes, each killed
+    // after its temporary file is written and before it is renamed
+    let mut cases: Vec<(&str, u32)> = (1..=33).map(|n| ("atomic-before-rename", n)).collect();
+    cases.extend([1, 7, 14].map(|n| ("between-series-and-checkpoint", n)));
+    cases.extend([1, 14].map(|n| ("after-checkpoint", n)));
+    cases.push(("before-final-checkpoint", 1));
+    for (point, n) in cases {
+        let what = format!("killed at {point}#{n}");
+        let out = scratch(&format!("crash-{point}-{n}"));
+        let o = fill_command(&out, false)
+            .env("BALLAST_KILL_AT", format!("{point}#{n}"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{what}: the fill was not killed");
+        resume_and_compare(&out, &what, &reference);
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
+
+#[test]
+fn a_fill_killed_at_random_moments_resumes_to_the_uninterrupted_files() {
+    let reference = reference();
+    // a seeded generator of kill delays over the fill's wall time (about half a second)
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    for k in 0..15 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let delay = Duration::from_micros(20_000 + x % 500_000);
+        let out = scratch(&format!("crash-random-{k}"));
+        let mut child = fill_command(&out, false).spawn().unwrap();
+        std::thread::sleep(delay);
+        // SIGKILL: nothing of the process runs after it
+        let _ = child.kill();
+        let _ = child.wait();
+        resume_and_compare(&out, &format!("killed after {delay:?}"), &reference);
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
+
+#[test]
+fn resuming_a_fill_that_had_ended_changes_no_file_and_prints_its_summary() {
+    let out = scratch("crash-ended");
+    // box-test1 comes to rest at about 1.5 s
+    let first = ok(&[
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--out",
+        &arg(&out),
+    ]);
+    let before: Vec<_> = ["fill.csv", "checkpoint.mbs", "final.png", "summary.json"]
+        .iter()
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+        .collect();
+    let again = ok(&[
+        "fill",
+        &arg(&library("box-test1.toml")),
+        "--out",
+        &arg(&out),
+        "--resume",
+    ]);
+    let after: Vec<_> = ["fill.csv", "checkpoint.mbs", "final.png", "summary.json"]
+        .iter()
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+        .collect();
+    assert!(before == after, "a file changed");
+    assert!(again.contains("the fill had already ended"), "{again}");
+    let summary = std::fs::read_to_string(out.join("summary.txt")).unwrap();
+    assert!(
+        again.contains(&summary) && first.contains("at rest"),
+        "{again}"
+    );
+}
+
+#[test]
+fn temporaries_of_a_dead_process_are_removed_when_a_fill_starts() {
+    let out = scratch("crash-stale");
+    // pid_max is at most 2^22: no process has this id
+    let stale = out.join(".fill.csv.tmp-4194305");
+    std::fs::write(&stale, b"half a series").unwrap();
+    let o = fill_command(&out, false).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stale.exists());
+    assert_eq!(temporaries(&out), Vec::<String>::new());
+}
