@@ -1,7 +1,7 @@
 //! A step that cannot work is refused before the run, naming where it came from: a fixed
 //! explicit step above the stable step of the stiffest contact (unless
-//! `--allow-unstable-step`), and a step too small to advance the time; and a fill resumed
-//! from a checkpoint that is not there.
+//! `--allow-unstable-step`), and a step too small to advance the time; a fill resumed
+//! from a checkpoint that is not there; and a plugin library that is not built.
 
 mod common;
 use common::*;
@@ -139,5 +139,40 @@ fn an_automatic_step_too_small_to_run_is_refused_naming_the_stiffest_input() {
         "the stiffest element is ballast.ground_layer.damping",
     ] {
         assert!(e.contains(part), "{part:?} in {e}");
+    }
+}
+
+#[test]
+fn a_plugin_library_that_is_not_built_is_refused_naming_the_cargo_build_that_makes_it() {
+    let dir = scratch("absent-plugin");
+    let text = std::fs::read_to_string(library("hysteretic-plugin.toml")).unwrap();
+    let from = "library = \"hysteretic_spring\"";
+    assert!(text.contains(from));
+    let model = dir.join("absent-plugin.toml");
+    std::fs::write(&model, text.replace(from, "library = \"absent_plugin\"")).unwrap();
+    let o = ballast(&["check", &arg(&model)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    // the binary lies in a Cargo target directory: the package of that name, built in its
+    // profile, lands next to it
+    let profile = match std::path::Path::new(env!("CARGO_BIN_EXE_ballast"))
+        .parent()
+        .and_then(|d| d.file_name())
+        .and_then(|n| n.to_str())
+    {
+        Some("release") => "--release ",
+        Some("debug") => "",
+        other => panic!("the binary in an unexpected directory {other:?}"),
+    };
+    for part in [
+        "absent-plugin.toml:32:11: forces[0] (\"spring\").library".to_string(),
+        format!(
+            "`{}absent_plugin{}`) was not found",
+            std::env::consts::DLL_PREFIX,
+            std::env::consts::DLL_SUFFIX
+        ),
+        format!("`cargo build {profile}-p absent-plugin"),
+    ] {
+        assert!(e.contains(&part), "{part:?} in {e}");
     }
 }

@@ -25,6 +25,18 @@ fn list_paths(items: &[PathBuf]) -> String {
         .join(", ")
 }
 
+// what to do about a library that was not found
+fn not_found_advice(build: &Option<String>) -> String {
+    let place =
+        "put the file into one of these directories or into a directory listed in MBS_PLUGIN_PATH";
+    match build {
+        Some(cmd) => {
+            format!("build its Cargo package next to this executable with `{cmd}`, or {place}")
+        }
+        None => place.to_owned(),
+    }
+}
+
 /// Why a plugin library could not be loaded or one of its elements could not be created. Every
 /// variant names the library path (canonical once the file has been found).
 #[derive(Debug, thiserror::Error)]
@@ -39,8 +51,9 @@ pub enum PluginError {
 
     /// A library given by bare name was not found in any search directory.
     #[error(
-        "plugin library `{name}` (file `{file_name}`) was not found; searched: {}",
-        list_paths(searched)
+        "plugin library `{name}` (file `{file_name}`) was not found; searched: {}; {}",
+        list_paths(searched),
+        not_found_advice(build)
     )]
     NotFound {
         /// The name as given.
@@ -49,6 +62,10 @@ pub enum PluginError {
         file_name: String,
         /// The directories searched, in order.
         searched: Vec<PathBuf>,
+        /// The command that builds the Cargo package of that name next to the running
+        /// executable, when it is a Cargo build's (`cargo build --release -p
+        /// hysteretic-spring`).
+        build: Option<String>,
     },
 
     /// The dynamic loader refused the file.

@@ -37,12 +37,14 @@
 // unsafe block states the part of the ABI contract (see `mbs_plugin_api`) that makes it sound
 #![allow(unsafe_code)]
 
+mod cargo_build;
 mod error;
 mod force;
 mod library;
 mod registry;
 mod search;
 
+pub use cargo_build::CargoBuild;
 pub use error::PluginError;
 pub use force::PluginForce;
 pub use library::{ElementInfo, PluginLibrary};

@@ -1,5 +1,6 @@
 //! Finding a plugin library from a path or a bare name.
 
+use crate::cargo_build::CargoBuild;
 use crate::error::PluginError;
 use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
@@ -26,9 +27,12 @@ pub fn library_file_name(name: &str) -> OsString {
 ///    binary (`target/<profile>/ballast`) and from a test (`target/<profile>/deps/<test>`).
 ///
 /// The first directory that holds the file wins. Duplicates are dropped, keeping the first.
+/// When the executable is a Cargo build's, a name that is not found is reported with the
+/// `cargo build` that puts it next to the executable ([`CargoBuild`]).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SearchPath {
     dirs: Vec<PathBuf>,
+    cargo: Option<CargoBuild>,
 }
 
 impl SearchPath {
@@ -67,7 +71,10 @@ impl SearchPath {
                 unique.push(d);
             }
         }
-        Self { dirs: unique }
+        Self {
+            dirs: unique,
+            cargo: exe.and_then(CargoBuild::of_executable),
+        }
     }
 
     /// The directories, in search order.
@@ -107,6 +114,7 @@ impl SearchPath {
                 name: spec.to_owned(),
                 file_name: file_name.to_string_lossy().into_owned(),
                 searched: self.dirs.clone(),
+                build: self.cargo.as_ref().map(|c| c.command(spec)),
             })
     }
 }
@@ -156,6 +164,39 @@ mod tests {
             "{msg}"
         );
         assert!(msg.contains("no_such_plugin"), "{msg}");
+    }
+
+    #[test]
+    fn a_name_not_found_from_a_cargo_build_names_the_cargo_build_that_makes_it() {
+        let target = std::env::temp_dir().join(format!("mbs-search-cargo-{}", std::process::id()));
+        std::fs::create_dir_all(target.join("release")).unwrap();
+        std::fs::write(
+            target.join("CACHEDIR.TAG"),
+            "Signature: 8a477f597d28d172789f06886806bc55\n",
+        )
+        .unwrap();
+        let exe = target.join("release/ballast");
+        let sp = SearchPath::from_parts(["/nowhere"], None, Some(exe.as_path()));
+        let msg = sp
+            .resolve("some_plugin")
+            .expect_err("not found")
+            .to_string();
+        let want = format!(
+            "`cargo build --release -p some-plugin --target-dir {}`",
+            target.display()
+        );
+        assert!(msg.contains(&want), "{msg}");
+        // from an installed program, where to put it instead
+        let installed =
+            SearchPath::from_parts(["/nowhere"], None, Some(Path::new("/usr/bin/ballast")));
+        let msg = installed
+            .resolve("some_plugin")
+            .expect_err("not found")
+            .to_string();
+        assert!(
+            !msg.contains("cargo") && msg.contains("MBS_PLUGIN_PATH"),
+            "{msg}"
+        );
     }
 
     #[test]
