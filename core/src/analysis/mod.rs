@@ -21,10 +21,16 @@ impl Simulation {
         e
     }
 
-    /// Potential energy of the main system's force elements at the current state (J).
+    /// Potential energy at the current state (J): the main system's force elements and what
+    /// each subsystem counts ([`Subsystem::potential_energy`]: a medium's particles under
+    /// gravity and its contacts' springs).
     pub fn potential_energy(&self) -> f64 {
         let c = self.coords(0);
-        self.main.potential_energy(c.q, c.v)
+        let mut e = self.main.potential_energy(c.q, c.v);
+        for (i, s) in self.subsystems.iter().enumerate() {
+            e += s.potential_energy(self.coords(i + 1), self.model.gravity);
+        }
+        e
     }
 
     /// Evaluates every force at the current state and returns the reaction wrench of each

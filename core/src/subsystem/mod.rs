@@ -21,6 +21,7 @@ pub use snapshot::{PayloadWriter, SnapshotStream, SubsystemSnapshot};
 
 use crate::assembly::{JacobianSink, KrmCoeffs};
 use crate::error::CoreError;
+use crate::math::Vec2;
 use std::any::Any;
 
 /// What one subsystem does in a step. See the crate docs for the order of the calls.
@@ -156,6 +157,14 @@ pub trait Subsystem: Any + Send {
 
     /// Kinetic energy of the subsystem (J, per unit thickness where that applies).
     fn kinetic_energy(&self, x: Coords<'_>) -> f64;
+
+    /// The potential energy of the subsystem at `x` under the model's uniform gravity
+    /// `gravity` (m/s^2): its bodies' weight and its elastic elements (J, per unit thickness
+    /// where that applies), with the same zero as the main system's gravity (`-m g . x`). The
+    /// default has none.
+    fn potential_energy(&self, _x: Coords<'_>, _gravity: Vec2) -> f64 {
+        0.0
+    }
 
     /// The kinetic energy of the velocities `v` (own range, e.g. a mode shape) at the
     /// configuration of the last [`Subsystem::prepare`], split into the bodies' horizontal,

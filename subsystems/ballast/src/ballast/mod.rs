@@ -19,6 +19,7 @@
 //! | `contacts.rs` | [`Contact`], [`ContactKey`], [`Committed`], pair constants and geometry |
 //! | `detect/` | the detection's phases: `refresh`, `pairs`, `bodies`, `tracking` |
 //! | `loads.rs` | the force sums, accelerations, body reactions and contact measures |
+//! | `energy.rs` | the potential energy: the particles' weight and the contacts' springs |
 //! | `jacobian.rs` | the blocks of the loads' Jacobian |
 //! | `stable_step.rs` | the explicit stable frequency |
 //! | `sanity.rs` | the physical checks of every step: depths, speeds, leaving the container |
@@ -42,6 +43,7 @@
 
 mod contacts;
 mod detect;
+mod energy;
 mod jacobian;
 mod loads;
 mod parallel;

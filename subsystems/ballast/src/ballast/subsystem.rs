@@ -5,7 +5,7 @@ use super::Ballast;
 use super::loads::Sums;
 use mbs_core::{
     BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, Sanity, SnapshotStream,
-    StepContext, Subsystem, SubsystemSnapshot,
+    StepContext, Subsystem, SubsystemSnapshot, Vec2,
 };
 
 impl Subsystem for Ballast {
@@ -152,6 +152,10 @@ impl Subsystem for Ballast {
 
     fn kinetic_energy(&self, x: Coords<'_>) -> f64 {
         self.particles.kinetic_energy(x.v)
+    }
+
+    fn potential_energy(&self, x: Coords<'_>, gravity: Vec2) -> f64 {
+        self.gravity_potential(x.q, gravity) + self.contact_elastic_energy()
     }
 
     fn motion_energies(&self, _x: Coords<'_>, v: &[f64]) -> [f64; 3] {
