@@ -46,6 +46,8 @@ pub struct RunSummary {
     /// Potential energy at the end (J): the force elements', and a medium's (its particles'
     /// weight and its contacts' springs).
     pub potential_energy: f64,
+    /// Their sum at the end (J): what the run kept of the model's energy.
+    pub total_energy: f64,
     /// Every main-system dof at the end, by name.
     pub dofs: BTreeMap<String, DofEnd>,
     /// What the run found of the model's medium, when it has one: top level (m), shrinkage
@@ -79,8 +81,8 @@ impl std::fmt::Display for RunSummary {
         )?;
         writeln!(
             f,
-            "energy     kinetic {:.6e} J, potential {:.6e} J",
-            self.kinetic_energy, self.potential_energy
+            "energy     kinetic {:.6e} J, potential {:.6e} J, total {:.6e} J",
+            self.kinetic_energy, self.potential_energy, self.total_energy
         )?;
         for (name, d) in &self.dofs {
             writeln!(
@@ -174,6 +176,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
         wall_seconds: start.elapsed().as_secs_f64(),
         kinetic_energy: sim.kinetic_energy(),
         potential_energy: sim.potential_energy(),
+        total_energy: sim.kinetic_energy() + sim.potential_energy(),
         dofs: dof_ends(&sim),
         medium: stage.results(&sim),
         files: [run.series.clone(), run.checkpoint]
