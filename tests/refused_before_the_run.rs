@@ -147,7 +147,10 @@ fn a_plugin_library_that_is_not_built_is_refused_naming_the_cargo_build_that_mak
     let dir = scratch("absent-plugin");
     let text = std::fs::read_to_string(library("hysteretic-plugin.toml")).unwrap();
     let from = "library = \"hysteretic_spring\"";
-    assert!(text.contains(from));
+    let line = 1 + text
+        .lines()
+        .position(|l| l.starts_with(from))
+        .expect("the model names its plugin library");
     let model = dir.join("absent-plugin.toml");
     std::fs::write(&model, text.replace(from, "library = \"absent_plugin\"")).unwrap();
     let o = ballast(&["check", &arg(&model)]);
@@ -165,7 +168,7 @@ fn a_plugin_library_that_is_not_built_is_refused_naming_the_cargo_build_that_mak
         other => panic!("the binary in an unexpected directory {other:?}"),
     };
     for part in [
-        "absent-plugin.toml:32:11: forces[0] (\"spring\").library".to_string(),
+        format!("absent-plugin.toml:{line}:11: forces[0] (\"spring\").library"),
         format!(
             "`{}absent_plugin{}`) was not found",
             std::env::consts::DLL_PREFIX,
