@@ -120,31 +120,36 @@ pub fn arg(p: &Path) -> String {
 /// directory that holds it.
 pub fn plugin_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let exe = std::env::current_exe().unwrap();
-        // <target>/<profile dir>/deps/<test>
-        let profile_dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
-        let target = profile_dir.parent().unwrap().to_path_buf();
-        let profile = match profile_dir.file_name().unwrap().to_str().unwrap() {
-            "debug" => "dev".to_string(),
-            other => other.to_string(),
-        };
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = Command::new(cargo)
-            .current_dir(root())
-            .args([
-                "build",
-                "-p",
-                "hysteretic-spring",
-                "--profile",
-                &profile,
-                "--target-dir",
-            ])
-            .arg(&target)
-            .status()
-            .expect("cargo runs");
-        assert!(status.success(), "building the example plugin failed");
-        profile_dir
-    })
-    .clone()
+    DIR.get_or_init(|| build_package("hysteretic-spring"))
+        .clone()
+}
+
+/// Builds the workspace's package `package` (a plugin crate) in the profile of this test
+/// binary, into the directory that holds the `ballast` binary the tests run, where its
+/// plugin search looks; returns that directory.
+pub fn build_package(package: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    // <target>/<profile dir>/deps/<test>
+    let profile_dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
+    let target = profile_dir.parent().unwrap().to_path_buf();
+    let profile = match profile_dir.file_name().unwrap().to_str().unwrap() {
+        "debug" => "dev".to_string(),
+        other => other.to_string(),
+    };
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(root())
+        .args([
+            "build",
+            "-p",
+            package,
+            "--profile",
+            &profile,
+            "--target-dir",
+        ])
+        .arg(&target)
+        .status()
+        .expect("cargo runs");
+    assert!(status.success(), "building {package} failed");
+    profile_dir
 }
