@@ -2,8 +2,8 @@
 //!
 //! Gravity counts for every particle, those the feeding still holds above the drop height
 //! included **(choice)**: the feeding then takes energy out of the medium as the ground
-//! layer's damping does, and the total energy of a medium in a fixed box never rises. Counting
-//! only the particles that feel gravity would make it jump as each one is fed.
+//! layer's damping does. Counting only the particles that feel gravity would make the total
+//! energy jump as each one is fed.
 
 use super::Ballast;
 use mbs_core::Vec2;
