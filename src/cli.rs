@@ -191,6 +191,10 @@ pub struct StagesArgs {
     /// checkpoint, to the bits of an uninterrupted chain.
     #[arg(long)]
     pub resume: bool,
+    /// Start from a checkpoint of another model, or of this file edited in a stage already
+    /// run (refused otherwise; an edit of a later stage needs no force).
+    #[arg(long)]
+    pub force_model_change: bool,
     /// A checkpoint every so many seconds of model time, in stages that do not give
     /// `checkpoint_every`.
     #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true,

@@ -214,3 +214,51 @@ fn a_checkpoint_after_an_insert_restores_and_continues_to_the_bits_of_the_whole_
     let csv = std::fs::read_to_string(whole.join("03-rest/series.csv")).unwrap();
     assert!(csv.lines().next().unwrap().contains("sleeper_Fw_N"));
 }
+
+#[test]
+fn a_chain_continues_after_an_edit_of_a_later_stage_and_refuses_one_of_a_stage_already_run() {
+    let dir = scratch("stages-stamp");
+    let bst = format!("geometry_file = {:?}", arg(&library("test1.bst")));
+    let text = std::fs::read_to_string(root().join("tests/data/stages/short-chain.toml"))
+        .unwrap()
+        .replace(
+            "geometry_file = \"../../../models/library/test1.bst\"",
+            &bst,
+        );
+    assert!(text.contains(&bst));
+    let model = dir.join("chain.toml");
+    let write = |t: &str| std::fs::write(&model, t).unwrap();
+    write(&text);
+    let out = dir.join("out");
+    let only = |stage: &str, extra: &[&str]| {
+        let mut a = vec![
+            "stages",
+            model.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend(["--only", stage, "-q"]);
+        a.extend(extra);
+        ballast(&a)
+    };
+    assert!(only("fill", &[]).status.success());
+    // a later stage edited: the fill's checkpoint still belongs to the model through the fill
+    let later = text.replace("duration = 0.2", "duration = 0.25");
+    assert_ne!(later, text);
+    write(&later);
+    let o = only("shake", &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // the friction of every stage edited: the fill's checkpoint is another model's
+    write(&later.replace("friction = 0.5", "friction = 0.6"));
+    let o = only("shake", &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("01-fill/checkpoint.mbs")
+            && e.contains("through its stage \"fill\"")
+            && e.contains("--force-model-change"),
+        "{e}"
+    );
+    let o = only("shake", &["--force-model-change"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -165,10 +165,23 @@ impl LoadedModel {
     /// contents of the files it names). A checkpoint is stamped with it, so that a state is
     /// not read under another model, or the same model with another friction, unnoticed.
     pub fn fingerprint(&self) -> u64 {
+        self.fingerprint_of(&self.file)
+    }
+
+    /// The fingerprint of the model as stage `k` of its chain sees it: the file with its
+    /// `[[stages]]` cut after the `k`-th (0 first). A chain stamps stage `k`'s checkpoint with
+    /// it, so that editing a later stage, not yet run, leaves the checkpoints before it valid.
+    pub fn fingerprint_through_stage(&self, k: usize) -> u64 {
+        let mut file = self.file.clone();
+        file.stages.truncate(k + 1);
+        self.fingerprint_of(&file)
+    }
+
+    fn fingerprint_of(&self, file: &crate::schema::ModelFile) -> u64 {
         mbs_core::state::fnv1a_of(|w| {
-            serde_json::to_writer(&mut *w, &self.file).map_err(std::io::Error::other)?;
+            serde_json::to_writer(&mut *w, file).map_err(std::io::Error::other)?;
             // the subsystems' sections are kept apart from the schema's keys
-            serde_json::to_writer(w, &self.file.sections).map_err(std::io::Error::other)
+            serde_json::to_writer(w, &file.sections).map_err(std::io::Error::other)
         })
     }
 

@@ -61,6 +61,7 @@ pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> 
         only: args.only.clone(),
         resume: args.resume,
         checkpoint_every: args.checkpoint_every,
+        force_model_change: args.force_model_change,
     };
     let width = args.picture_width;
     let colours = colouring(&args.colours)?;

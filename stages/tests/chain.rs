@@ -83,6 +83,7 @@ fn run(loaded: &LoadedModel, dir: &Path) -> ChainReport {
         only: None,
         resume: false,
         checkpoint_every: 0.1,
+        force_model_change: false,
     };
     let mut hooks = ChainHooks {
         frames: None,

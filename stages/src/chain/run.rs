@@ -13,6 +13,7 @@ use crate::chain::{ChainPlan, PlannedStage};
 use crate::error::StageError;
 use crate::runner::{StageConfig, StageRun, run_stage};
 use mbs_core::{DriveClock, Ending, ForceSwitch, Simulation};
+use mbs_io::checkpoint::ModelStamp;
 use mbs_io::{IoError, StageRecord, checkpoint};
 use mbs_models::LoadedModel;
 use serde::Serialize;
@@ -34,6 +35,9 @@ pub struct ChainConfig {
     pub resume: bool,
     /// Model time between checkpoints of a stage that does not give its own (s).
     pub checkpoint_every: f64,
+    /// Continue from a checkpoint stamped with another model (or with this file edited in a
+    /// stage already run), which is refused otherwise.
+    pub force_model_change: bool,
 }
 
 /// Where a chain is, for a progress display.
@@ -271,8 +275,9 @@ fn starting_state(
     let own = stage_dir(cfg, st).join(CHECKPOINT_FILE);
     if cfg.resume
         && let Some(c) = checkpoint::read_if_present(&own)?
-        && let Some(r) = c.stage.filter(|r| r.name == st.name)
+        && let Some(r) = c.stage.clone().filter(|r| r.name == st.name)
     {
+        check_stamp(loaded, cfg, &c, first, &own)?;
         let sim = restore(loaded, &st.model, c.state, &own)?;
         return Ok((sim, Some(r)));
     }
@@ -303,7 +308,44 @@ fn starting_state(
             prev.name
         )));
     }
+    check_stamp(loaded, cfg, &c, first - 1, &path)?;
     Ok((restore(loaded, &prev.model, c.state, &path)?, None))
+}
+
+// the stamp of stage `k`'s checkpoints: the model through that stage, so that an edit of a
+// later stage leaves it valid
+fn stage_stamp(loaded: &LoadedModel, k: usize) -> ModelStamp {
+    ModelStamp {
+        name: loaded.model.name.clone(),
+        fingerprint: loaded.fingerprint_through_stage(k),
+    }
+}
+
+// refuses a checkpoint of stage `k` stamped with another model (unless forced); a checkpoint
+// without a stamp (written before stamps) is taken as it is
+fn check_stamp(
+    loaded: &LoadedModel,
+    cfg: &ChainConfig,
+    c: &checkpoint::Checkpoint,
+    k: usize,
+    path: &Path,
+) -> Result<(), StageError> {
+    let want = stage_stamp(loaded, k);
+    match &c.model {
+        Some(theirs) if *theirs != want && !cfg.force_model_change => {
+            Err(StageError::Config(format!(
+                "{} is a state of the model \"{}\" (fingerprint {:016x}), not of {} through its stage \"{}\" (\"{}\", fingerprint {:016x}): another model, or this file edited in a stage already run; pass --force-model-change to continue it under this one",
+                path.display(),
+                theirs.name,
+                theirs.fingerprint,
+                loaded.source_path.display(),
+                loaded.stages.get(k).map_or("?", |s| s.name.as_str()),
+                want.name,
+                want.fingerprint
+            )))
+        }
+        _ => Ok(()),
+    }
 }
 
 fn restore(
@@ -415,7 +457,7 @@ fn run_one(
         end_time: start + st.duration,
         series_every: st.common.every.unwrap_or(loaded.output.every),
         checkpoint_every: Some(st.common.checkpoint_every.unwrap_or(cfg.checkpoint_every)),
-        model: Some(crate::model_stamp(loaded)),
+        model: Some(stage_stamp(loaded, k)),
         record: crate::recording::recording_in(&dir, st.common.record, hooks.frames.as_ref()),
     };
     if st.common.record.is_some() && scfg.record.is_none() {

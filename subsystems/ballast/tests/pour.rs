@@ -69,6 +69,7 @@ fn out(name: &str) -> PathBuf {
 fn config(out: &Path) -> ChainConfig {
     ChainConfig {
         checkpoint_every: 0.05,
+        force_model_change: false,
         ..chains::config(out)
     }
 }

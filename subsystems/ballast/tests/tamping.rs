@@ -59,6 +59,7 @@ fn run() -> &'static Run {
             only: None,
             resume: false,
             checkpoint_every: 0.25,
+            force_model_change: false,
         };
         let mut hooks = ChainHooks {
             frames: None,

@@ -76,6 +76,7 @@ pub fn config(out: &Path) -> ChainConfig {
         only: None,
         resume: false,
         checkpoint_every: 0.25,
+        force_model_change: false,
     }
 }
 
