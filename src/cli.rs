@@ -122,7 +122,9 @@ pub struct RunArgs {
 pub struct FillArgs {
     /// The model file (.toml) with a [ballast] section.
     pub model: PathBuf,
-    /// Longest model time (s); default: the model's `integrator.end_time`.
+    /// Stop after the first whole step at or after model time T (s), unless the medium comes
+    /// to rest or the model's `integrator.end_time` comes first; the step is not shortened, so
+    /// that `--resume` with a later T continues to the bits of one run to it.
     #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = positive_seconds)]
     pub until: Option<f64>,
     /// Output directory.

@@ -216,7 +216,12 @@ fn fill_writes_checkpoint_series_summary_and_picture() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let report = &summary["report"];
     assert_eq!(report["stop"], "EndTime");
-    assert_eq!(report["time"], 0.1);
+    // `--until` pauses after the whole step that reaches 0.1 s
+    let (t, h) = (
+        report["time"].as_f64().unwrap(),
+        report["run"]["max_step"].as_f64().unwrap(),
+    );
+    assert!((0.1..0.1 + h).contains(&t), "t = {t} s, step {h} s");
     assert_eq!(report["particles"], 100);
     // the manual's example 1: 100 pentagons of 5, 10 and 20 cm at 1,800 kg/m^3 (per metre)
     let mass = report["mass"].as_f64().unwrap();
@@ -234,7 +239,7 @@ fn fill_writes_checkpoint_series_summary_and_picture() {
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
     assert_eq!(rows[0][0], 0.0);
-    assert_eq!(rows.last().unwrap()[0], 0.1);
+    assert_eq!(rows.last().unwrap()[0], t);
     assert!(rows.windows(2).all(|w| w[1][1] > w[0][1]), "steps increase");
     // the grains fall: kinetic energy grows from rest
     assert_eq!(rows[0][2], 0.0);

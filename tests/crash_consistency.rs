@@ -170,3 +170,22 @@ fn temporaries_of_a_dead_process_are_removed_when_a_fill_starts() {
     assert!(!stale.exists());
     assert_eq!(temporaries(&out), Vec::<String>::new());
 }
+
+#[test]
+fn a_fill_paused_with_until_and_resumed_further_has_the_bits_of_one_run_to_the_end() {
+    // --until pauses after the whole step that reaches it: the resumed fill continues the
+    // trajectory of the uninterrupted one
+    let reference = reference();
+    let out = scratch("crash-until");
+    let model = arg(&library("box-test1.toml"));
+    let (o, p) = (arg(&out), "--checkpoint-every");
+    ok(&[
+        "-q", "fill", &model, "--out", &o, "--until", "0.13", p, EVERY,
+    ]);
+    ok(&[
+        "-q", "fill", &model, "--out", &o, "--until", UNTIL, p, EVERY, "--resume",
+    ]);
+    for ((name, want), (_, got)) in reference.iter().zip(outputs(&out)) {
+        assert!(*want == got, "{name} differs from the uninterrupted fill's");
+    }
+}

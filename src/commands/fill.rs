@@ -8,11 +8,11 @@ use crate::cli::FillArgs;
 use crate::progress::Progress;
 use anyhow::Context;
 use mbs_ballast::record::still_png;
-use mbs_ballast::stages::{Fill, FillReport};
+use mbs_ballast::stages::{Fill, FillReport, FillStop};
 use mbs_core::Simulation;
 use mbs_io::IoError;
 use mbs_io::checkpoint;
-use mbs_stages::{Stage, StageConfig, StageError, StageRun, run_stage_with};
+use mbs_stages::{PausedAt, Stage, StageConfig, StageError, StageRun, run_stage_with};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -132,7 +132,11 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         out_dir: out.clone(),
         series_file: "fill.csv".into(),
         checkpoint_file: "checkpoint.mbs".into(),
-        end_time: end_time(args.until, &loaded.options),
+        // `--until` pauses after a whole step (see `PausedAt`); the end time is the model's
+        end_time: loaded
+            .options
+            .end_time
+            .max(end_time(args.until, &loaded.options)),
         series_every: loaded.output.every,
         checkpoint_every: Some(args.checkpoint_every),
         model: Some(stamp),
@@ -146,14 +150,18 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     let reporter = stage.clone();
     let mut summary = None;
     // the picture and the summaries, before the final checkpoint (see `run_stage_with`)
-    let mut results = |sim: &Simulation, _: &dyn Stage, run: &StageRun| {
-        let s = fill_summary(sim, &reporter, run, args, &colours, &loaded, start)?;
+    let mut paused = PausedAt {
+        inner: &mut stage,
+        at: end_time(args.until, &loaded.options),
+    };
+    let mut results = |sim: &Simulation, stage: &dyn Stage, run: &StageRun| {
+        let s = fill_summary(sim, &reporter, stage, run, args, &colours, &loaded, start)?;
         summary = Some(s);
         Ok(())
     };
     let run = run_stage_with(
         &mut sim,
-        &mut stage,
+        &mut paused,
         &cfg,
         record,
         &mut |t| progress.update(t),
@@ -169,6 +177,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
 fn fill_summary(
     sim: &Simulation,
     fill: &Fill,
+    stage: &dyn Stage,
     run: &StageRun,
     args: &FillArgs,
     colours: &mbs_io::record::colour::Colouring,
@@ -176,17 +185,19 @@ fn fill_summary(
     start: Instant,
 ) -> Result<FillSummary, StageError> {
     let out = &args.out;
-    // the integrator totals of the whole fill, also when it was resumed: those of the state
-    let whole = mbs_core::RunOutcome {
-        stats: sim.state().stats,
-        ending: run.outcome.ending.clone(),
+    // at rest by the running stage's own criterion (a pause is not rest), with the
+    // integrator totals of the whole fill, also when it was resumed: those of the state
+    let at_rest = stage.results(sim)["at_rest"].as_bool() == Some(true);
+    let stop = match at_rest {
+        true => FillStop::AtRest(sim.time()),
+        false => FillStop::EndTime,
     };
     let txt = out.join("summary.txt");
     let mut summary = FillSummary {
         model: loaded.model.name.clone(),
         method: sim.options().method.name().into(),
         plane: loaded.model.plane.to_string(),
-        report: fill.report(sim, &whole),
+        report: mbs_ballast::stages::fill::report(sim, fill.ballast(), stop, sim.state().stats),
         wall_seconds: start.elapsed().as_secs_f64(),
         resumed: run.resumed,
         motion_hash: format!("{:016x}", sim.motion_hash()),

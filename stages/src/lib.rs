@@ -12,7 +12,8 @@
 
 pub mod chain;
 pub mod error;
-pub mod plain;
+pub mod pause;
+mod plain;
 pub mod recording;
 pub mod runner;
 pub mod stage;
@@ -21,6 +22,7 @@ pub use chain::{
     ChainConfig, ChainHooks, ChainPlan, StageKind, StageKinds, StagePlan, compile_chain, run_chain,
 };
 pub use error::StageError;
+pub use pause::PausedAt;
 pub use plain::PlainRun;
 pub use runner::{StageConfig, StageRun, model_stamp, run_stage, run_stage_with};
 pub use stage::Stage;

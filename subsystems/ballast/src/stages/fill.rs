@@ -127,11 +127,15 @@ impl Fill {
         self.ballast
     }
 
-    /// The report of the medium after a run of this stage.
+    /// The report of the medium after a run of this stage: at rest when its rest criterion
+    /// holds at the end, else at the end time (also when the run was stopped, or paused, by
+    /// something else).
     pub fn report(&self, sim: &Simulation, outcome: &RunOutcome) -> FillReport {
-        let stop = match outcome.ending {
-            Ending::Stopped(_) => FillStop::AtRest(sim.time()),
-            Ending::EndTime => FillStop::EndTime,
+        let stop = match (&outcome.ending, self.rest_since) {
+            (Ending::Stopped(_), Some(s)) if sim.time() - s >= self.rest.hold_time => {
+                FillStop::AtRest(sim.time())
+            }
+            _ => FillStop::EndTime,
         };
         report(sim, self.ballast, stop, outcome.stats)
     }
