@@ -20,11 +20,13 @@ echo "uninterrupted: ${wall} s wall"
 # past the start (generation or restore) of its process
 RANDOM=16
 for k in $(seq 1 "$kills"); do
-  r=$RANDOM
-  delay=$(echo "scale=3; 3 + $wall * ($r % 1000) / 10000" | bc)
+  r=$((RANDOM % 1000))
+  delay=$(echo "scale=3; 3 + $wall * $r / 10000" | bc)
   resume=()
   [ -f "$out/killed/checkpoint.mbs" ] && resume=(--resume)
-  fill "$out/killed" "${resume[@]}" > /dev/null 2>&1 &
+  # the program itself in the background, so that the kill reaches it and not a subshell
+  "$bin" -q fill "$model" --out "$out/killed" --checkpoint-every 0.01 "${resume[@]}" \
+    > /dev/null 2>&1 &
   pid=$!
   sleep "$delay"
   if kill -9 "$pid" 2>/dev/null; then
