@@ -33,7 +33,9 @@ fn the_fill_function_gives_the_binarys_medium_and_a_summary_to_inspect() {
     };
     let summary = commands::fill(&args, true).unwrap();
     assert_eq!(summary.report.particles, 100);
-    assert_eq!(summary.report.time, 0.12);
+    // `--until` pauses after the whole step that reaches it
+    let (t, h) = (summary.report.time, summary.report.run.max_step);
+    assert!((0.12..0.12 + h).contains(&t), "t = {t} s, step {h} s");
     assert!(!summary.resumed);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(by_binary.join("summary.json")).unwrap())

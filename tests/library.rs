@@ -27,7 +27,15 @@ fn every_library_model_with_a_ballast_subsystem_fills_without_error_in_a_short_r
                 .unwrap();
         let report = &summary["report"];
         assert_eq!(report["particles"], setup.params.infill.count, "{name}");
-        assert_eq!(report["time"], 0.02, "{name}");
+        // `--until` pauses after the whole step that reaches it
+        let (t, h) = (
+            report["time"].as_f64().unwrap(),
+            report["run"]["max_step"].as_f64().unwrap(),
+        );
+        assert!(
+            (0.02..0.02 + h).contains(&t),
+            "{name}: t = {t} s, step {h} s"
+        );
         let ke = report["kinematics"]["kinetic_energy"].as_f64().unwrap();
         assert!(ke.is_finite() && ke > 0.0, "{name}: kinetic energy {ke} J");
         filled += 1;
