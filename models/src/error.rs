@@ -102,13 +102,14 @@ pub enum ModelError {
         /// What is wrong and what is expected, with units.
         message: String,
     },
-    /// A contact outline that is clockwise, degenerate or self-intersecting.
-    #[error("{at}: {source}")]
+    /// A contact outline that is clockwise, degenerate or self-intersecting (its message in
+    /// the display, not also as a source, so that a chain of causes does not print it twice).
+    #[error("{at}: {error}")]
     Outline {
         /// The outline.
         at: Location,
         /// What is wrong with it.
-        source: PolygonError,
+        error: PolygonError,
     },
     /// A name that refers to nothing.
     #[error("{at}: unknown {what} \"{name}\"{}", known_names(.known))]
@@ -160,13 +161,14 @@ pub enum ModelError {
         /// The bodies around the loop.
         cycle: Vec<String>,
     },
-    /// A drive definition that is unusable.
-    #[error("{at}: {source}")]
+    /// A drive definition that is unusable (its message in the display only, as for
+    /// [`ModelError::Outline`]).
+    #[error("{at}: {error}")]
     Drive {
         /// The drive.
         at: Location,
         /// What is wrong.
-        source: DriveError,
+        error: DriveError,
     },
     /// A degree of freedom that moves no mass: the mass matrix would be singular.
     #[error(

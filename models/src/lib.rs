@@ -9,8 +9,10 @@
 //!
 //! Units are SI: lengths in m, masses in kg, times in s, angles in rad (a key ending in `_deg`
 //! takes degrees instead), forces in N. Points and vectors are `[u, w]` pairs in the model
-//! plane (`u` horizontal, `w` vertical, against gravity). Every table rejects unknown keys,
-//! and every error names the file, the line, the column and the element:
+//! plane (`u` horizontal, `w` vertical, against gravity), exactly two numbers. Numbers are
+//! finite and within the ranges of [`limits`] (a coordinate within 100 km, a mass up to
+//! 1e12 kg, an end time up to 1e12 s); a chain has at least one element. Every table rejects
+//! unknown keys, and every error names the file, the line, the column and the element:
 //!
 //! ```text
 //! models/library/arm.toml:12:5: joints[0] ("arm").chain[1].drive: unknown drive "lift" (known: "swing")
@@ -278,12 +280,14 @@
 
 pub mod compile;
 pub mod error;
+pub mod limits;
 pub mod loaded;
 mod plugin;
 pub mod schema;
 pub mod section;
 pub mod source;
 pub mod stage;
+mod syntax;
 pub mod urdf;
 mod writer;
 

@@ -30,6 +30,13 @@ pub enum RestoreError {
     /// The model's subsystems cannot be built.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The state holds values no run can continue from: a step that is not a positive finite
+    /// time, a coordinate or velocity that is not finite.
+    #[error("the state cannot be continued: {what}")]
+    Values {
+        /// The first such value.
+        what: String,
+    },
     /// The state is not one of this model (another layout, another subsystem, another
     /// format).
     #[error("the state does not fit the model {}", model.display())]
@@ -40,6 +47,33 @@ pub enum RestoreError {
         #[source]
         source: mbs_core::CoreError,
     },
+}
+
+// whether a run can continue from the values of `state`: its step a positive finite time, its
+// coordinates and velocities finite (its time is checked where checkpoints are read)
+fn continuable(state: &mbs_core::State) -> Result<(), RestoreError> {
+    let bad = |what: String| Err(RestoreError::Values { what });
+    let dofs: usize = state.layout.iter().sum();
+    if state.q.len() != dofs || state.v.len() != dofs {
+        return bad(format!(
+            "it has {} coordinates and {} velocities, but its layout {:?} counts {dofs} dofs",
+            state.q.len(),
+            state.v.len(),
+            state.layout
+        ));
+    }
+    if !(state.h.is_finite() && state.h > 0.0) {
+        return bad(format!(
+            "its step is {} s, not a positive finite time",
+            state.h
+        ));
+    }
+    for (name, values) in [("coordinate", &state.q), ("velocity", &state.v)] {
+        if let Some((i, x)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return bad(format!("its {name} {i} (of {}) is {x}", values.len()));
+        }
+    }
+    Ok(())
 }
 
 /// What the time series records, resolved against the model.
@@ -218,6 +252,7 @@ impl LoadedModel {
     /// The simulation of a checkpoint's state under this model and its options (subsystems
     /// built empty, then restored from the state's snapshots).
     pub fn restore(&self, state: mbs_core::State) -> Result<mbs_core::Simulation, RestoreError> {
+        continuable(&state)?;
         mbs_core::Simulation::restore(self.model.clone(), self.options, self.subsystems()?, state)
             .map_err(|source| RestoreError::State {
                 model: self.source_path.clone(),
@@ -251,6 +286,7 @@ impl LoadedModel {
         stage: usize,
         state: mbs_core::State,
     ) -> Result<mbs_core::Simulation, RestoreError> {
+        continuable(&state)?;
         mbs_core::Simulation::restore(
             self.model_at(stage),
             self.options,

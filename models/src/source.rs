@@ -2,7 +2,6 @@
 //! syntactic or semantic, can name its line, column and element path.
 
 use crate::error::{Location, ModelError};
-use std::collections::HashMap;
 use std::ops::Range;
 use std::path::Path;
 use std::sync::Arc;
@@ -224,52 +223,17 @@ impl Source {
                 let (partial, _) = DeTable::parse_recoverable(text);
                 src.root = Node::from_table(partial.get_ref(), partial.span());
                 let span = e.span().unwrap_or(0..0);
-                let path = src.display_path(&src.syntax_path(span.start));
+                let (path, opened) = crate::syntax::syntax_path(&src, span.start);
+                let mut message = first_line(e.message());
+                if let Some(line) = opened {
+                    message.push_str(&format!(" (in the value that starts at line {line})"));
+                }
                 Err(ModelError::Syntax {
-                    at: src.location_of_span(span, path),
-                    message: first_line(e.message()),
+                    at: src.location_of_span(span, src.display_path(&path)),
+                    message,
                 })
             }
         }
-    }
-
-    // the table header and key in force at a byte offset, read from the text itself
-    fn syntax_path(&self, offset: usize) -> ElemPath {
-        let (line, _) = self.line_col(offset);
-        let mut path = ElemPath::root();
-        let mut counts: HashMap<String, usize> = HashMap::new();
-        let lines: Vec<&str> = self.text.lines().collect();
-        let key_of = |s: &str| s.trim().trim_matches('"').trim_matches('\'').to_string();
-        for l in lines.iter().take(line.saturating_sub(1)) {
-            let t = l.trim();
-            if let Some(h) = t.strip_prefix("[[").and_then(|h| h.split("]]").next()) {
-                let n = counts.entry(h.trim().to_string()).or_insert(0);
-                *n += 1;
-                path = ElemPath::root();
-                for k in h.split('.') {
-                    path = path.key(&key_of(k));
-                }
-                path = path.index(*n - 1);
-            } else if let Some(h) = t.strip_prefix('[').and_then(|h| h.split(']').next()) {
-                path = ElemPath::root();
-                for k in h.split('.') {
-                    path = path.key(&key_of(k));
-                }
-            }
-        }
-        // the key on the offending line, if it has one
-        if let Some(l) = lines.get(line.saturating_sub(1))
-            && let Some((k, _)) = l.split_once('=')
-            && !l.trim_start().starts_with('[')
-        {
-            let k = key_of(k);
-            if !k.is_empty() && k.chars().all(|c| c.is_alphanumeric() || "_-.".contains(c)) {
-                for part in k.split('.') {
-                    path = path.key(part);
-                }
-            }
-        }
-        path
     }
 
     /// 1-based line and column of a byte offset.
@@ -484,6 +448,11 @@ impl Source {
                 };
             }
         }
+        // the element itself when serde's span is that of a table or array around it
+        let span = match self.node(&p).map(Node::span) {
+            Some(n) if span.start <= n.start && n.end <= span.end => n,
+            _ => span,
+        };
         ModelError::Schema {
             at: self.locate_span(span, &p),
             message: plain_types(&message),
@@ -519,6 +488,7 @@ fn plain_types(message: &str) -> String {
         ("expected f64", "expected a number"),
         ("expected u32", "expected a non-negative integer"),
         ("expected u64", "expected a non-negative integer"),
+        ("expected usize", "expected a non-negative integer"),
         ("expected i64", "expected an integer"),
         ("expected a sequence", "expected an array"),
         ("expected a map", "expected a table"),

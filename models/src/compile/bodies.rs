@@ -2,6 +2,7 @@
 
 use super::{Compiler, Entry, finite2, vec2};
 use crate::error::ModelError;
+use crate::limits::{MAX_INERTIA, MAX_MASS, coordinate_error, shown};
 use crate::schema::BodyDef;
 use mbs_core::{Body, ContactSurface, Polygon, SurfaceTag};
 use std::collections::HashMap;
@@ -32,16 +33,31 @@ impl Compiler<'_> {
                 "\"base\" is the fixed base; a body cannot be called so",
             ));
         }
-        for (key, value, unit) in [("mass", b.mass, "kg"), ("inertia", b.inertia, "kg m^2")] {
+        for (key, value, unit, max) in [
+            ("mass", b.mass, "kg", MAX_MASS),
+            ("inertia", b.inertia, "kg m^2", MAX_INERTIA),
+        ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(self.invalid(
                     &e.path.clone().key(key),
                     format!("{key} must be finite and non-negative, got {value} {unit}"),
                 ));
             }
+            if value > max {
+                return Err(self.invalid(
+                    &e.path.clone().key(key),
+                    format!(
+                        "{key} must be at most {max:e} {unit}, got {} {unit}",
+                        shown(value)
+                    ),
+                ));
+            }
         }
         if !finite2(b.com) {
             return Err(self.invalid(&e.path.clone().key("com"), "com must be finite (m)"));
+        }
+        if let Some(m) = b.com.iter().find_map(|&x| coordinate_error(x)) {
+            return Err(self.invalid(&e.path.clone().key("com"), format!("com {m} m")));
         }
         Ok(Body {
             name: b.name.clone(),
@@ -64,10 +80,18 @@ impl Compiler<'_> {
             }
             return Ok(None);
         };
+        for (k, v) in outline.iter().enumerate() {
+            if let Some(m) = v.iter().find_map(|&x| coordinate_error(x)) {
+                return Err(self.invalid(
+                    &e.path.clone().key("outline").index(k),
+                    format!("a vertex's coordinate {m} m"),
+                ));
+            }
+        }
         let poly = Polygon::new(outline.iter().map(|p| vec2(*p)).collect()).map_err(|source| {
             ModelError::Outline {
                 at: self.at(&e.path.clone().key("outline")),
-                source,
+                error: source,
             }
         })?;
         let tag = match &b.contact {

@@ -67,11 +67,11 @@ impl Compiler<'_> {
             },
             ModelBuildError::Outline { body: b, source } => ModelError::Outline {
                 at: self.at(&body(&b).key("outline")),
-                source,
+                error: source,
             },
             ModelBuildError::Drive { drive: d, source } => ModelError::Drive {
                 at: self.at(&drive(&d)),
-                source,
+                error: source,
             },
             ModelBuildError::JointCount { body: b, count } => ModelError::JointCount {
                 at: self.at(&body(&b)),

@@ -63,7 +63,7 @@ impl Compiler<'_> {
             };
             ModelError::Drive {
                 at: self.at(&at),
-                source,
+                error: source,
             }
         })
     }

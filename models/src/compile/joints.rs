@@ -4,6 +4,7 @@
 
 use super::{Compiler, Entry};
 use crate::error::ModelError;
+use crate::limits::coordinate_error;
 use crate::schema::{Axis, ChainElement, JointDef};
 use crate::source::ElemPath;
 use mbs_core::{BodyId, Dof, DofId, DofKind, DriveId, Elementary, ElementaryAxis, Joint, Motion};
@@ -50,6 +51,12 @@ impl Compiler<'_> {
         for (ji, e) in self.joints.iter().enumerate() {
             let (parent, child) = self.joint_ends(e, body_index, &joint_of_body)?;
             joint_of_body[child] = Some(ji);
+            if e.from_file && e.def.chain.is_empty() {
+                return Err(self.invalid(
+                    &e.path.clone().key("chain"),
+                    "the chain is empty: give the joint at least one element (`[{ tc = \"u\", value = 0.0 }]` fixes the body at its parent's frame)",
+                ));
+            }
             let mut chain = Vec::with_capacity(e.def.chain.len());
             for (k, el) in e.def.chain.iter().enumerate() {
                 let path = if e.from_file {
@@ -141,6 +148,10 @@ impl Compiler<'_> {
                 ))
             }
         };
+        let length = |x: f64, key: &str| match coordinate_error(x) {
+            None => Ok(()),
+            Some(m) => Err(self.invalid(&at.path.clone().key(key), format!("`{key}` {m} m"))),
+        };
         let drive_ref = |name: &str| {
             drive_index.get(name).map(|&d| DriveId(d)).ok_or_else(|| {
                 self.unknown(
@@ -154,6 +165,7 @@ impl Compiler<'_> {
         Ok(match el {
             ChainElement::Tc { axis, value } => {
                 finite(*value, "value", "m")?;
+                length(*value, "value")?;
                 Elementary {
                     axis: translate(axis),
                     motion: Motion::Constant(*value),
@@ -175,6 +187,7 @@ impl Compiler<'_> {
                 rate,
             } => {
                 finite(*initial, "initial", "m")?;
+                length(*initial, "initial")?;
                 finite(*rate, "rate", "m/s")?;
                 let id = self.declare_dof(dofs, at, dof, *initial, *rate, DofKind::Translation)?;
                 Elementary {

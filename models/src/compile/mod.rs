@@ -117,6 +117,20 @@ impl Compiler<'_> {
                 ),
             ));
         }
+        if let Some(g) = ms
+            .gravity
+            .iter()
+            .find(|g| g.abs() > crate::limits::MAX_GRAVITY)
+        {
+            return Err(self.invalid(
+                &root.clone().key("model").key("gravity"),
+                format!(
+                    "gravity's components must be at most {:e} m/s^2, got {}",
+                    crate::limits::MAX_GRAVITY,
+                    crate::limits::shown(*g)
+                ),
+            ));
+        }
 
         // file bodies and joints, then those of the URDF includes
         // (without the bodies of later stages and their joints)

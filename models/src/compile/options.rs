@@ -4,6 +4,7 @@
 
 use super::Compiler;
 use crate::error::ModelError;
+use crate::limits::{MAX_TIME, shown};
 use crate::schema::IntegratorSection;
 use crate::source::ElemPath;
 use mbs_core::{AdaptiveOptions, NewtonOptions, SimOptions};
@@ -45,6 +46,15 @@ impl Compiler<'_> {
             }
             self.invalid(&p, e.to_string())
         })?;
+        if options.end_time > MAX_TIME {
+            return Err(self.invalid(
+                &ElemPath::root().key("integrator").key("end_time"),
+                format!(
+                    "`end_time` must be at most {MAX_TIME:e} s, got {} s",
+                    shown(options.end_time)
+                ),
+            ));
+        }
         Ok(options)
     }
 }

@@ -6,7 +6,9 @@
 use super::Compiler;
 use crate::error::ModelError;
 use crate::section::IntegratorDefaults;
-use mbs_core::{Body, Joint, NamedDrive};
+use crate::source::ElemPath;
+use mbs_core::drive::DriveError;
+use mbs_core::{Body, Drive, Joint, NamedDrive};
 
 impl Compiler<'_> {
     // the integrator defaults of the first section that proposes some
@@ -36,10 +38,30 @@ impl Compiler<'_> {
                 }
             }
             let parts = section.main_parts(bodies.len(), drives.len());
+            // a section's drive that cannot be used is the section's error, at the section
+            for d in &parts.drives {
+                if let Some(e) = drive_fault(&d.drive) {
+                    return Err(self.invalid(
+                        &ElemPath::root().key(section.key()),
+                        format!(
+                            "the drive \"{}\" this section adds is unusable: {e}",
+                            d.name
+                        ),
+                    ));
+                }
+            }
             bodies.extend(parts.bodies);
             joints.extend(parts.joints);
             drives.extend(parts.drives);
         }
         Ok(())
+    }
+}
+
+// why a drive (or a term of a sum) cannot be used, if it cannot
+fn drive_fault(d: &Drive) -> Option<DriveError> {
+    match d {
+        Drive::Sum { terms } => terms.iter().find_map(drive_fault),
+        d => d.validate().err(),
     }
 }

@@ -13,10 +13,14 @@ pub struct BodyDef {
     /// Moment of inertia about the centre of mass, about the plane normal (kg m^2), >= 0.
     pub inertia: f64,
     /// Centre of mass in the body frame `[u, w]` (m); default `[0, 0]`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::pair::one")]
     pub com: [f64; 2],
     /// Contact outline in the body frame: vertices `[u, w]` (m), counter-clockwise, simple.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::pair::optional_list"
+    )]
     pub outline: Option<Vec<[f64; 2]>>,
     /// What kind of surface the outline is, by a tag that a registered subsystem knows (the
     /// Ballast subsystem's: `"external"`, its default, `"vertical_wall"` or

@@ -74,7 +74,11 @@ struct FlatDrive {
     ramp: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     stop: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::pair::optional_list"
+    )]
     points: Option<Vec<[f64; 2]>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     terms: Option<Vec<DriveTerm>>,

@@ -57,7 +57,7 @@ pub struct ModelSection {
     #[serde(default)]
     pub plane: Plane,
     /// Gravitational acceleration `[u, w]` (m/s^2); default `[0, -9.81]`.
-    #[serde(default = "default_gravity")]
+    #[serde(default = "default_gravity", deserialize_with = "super::pair::one")]
     pub gravity: [f64; 2],
     /// Optional description (free text).
     #[serde(default, skip_serializing_if = "Option::is_none")]

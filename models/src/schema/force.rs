@@ -61,12 +61,12 @@ pub struct PointSpringDamperDef {
     /// Body A, or `"base"`.
     pub body_a: String,
     /// Attachment on A in A's body frame (m); absolute for the base. Default `[0, 0]`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::pair::one")]
     pub point_a: [f64; 2],
     /// Body B, or `"base"`.
     pub body_b: String,
     /// Attachment on B in B's body frame (m); absolute for the base. Default `[0, 0]`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::pair::one")]
     pub point_b: [f64; 2],
     /// Stiffness (N/m), >= 0; default 0.
     #[serde(default)]
@@ -89,13 +89,17 @@ pub struct BodyForceDef {
     /// The body.
     pub body: String,
     /// Force `[u, w]` (N), in `frame`; default `[0, 0]`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::pair::one")]
     pub force: [f64; 2],
     /// Moment (N m); default 0.
     #[serde(default)]
     pub moment: f64,
     /// Point of application in the body frame (m); default: the centre of mass.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::pair::optional"
+    )]
     pub point: Option<[f64; 2]>,
     /// Frame of `force`: `"world"` (default) or `"body"` (turns with the body).
     #[serde(default)]

@@ -22,6 +22,7 @@ mod help;
 mod joint;
 mod kinds;
 mod options;
+mod pair;
 mod stage;
 mod urdf;
 

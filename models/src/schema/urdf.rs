@@ -21,7 +21,11 @@ pub struct UrdfInclude {
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub prefix: String,
     /// Position `[u, w]` of the root link's frame in the parent's frame (m); default `[0, 0]`.
-    #[serde(default, skip_serializing_if = "is_zero2")]
+    #[serde(
+        default,
+        skip_serializing_if = "is_zero2",
+        deserialize_with = "super::pair::one"
+    )]
     pub offset: [f64; 2],
     /// Rotation of the root link's frame relative to the parent's (rad); default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]

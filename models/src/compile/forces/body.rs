@@ -10,7 +10,7 @@ impl ForceCx<'_, '_> {
     // `F(t) = s(t) force` at `point`, `M(t) = s(t) moment`, with `s` a drive or 1
     pub(super) fn body_force(&self, d: &BodyForceDef) -> Result<Compiled, ModelError> {
         let (port, com) = self.body_ref("body", &d.body, false)?;
-        let force = self.point("force", d.force)?;
+        let force = self.vector("force", d.force)?;
         let moment = self.finite(d.moment, "moment", "N m")?;
         if force == Vec2::zeros() && moment == 0.0 {
             return Err(self.c.invalid(

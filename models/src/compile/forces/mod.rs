@@ -8,6 +8,7 @@ mod springs;
 
 use super::{Compiler, Structure, finite2, vec2};
 use crate::error::ModelError;
+use crate::limits::coordinate_error;
 use crate::schema::{Attach, ForceDef, ForceKind};
 use crate::source::ElemPath;
 use mbs_core::math::{Pose2, Vec2};
@@ -160,14 +161,24 @@ impl ForceCx<'_, '_> {
         }
     }
 
-    // a finite point or vector `[u, w]` (m, or N for a force)
-    fn point(&self, key: &str, v: [f64; 2]) -> Result<Vec2, ModelError> {
+    // a finite vector `[u, w]` (N for a force)
+    fn vector(&self, key: &str, v: [f64; 2]) -> Result<Vec2, ModelError> {
         if finite2(v) {
             Ok(vec2(v))
         } else {
             Err(self
                 .c
-                .invalid(&self.key(key), format!("`{key}` must be finite (m)")))
+                .invalid(&self.key(key), format!("`{key}` must be finite")))
+        }
+    }
+
+    // a point `[u, w]` (m), each coordinate within the length limit
+    fn point(&self, key: &str, v: [f64; 2]) -> Result<Vec2, ModelError> {
+        match v.iter().find_map(|&x| coordinate_error(x)) {
+            None => Ok(vec2(v)),
+            Some(m) => Err(self
+                .c
+                .invalid(&self.key(key), format!("`{key}`: a coordinate {m} m"))),
         }
     }
 
