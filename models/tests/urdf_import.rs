@@ -327,7 +327,8 @@ fn a_urdf_nested_a_hundred_thousand_deep_is_refused_before_the_parser_recurses()
     let s = e.to_string();
     assert!(matches!(e, ModelError::Urdf { .. }), "{s}");
     assert!(
-        s.contains("deep.toml:6:8") && s.contains("line 3: elements nest deeper than 64 levels"),
+        s.contains("deep.toml:6:8")
+            && s.contains("deep.urdf:3: invalid URDF: elements nest deeper than 64 levels"),
         "{s}"
     );
 }

@@ -3,6 +3,7 @@
 
 use super::{Compiler, Entry, finite2};
 use crate::error::ModelError;
+use crate::limits::coordinate_error;
 use crate::source::ElemPath;
 use crate::urdf::{self, ImportOptions, ImportedRobot};
 use std::path::{Path, PathBuf};
@@ -31,7 +32,7 @@ impl Compiler<'_> {
                     message: "no such file (paths are relative to the model file)".into(),
                 });
             }
-            let robot = urdf::read(&file).map_err(|e| ModelError::Urdf {
+            let (robot, text) = urdf::read_with_text(&file).map_err(|e| ModelError::Urdf {
                 at: self.at(&p.clone().key("file")),
                 error: Box::new(e),
             })?;
@@ -46,8 +47,18 @@ impl Compiler<'_> {
                 (None, Some(d)) => d.to_radians(),
                 (None, None) => 0.0,
             };
-            if !finite2(inc.offset) || !angle.is_finite() {
-                return Err(self.invalid(&p, "`offset` and `angle` must be finite"));
+            if !finite2(inc.offset) {
+                return Err(self.invalid(&p.clone().key("offset"), "`offset` must be finite (m)"));
+            }
+            if let Some(m) = inc.offset.iter().find_map(|&x| coordinate_error(x)) {
+                return Err(self.invalid(&p.clone().key("offset"), format!("`offset` {m} m")));
+            }
+            if !angle.is_finite() {
+                let key = match inc.angle {
+                    Some(_) => "angle",
+                    None => "angle_deg",
+                };
+                return Err(self.invalid(&p.clone().key(key), format!("`{key}` must be finite")));
             }
             let opts = ImportOptions {
                 prefix: inc.prefix.clone(),
@@ -63,7 +74,7 @@ impl Compiler<'_> {
             let robot = urdf::import(&robot, self.file.model.plane, &opts).map_err(|e| {
                 ModelError::Urdf {
                     at: self.at(&p),
-                    error: Box::new(e),
+                    error: Box::new(urdf::located(e, &file, &text)),
                 }
             })?;
             for (b, link) in robot.bodies.iter().zip(&robot.link_of_body) {

@@ -16,11 +16,13 @@ pub enum UrdfImportError {
         message: String,
     },
     /// The URDF is not valid XML or not a valid URDF.
-    #[error("{}: invalid URDF: {message}", .file.display())]
+    #[error("{}{}: invalid URDF: {message}", .file.display(), line_suffix(*.line))]
     Parse {
         /// The file.
         file: PathBuf,
-        /// The parser's message.
+        /// The line the fault is on (1-based), when it is known.
+        line: Option<usize>,
+        /// What is wrong.
         message: String,
     },
     /// A joint's axis does not fit the plane: a revolute or continuous axis must be parallel to
@@ -71,6 +73,16 @@ pub enum UrdfImportError {
     NotATree {
         /// What is wrong, naming links and joints.
         message: String,
+        /// The link or joint at fault, when one is.
+        element: Option<UrdfElement>,
+    },
+    /// A joint's value that cannot be used (an origin too far away).
+    #[error("joint \"{joint}\": {message}")]
+    BadJoint {
+        /// The joint's name.
+        joint: String,
+        /// What is wrong.
+        message: String,
     },
     /// A link's inertial data are unusable.
     #[error("link \"{link}\": {message}")]
@@ -100,6 +112,16 @@ pub enum UrdfImportError {
         /// What is wrong.
         message: String,
     },
+    /// An error of the element on `line` of the URDF file `file`.
+    #[error("{}:{line}: {error}", .file.display())]
+    At {
+        /// The URDF file.
+        file: PathBuf,
+        /// The line of the element's start tag (1-based).
+        line: usize,
+        /// The error.
+        error: Box<UrdfImportError>,
+    },
     /// A `package://` URI whose package is unknown.
     #[error(
         "cannot resolve \"{uri}\": add `package_paths = {{ {package} = \"dir\" }}` to the [[urdf]] entry (tried {})",
@@ -113,4 +135,58 @@ pub enum UrdfImportError {
         /// Paths tried.
         tried: Vec<PathBuf>,
     },
+}
+
+/// A link or joint of a URDF file, by its name: the `nth` (from 0) element of that kind with
+/// that name (a link defined twice is at fault in its second definition).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UrdfElement {
+    /// `"link"`, `"joint"` or `"robot"`.
+    pub kind: &'static str,
+    /// Its `name` attribute.
+    pub name: String,
+    /// Which of the elements of that kind and name.
+    pub nth: usize,
+}
+
+impl UrdfElement {
+    /// The first link called `name`.
+    pub fn link(name: &str) -> Self {
+        Self {
+            kind: "link",
+            name: name.into(),
+            nth: 0,
+        }
+    }
+
+    /// The first joint called `name`.
+    pub fn joint(name: &str) -> Self {
+        Self {
+            kind: "joint",
+            name: name.into(),
+            nth: 0,
+        }
+    }
+}
+
+impl UrdfImportError {
+    /// The link or joint the error is about, when it is about one.
+    pub fn element(&self) -> Option<UrdfElement> {
+        use UrdfImportError::*;
+        match self {
+            NonPlanarJoint { joint, .. }
+            | UnsupportedJoint { joint, .. }
+            | OffPlaneOrigin { joint, .. }
+            | BadJoint { joint, .. } => Some(UrdfElement::joint(joint)),
+            BadInertial { link, .. } | DegenerateOutline { link, .. } | Mesh { link, .. } => {
+                Some(UrdfElement::link(link))
+            }
+            NotATree { element, .. } => element.clone(),
+            _ => None,
+        }
+    }
+}
+
+fn line_suffix(line: Option<usize>) -> String {
+    line.map(|l| format!(":{l}")).unwrap_or_default()
 }

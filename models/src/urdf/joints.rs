@@ -3,7 +3,9 @@
 //! joint). The mount joint fixes the root link to the include's parent.
 
 use super::tree::LinkTree;
-use super::{AXIS_TOLERANCE, ImportOptions, UrdfImportError, plane_axes, rotation, v3};
+use super::{
+    AXIS_TOLERANCE, ImportOptions, UrdfElement, UrdfImportError, plane_axes, rotation, v3,
+};
 use crate::schema::{Axis, ChainElement};
 use mbs_core::Plane;
 use nalgebra::{Rotation3, Vector3};
@@ -48,6 +50,7 @@ pub(super) fn chains(
                 "link \"{}\" is not connected to the root link \"{}\" (the joints form a loop)",
                 robot.links[unreached].name, robot.links[tree.root].name
             ),
+            element: Some(UrdfElement::link(&robot.links[unreached].name)),
         });
     }
     let link_rot = link_rot
@@ -82,6 +85,12 @@ fn chain(
     let ru = origin_rot * u;
     let origin_angle = ru.dot(&w).atan2(ru.dot(&u));
     let xyz = v3(&j.origin.xyz);
+    if let Some(m) = xyz.iter().find_map(|&x| crate::limits::coordinate_error(x)) {
+        return Err(UrdfImportError::BadJoint {
+            joint: j.name.clone(),
+            message: format!("a coordinate of its origin {m} m"),
+        });
+    }
     let mut chain = Vec::new();
     for (axis, value) in [(Axis::U, xyz.dot(&u)), (Axis::W, xyz.dot(&w))] {
         if value != 0.0 {

@@ -24,6 +24,16 @@ pub(super) fn link_body(
             message: format!("mass must be finite and non-negative, got {mass} kg"),
         });
     }
+    if mass > crate::limits::MAX_MASS {
+        return Err(UrdfImportError::BadInertial {
+            link: l.name.clone(),
+            message: format!(
+                "mass must be at most {:e} kg, got {} kg",
+                crate::limits::MAX_MASS,
+                crate::limits::shown(mass)
+            ),
+        });
+    }
     let i = &inertial.inertia;
     let tensor = Matrix3::new(
         i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,

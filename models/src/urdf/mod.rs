@@ -17,15 +17,15 @@
 //! One step per file: the link tree (`tree.rs`), joint chains (`joints.rs`), link bodies
 //! (`links.rs`) and their outlines (`outline.rs`), and mesh files ([`mesh`]).
 
-mod depth;
 mod error;
 mod joints;
 mod links;
 pub mod mesh;
 mod outline;
+mod scan;
 mod tree;
 
-pub use error::UrdfImportError;
+pub use error::{UrdfElement, UrdfImportError};
 
 use crate::schema::{BodyDef, JointDef};
 use mbs_core::Plane;
@@ -84,23 +84,67 @@ pub struct ImportedRobot {
 
 /// Reads a URDF file without any ROS helper (`package://` is resolved by [`resolve_uri`]).
 pub fn read(path: &Path) -> Result<urdf_rs::Robot, UrdfImportError> {
+    read_with_text(path).map(|(robot, _)| robot)
+}
+
+/// Reads a URDF file, and returns its text too (to locate the errors of importing it with
+/// [`located`]). A fault of the XML is told with its line.
+pub fn read_with_text(path: &Path) -> Result<(urdf_rs::Robot, String), UrdfImportError> {
     let text = std::fs::read_to_string(path).map_err(|e| UrdfImportError::Read {
         file: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    if let Some(line) = depth::too_deep(&text, depth::MAX_URDF_DEPTH) {
-        return Err(UrdfImportError::Parse {
-            file: path.to_path_buf(),
-            message: format!(
-                "line {line}: elements nest deeper than {} levels (a robot needs a handful)",
-                depth::MAX_URDF_DEPTH
-            ),
-        });
-    }
-    urdf_rs::read_from_string(&text).map_err(|e| UrdfImportError::Parse {
+    let parse = |line, message| UrdfImportError::Parse {
         file: path.to_path_buf(),
-        message: e.to_string(),
-    })
+        line: Some(line),
+        message,
+    };
+    if let Some(line) = scan::too_deep(&text, scan::MAX_URDF_DEPTH) {
+        return Err(parse(
+            line,
+            format!(
+                "elements nest deeper than {} levels (a robot needs a handful)",
+                scan::MAX_URDF_DEPTH
+            ),
+        ));
+    }
+    if let Some((line, message)) = scan::structure_fault(&text) {
+        return Err(parse(line, message));
+    }
+    match urdf_rs::read_from_string(&text) {
+        Ok(robot) => Ok((robot, text)),
+        Err(e) => {
+            let message = e.to_string();
+            // the parser says what, not where: a number that is not one is found in the text
+            let number = ["float", "element count", "integer", "number"]
+                .iter()
+                .any(|w| message.contains(w));
+            Err(match scan::bad_number(&text).filter(|_| number) {
+                Some((line, m)) => parse(line, format!("{m} ({message})")),
+                None => UrdfImportError::Parse {
+                    file: path.to_path_buf(),
+                    line: None,
+                    message,
+                },
+            })
+        }
+    }
+}
+
+/// `error` of importing the URDF file `file` whose text is `text`, with the line of the link
+/// or joint it is about when it is about one.
+pub fn located(error: UrdfImportError, file: &Path, text: &str) -> UrdfImportError {
+    let line = error
+        .element()
+        .and_then(|el| scan::element_line(text, el.kind, &el.name, el.nth));
+    match line {
+        Some(line) => UrdfImportError::At {
+            file: file.to_path_buf(),
+            line,
+            error: Box::new(error),
+        },
+        None => error,
+    }
 }
 
 /// Resolves a file name from a URDF or a model file: `package://NAME/rest` through

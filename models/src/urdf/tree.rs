@@ -1,7 +1,7 @@
 //! The URDF's links and joints as a tree: every link is the child of at most one joint, and
 //! exactly one link, the root, is the child of none.
 
-use super::UrdfImportError;
+use super::{UrdfElement, UrdfImportError};
 use std::collections::HashMap;
 
 /// The links of a robot as a tree.
@@ -22,12 +22,20 @@ impl<'r> LinkTree<'r> {
             if link_index.insert(l.name.as_str(), i).is_some() {
                 return Err(UrdfImportError::NotATree {
                     message: format!("link \"{}\" is defined twice", l.name),
+                    element: Some(UrdfElement {
+                        nth: 1,
+                        ..UrdfElement::link(&l.name)
+                    }),
                 });
             }
         }
         if robot.links.is_empty() {
             return Err(UrdfImportError::NotATree {
                 message: "the robot has no links".into(),
+                element: Some(UrdfElement {
+                    kind: "robot",
+                    ..UrdfElement::link(&robot.name)
+                }),
             });
         }
         let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
@@ -39,6 +47,7 @@ impl<'r> LinkTree<'r> {
                     .copied()
                     .ok_or_else(|| UrdfImportError::NotATree {
                         message: format!("joint \"{}\" names an unknown link \"{name}\"", j.name),
+                        element: Some(UrdfElement::joint(&j.name)),
                     })
             };
             let p = find(&j.parent.link)?;
@@ -49,6 +58,7 @@ impl<'r> LinkTree<'r> {
                         "link \"{}\" is the child of both joint \"{}\" and joint \"{}\"",
                         j.child.link, robot.joints[prev].name, j.name
                     ),
+                    element: Some(UrdfElement::joint(&j.name)),
                 });
             }
             parent_joint[c] = Some(ji);
@@ -72,6 +82,7 @@ fn root(robot: &urdf_rs::Robot, parent_joint: &[Option<usize>]) -> Result<usize,
         [r] => Ok(*r),
         [] => Err(UrdfImportError::NotATree {
             message: "every link is a child: the joints form a loop".into(),
+            element: robot.links.first().map(|l| UrdfElement::link(&l.name)),
         }),
         many => Err(UrdfImportError::NotATree {
             message: format!(
@@ -81,6 +92,9 @@ fn root(robot: &urdf_rs::Robot, parent_joint: &[Option<usize>]) -> Result<usize,
                     .collect::<Vec<_>>()
                     .join(", ")
             ),
+            element: many
+                .get(1)
+                .map(|&l| UrdfElement::link(&robot.links[l].name)),
         }),
     }
 }
