@@ -12,8 +12,10 @@
 pub use crate::container::{ContainerConfig, Interior};
 use crate::law::{PairConstants, automatic_constants};
 pub use crate::limits::{BYTES_PER_PARTICLE, LENGTH_RANGE, machine_memory};
+pub use crate::limits::{MAX_DAMPING, MAX_FREQUENCY, MAX_K_C, MAX_SPEED, MAX_STIFFNESS};
 pub(crate) use crate::limits::{
-    invalid, length, length_or_zero, non_negative, particle_count, positive,
+    at_most, invalid, length, length_or_zero, non_negative, particle_count, positive,
+    positive_at_most,
 };
 use mbs_core::SurfaceTag;
 use serde::{Deserialize, Serialize};
@@ -233,8 +235,12 @@ impl PairConfig {
                     (Some(_), Some(_)) => {
                         return Err(invalid(path, "give frequency or k_c, not both"));
                     }
-                    (Some(f), None) => positive(&format!("{path}.frequency"), f)?,
-                    (None, Some(k)) => positive(&format!("{path}.k_c"), k)?,
+                    (Some(f), None) => {
+                        positive_at_most(&format!("{path}.frequency"), f, MAX_FREQUENCY, "Hz")?
+                    }
+                    (None, Some(k)) => {
+                        positive_at_most(&format!("{path}.k_c"), k, MAX_K_C, "rad/s")?
+                    }
                     (None, None) => return Err(invalid(path, "missing frequency (or k_c)")),
                 }
                 let b = self
@@ -243,20 +249,24 @@ impl PairConfig {
                 if !(0.0..1.0).contains(&b) {
                     return Err(invalid(
                         &format!("{path}.damping_ratio"),
-                        format!("must be in [0, 1), got {b}"),
+                        format!("must be in [0, 1), got {}", crate::limits::shown(b)),
                     ));
                 }
             }
             (false, true) => {
-                positive(
+                positive_at_most(
                     &format!("{path}.stiffness"),
                     self.stiffness
                         .ok_or_else(|| invalid(path, "missing stiffness"))?,
+                    MAX_STIFFNESS,
+                    "N/m",
                 )?;
-                non_negative(
+                at_most(
                     &format!("{path}.damping"),
                     self.damping
                         .ok_or_else(|| invalid(path, "missing damping"))?,
+                    MAX_DAMPING,
+                    "N s/m",
                 )?;
             }
         }
@@ -445,7 +455,8 @@ impl BallastParams {
                         "box.shift",
                         format!(
                             "must be within {:e} m of 0, got {} m",
-                            LENGTH_RANGE.1, b.shift
+                            LENGTH_RANGE.1,
+                            crate::limits::shown(b.shift)
                         ),
                     ));
                 }
@@ -459,6 +470,13 @@ impl BallastParams {
         length_or_zero("infill.gap", i.gap)?;
         if !i.vertical_translation.is_finite() {
             return Err(invalid("infill.vertical_translation", "must be finite"));
+        }
+        // (an infill of no particles places nothing: programs fill their media themselves)
+        if let Some(b) = &self.box_
+            && i.count > 0
+            && let Some(m) = infill_outside_box(b, i.width)
+        {
+            return Err(invalid("infill.width", m));
         }
         if let Some(top) = i.top
             && !(top > i.bottom && top.is_finite())
@@ -479,12 +497,17 @@ impl BallastParams {
         }
         if let Some(f) = &self.feeding {
             length("feeding.drop_height", f.drop_height)?;
-            non_negative("feeding.feed_speed", f.feed_speed)?;
+            at_most("feeding.feed_speed", f.feed_speed, MAX_SPEED, "m/s")?;
         }
         if let Some(g) = &self.ground_layer {
-            non_negative("ground_layer.damping", g.damping)?;
-            non_negative("ground_layer.angular_damping", g.angular_damping)?;
-            non_negative("ground_layer.height", g.height)?;
+            at_most("ground_layer.damping", g.damping, MAX_DAMPING, "kg/s")?;
+            at_most(
+                "ground_layer.angular_damping",
+                g.angular_damping,
+                MAX_DAMPING,
+                "kg m^2/s",
+            )?;
+            length_or_zero("ground_layer.height", g.height)?;
         }
         self.contact.particle.validate("contact.particle")?;
         for (name, p) in [
@@ -497,11 +520,21 @@ impl BallastParams {
             }
         }
         let c = &self.compaction;
-        non_negative("compaction.horizontal_amplitude", c.horizontal_amplitude)?;
-        non_negative("compaction.horizontal_frequency", c.horizontal_frequency)?;
-        non_negative("compaction.vertical_amplitude", c.vertical_amplitude)?;
-        non_negative("compaction.vertical_frequency", c.vertical_frequency)?;
-        positive("rest.max_speed", self.rest.max_speed)?;
+        length_or_zero("compaction.horizontal_amplitude", c.horizontal_amplitude)?;
+        at_most(
+            "compaction.horizontal_frequency",
+            c.horizontal_frequency,
+            MAX_FREQUENCY,
+            "Hz",
+        )?;
+        length_or_zero("compaction.vertical_amplitude", c.vertical_amplitude)?;
+        at_most(
+            "compaction.vertical_frequency",
+            c.vertical_frequency,
+            MAX_FREQUENCY,
+            "Hz",
+        )?;
+        positive_at_most("rest.max_speed", self.rest.max_speed, MAX_SPEED, "m/s")?;
         non_negative("rest.hold_time", self.rest.hold_time)?;
         non_negative("aabb_margin", self.aabb_margin)?;
         Ok(())
@@ -518,6 +551,21 @@ impl BallastParams {
             Some(External) => c.external.as_ref().unwrap_or(&c.particle),
         }
     }
+}
+
+// why an infill `width` wide, centred at u = 0, does not fit in the box's interior, if it does
+// not: its grains would start inside a wall
+fn infill_outside_box(b: &BoxConfig, width: f64) -> Option<String> {
+    let (lo, hi) = (b.shift - b.width / 2.0, b.shift + b.width / 2.0);
+    let half = width / 2.0;
+    // round-off of the box's own arithmetic is no overlap
+    let slack = 1e-12 * b.width;
+    (-half < lo - slack || half > hi + slack).then(|| {
+        format!(
+            "the infill, {width} m wide and centred at u = 0, does not fit in the box, whose interior spans u from {lo} to {hi} m (box.width {}, box.shift {}): its grains would start inside a wall",
+            b.width, b.shift
+        )
+    })
 }
 
 #[cfg(test)]

@@ -106,3 +106,43 @@ pub(crate) fn non_negative(path: &str, x: f64) -> Result<(), ConfigError> {
         ))
     }
 }
+
+/// The largest speed a model may give (m/s): the feed speed, the rest criterion's speed.
+pub const MAX_SPEED: f64 = 1e3;
+
+/// The largest frequency a model may give (Hz): a contact's partial frequency, a vibration's.
+pub const MAX_FREQUENCY: f64 = 1e6;
+
+/// The largest partial contact frequency as `k_c` (rad/s): about 2 pi times [`MAX_FREQUENCY`].
+pub const MAX_K_C: f64 = 6.3e6;
+
+/// The largest normal stiffness of a contact in manual mode (N/m, per unit thickness).
+pub const MAX_STIFFNESS: f64 = 1e15;
+
+/// The largest damping coefficient a model may give: a contact's in manual mode (N s/m),
+/// the ground layer's (kg/s, kg m^2/s), per unit thickness.
+pub const MAX_DAMPING: f64 = 1e12;
+
+/// A finite value in `[0, max]` (`unit` names its unit in the message).
+pub(crate) fn at_most(path: &str, x: f64, max: f64, unit: &str) -> Result<(), ConfigError> {
+    non_negative(path, x)?;
+    if x <= max {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            format!("must be at most {max:e} {unit}, got {} {unit}", shown(x)),
+        ))
+    }
+}
+
+/// A positive finite value of at most `max`.
+pub(crate) fn positive_at_most(
+    path: &str,
+    x: f64,
+    max: f64,
+    unit: &str,
+) -> Result<(), ConfigError> {
+    positive(path, x)?;
+    at_most(path, x, max, unit)
+}

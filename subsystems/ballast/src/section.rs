@@ -357,6 +357,34 @@ fn split_path(path: &str) -> Vec<String> {
         .collect()
 }
 
+/// The kinds of stage that add grains to the medium: a model with one of them may start with
+/// none.
+pub const STAGES_THAT_ADD_GRAINS: [&str; 2] = ["pour", "add_particles"];
+
+// a medium of no particles, unless a stage of the model file (`text`) adds them
+fn some_particles(params: &BallastParams, text: &str) -> Result<(), ConfigError> {
+    if params.infill.count > 0 {
+        return Ok(());
+    }
+    let kinds: Vec<String> = toml::from_str::<toml::Table>(text)
+        .ok()
+        .and_then(|t| t.get("stages").and_then(|s| s.as_array()).cloned())
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|s| s.get("kind").and_then(|k| k.as_str()).map(str::to_string))
+        .collect();
+    if kinds
+        .iter()
+        .any(|k| STAGES_THAT_ADD_GRAINS.contains(&k.as_str()))
+    {
+        return Ok(());
+    }
+    Err(crate::limits::invalid(
+        "infill.count",
+        "give at least 1 particle: a medium of none has nothing to fill, compact or load (a model whose [[stages]] pour or add the grains may start empty)",
+    ))
+}
+
 // recursive merge: tables merge, everything else is replaced by the overlay
 fn merge(base: &mut toml::Table, overlay: &toml::Table) {
     for (k, v) in overlay {
@@ -435,7 +463,10 @@ pub fn resolve(
             };
             src.serde_error(e.path(), e.inner(), &prefix)
         })?;
-    params.validate().map_err(|e| {
+    let checked = params
+        .validate()
+        .and_then(|()| some_particles(&params, model.text()));
+    checked.map_err(|e| {
         let ConfigError::Invalid { path, message } = &e;
         let keys = split_path(path);
         let (src, p) = origin.locate(&keys);

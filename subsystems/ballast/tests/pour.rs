@@ -255,7 +255,9 @@ fn a_pour_resumed_from_a_checkpoint_ends_in_the_same_bits() {
 
 #[test]
 fn a_pour_gives_the_same_bits_on_one_and_two_threads() {
-    let loaded = load(&model(0, ""));
+    // an empty box whose stage pours (a model file's medium starts empty only so)
+    let stage = pour_stage("{ u = 0.0, w = 0.04, width = 0.01 }", 600.0, 60, 0.15);
+    let loaded = load(&model(0, &stage));
     let setup = loaded.section::<BallastSetup>().unwrap();
     let hash = |threads: usize| {
         let dir = out(&format!("threads-{threads}"));

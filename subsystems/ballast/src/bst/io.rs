@@ -7,6 +7,22 @@ use super::error::BstError;
 use super::locate::{element_at, line_column, locate};
 use super::schema::{BST_VERSION, GeometryStats};
 
+// the element a syntax error is in (the table in force and the key whose value is being
+// read), as the model files' reader finds it; `None` when the text is TOML
+fn syntax_element(text: &str) -> Option<String> {
+    match mbs_models::Source::parse(text, Path::new("")) {
+        Ok(_) => None,
+        Err(e) => Some(e.location().path.clone()).filter(|p| !p.is_empty()),
+    }
+}
+
+// the key a "missing field `k`" message is about: at the top level of the file, the missing
+// key itself is the element
+fn missing_key(message: &str) -> Option<String> {
+    let rest = message.trim().strip_prefix("missing field `")?;
+    rest.split('`').next().map(str::to_string)
+}
+
 impl GeometryStats {
     /// Parses and validates a `.bst` document.
     ///
@@ -26,7 +42,9 @@ impl GeometryStats {
             BstError::Toml {
                 line,
                 column,
-                element: span.and_then(|s| element_at(text, s.start)),
+                element: syntax_element(text)
+                    .or_else(|| span.and_then(|s| element_at(text, s.start)))
+                    .or_else(|| missing_key(e.message())),
                 message: e.message().trim().to_string(),
             }
         })?;

@@ -14,6 +14,14 @@ pub const MAX_ASPECT_RATIO: f64 = 1000.0;
 /// `90 + theta / 2`, so three passes always reach 150 degrees.
 pub const MAX_MIN_CORNER_ANGLE_DEG: f64 = 150.0;
 
+/// The densities a fraction may have (kg/m^3): lighter than any foam, heavier than osmium;
+/// outside, a grain's mass and the forces on it lose their digits or overflow.
+pub const DENSITY_RANGE: (f64, f64) = (1e-3, 1e5);
+
+/// The largest relative count of a fraction, or rate of a size cell: the shares are ratios
+/// of their sums, which must stay finite.
+pub const MAX_RATE: f64 = 1e12;
+
 /// Bounds of `corner_cut` (fraction of the shorter adjacent edge): below the lower one the new
 /// edges approach the polygon tolerance, above the upper one two cuts could meet on one edge.
 pub const CORNER_CUT_RANGE: (f64, f64) = (1e-3, 0.45);
@@ -114,7 +122,10 @@ impl Fraction {
             });
         }
         positive(|| name("ratio"), self.ratio)?;
+        in_range(|| name("ratio"), self.ratio, 0.0, MAX_RATE)?;
         positive(|| name("density"), self.density)?;
+        let (lo, hi) = DENSITY_RANGE;
+        in_range(|| name("density"), self.density, lo, hi)?;
         for (key, sizes) in [
             ("horizontal_sizes", &self.horizontal_sizes),
             ("vertical_sizes", &self.vertical_sizes),
@@ -149,6 +160,7 @@ impl Fraction {
             for (c, &rate) in row.iter().enumerate() {
                 let cell = || format!("fractions[{i}].rates[{r}][{c}]");
                 non_negative(cell, rate)?;
+                in_range(cell, rate, 0.0, MAX_RATE)?;
                 if rate == 0.0 {
                     continue;
                 }
