@@ -15,7 +15,7 @@ pub const MAX_THREADS: u16 = 1024;
 pub struct Cli {
     /// Worker threads for the contact loops, 1 to 1024 (default: all cores). Results do not
     /// depend on it.
-    #[arg(short = 'j', long, global = true, value_name = "N",
+    #[arg(short = 'j', long, global = true, value_name = "N", allow_hyphen_values = true,
           value_parser = clap::value_parser!(u16).range(1..=MAX_THREADS as i64))]
     pub threads: Option<u16>,
     /// No progress bar.
@@ -79,13 +79,13 @@ pub enum Command {
 pub struct IntegratorArgs {
     /// Override the integration method: symplectic-euler, velocity-verlet, implicit-euler,
     /// bdf2 or park.
-    #[arg(long, value_name = "METHOD")]
+    #[arg(long, value_name = "METHOD", value_parser = method)]
     pub integrator: Option<String>,
     /// Override the Jacobian policy of the implicit methods: block-diagonal, full or none.
-    #[arg(long, value_name = "POLICY")]
+    #[arg(long, value_name = "POLICY", value_parser = jacobian)]
     pub jacobian: Option<String>,
     /// Override the step (s).
-    #[arg(long, value_name = "H", allow_negative_numbers = true, value_parser = positive_seconds)]
+    #[arg(long, value_name = "H", allow_hyphen_values = true, value_parser = positive_seconds)]
     pub step: Option<f64>,
     /// Run a fixed explicit step above the stable step (refused otherwise).
     #[arg(long)]
@@ -101,7 +101,7 @@ pub struct RunArgs {
     /// The model file (.toml).
     pub model: PathBuf,
     /// End time (s); default: the model's `integrator.end_time`.
-    #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = positive_seconds)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = positive_seconds)]
     pub until: Option<f64>,
     /// Output directory.
     #[arg(long, short, default_value = "out/run", value_name = "DIR")]
@@ -125,7 +125,7 @@ pub struct FillArgs {
     /// Stop after the first whole step at or after model time T (s), unless the medium comes
     /// to rest or the model's `integrator.end_time` comes first; the step is not shortened, so
     /// that `--resume` with a later T continues to the bits of one run to it.
-    #[arg(long, value_name = "T", allow_negative_numbers = true, value_parser = positive_seconds)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = positive_seconds)]
     pub until: Option<f64>,
     /// Output directory.
     #[arg(long, short, default_value = "out/fill", value_name = "DIR")]
@@ -139,11 +139,11 @@ pub struct FillArgs {
     #[arg(long, requires = "resume")]
     pub force_model_change: bool,
     /// Write a checkpoint every so many seconds of model time (default: 0.05 s).
-    #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true,
+    #[arg(long, value_name = "S", default_value_t = 0.05, allow_hyphen_values = true,
           value_parser = positive_seconds)]
     pub checkpoint_every: f64,
     /// Width of the picture (pixels).
-    #[arg(long, default_value_t = 1200, value_parser = picture_width)]
+    #[arg(long, default_value_t = 1200, allow_hyphen_values = true, value_parser = picture_width)]
     pub picture_width: u32,
     /// Colours of the picture.
     #[command(flatten)]
@@ -165,10 +165,10 @@ pub struct RecordArgs {
     /// Record into DIR/record.xva: a frame whenever the model time passes a multiple of S
     /// seconds (docs/recording.md).
     #[arg(long, value_name = "S", conflicts_with = "record_every",
-          allow_negative_numbers = true, value_parser = positive_seconds)]
+          allow_hyphen_values = true, value_parser = positive_seconds)]
     pub record_interval: Option<f64>,
     /// Record a frame every N accepted steps.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub record_every: Option<u64>,
     /// Record the contact network too.
     #[arg(long)]
@@ -199,11 +199,11 @@ pub struct StagesArgs {
     pub force_model_change: bool,
     /// A checkpoint every so many seconds of model time, in stages that do not give
     /// `checkpoint_every`.
-    #[arg(long, value_name = "S", default_value_t = 0.05, allow_negative_numbers = true,
+    #[arg(long, value_name = "S", default_value_t = 0.05, allow_hyphen_values = true,
           value_parser = positive_seconds)]
     pub checkpoint_every: f64,
     /// Width of the pictures (pixels).
-    #[arg(long, default_value_t = 1200, value_parser = picture_width)]
+    #[arg(long, default_value_t = 1200, allow_hyphen_values = true, value_parser = picture_width)]
     pub picture_width: u32,
     /// Colours of the pictures.
     #[command(flatten)]
@@ -222,7 +222,7 @@ pub struct ModesArgs {
     #[arg(long, value_name = "MODEL")]
     pub model: Option<PathBuf>,
     /// Number of elastic modes, lowest first.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, allow_hyphen_values = true)]
     pub count: usize,
     /// Eigensolver: auto (dense up to 2,000 dofs), dense or sparse.
     #[arg(long, default_value = "auto")]
@@ -231,17 +231,17 @@ pub struct ModesArgs {
     #[arg(long)]
     pub damped: bool,
     /// Pictures of the lowest modes (default: up to 4).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub pictures: Option<usize>,
     /// The planned vibrocompaction frequency (Hz) for the resonance check (default: the
     /// model's compaction and vibrocompaction stages).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     pub vibration_frequency: Option<f64>,
     /// Output directory.
     #[arg(long, default_value = "out/modes")]
     pub out: PathBuf,
     /// Width of the pictures (pixels).
-    #[arg(long, default_value_t = 1200, value_parser = picture_width)]
+    #[arg(long, default_value_t = 1200, allow_hyphen_values = true, value_parser = picture_width)]
     pub width: u32,
     /// Directories searched for plugin libraries given by bare name.
     #[arg(long = "plugin-dir", value_name = "DIR")]
@@ -257,10 +257,10 @@ pub struct PlayArgs {
     #[command(flatten)]
     pub frames: FrameArgs,
     /// Width of the pictures (pixels).
-    #[arg(long, default_value_t = 800, value_parser = picture_width)]
+    #[arg(long, default_value_t = 800, allow_hyphen_values = true, value_parser = picture_width)]
     pub width: u32,
     /// Frames per second of the animations.
-    #[arg(long, default_value_t = 25.0)]
+    #[arg(long, default_value_t = 25.0, allow_hyphen_values = true)]
     pub fps: f64,
     /// Colours.
     #[command(flatten)]
@@ -285,7 +285,13 @@ pub struct ViewArgs {
     #[arg(long)]
     pub serve: bool,
     /// The port of --serve (0: a free one, printed).
-    #[arg(long, default_value_t = 8000, requires = "serve", value_name = "P")]
+    #[arg(
+        long,
+        default_value_t = 8000,
+        requires = "serve",
+        value_name = "P",
+        allow_hyphen_values = true
+    )]
     pub port: u16,
 }
 
@@ -295,13 +301,13 @@ pub struct GeometryArgs {
     /// The geometry statistics (.bst).
     pub file: PathBuf,
     /// Number of particles to generate.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
     pub count: usize,
     /// Seed of the generator.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub seed: u64,
     /// Out-of-plane thickness for the masses (m).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub thickness: f64,
     /// Output directory.
     #[arg(long, short, default_value = "out/geometry", value_name = "DIR")]
@@ -352,24 +358,25 @@ pub struct BenchArgs {
     /// piles); with `--find-step`, also model files.
     pub scenes: Vec<String>,
     /// Model time per scene (s).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true, value_parser = positive_seconds)]
     pub time: f64,
     /// Method (default symplectic-euler at the automatic stable step).
-    #[arg(long, default_value = "symplectic-euler")]
+    #[arg(long, default_value = "symplectic-euler", value_parser = method)]
     pub integrator: String,
     /// Jacobian policy of implicit methods.
-    #[arg(long, default_value = "block-diagonal")]
+    #[arg(long, default_value = "block-diagonal", value_parser = jacobian)]
     pub jacobian: String,
     /// Step (s) for implicit methods (explicit ones use the automatic stable step).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = positive_seconds)]
     pub step: Option<f64>,
     /// Runs of each scene and thread count: the figures are the fastest run's (the machine's
     /// load only ever slows a run down), the slowest run's wall time is printed beside them,
     /// and every run must end in the same state.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = at_least_one)]
     pub repeat: usize,
     /// Thread counts to run each scene with (e.g. 1,2).
-    #[arg(long, value_delimiter = ',', default_value = "1")]
+    #[arg(long, value_delimiter = ',', default_value = "1", allow_hyphen_values = true,
+          value_parser = thread_count)]
     pub thread_counts: Vec<usize>,
     /// Also write the results as JSON here.
     #[arg(long, value_name = "FILE")]
@@ -381,7 +388,7 @@ pub struct BenchArgs {
     pub until_rest: bool,
     /// The particle contacts' tangential stiffness ratio `c_t / c` (the scenes' is 1; LAMMPS's
     /// default is 2/7 = 0.2857).
-    #[arg(long, value_parser = non_negative_ratio)]
+    #[arg(long, allow_hyphen_values = true, value_parser = non_negative_ratio)]
     pub tangential_ratio: Option<f64>,
     /// Instead of one run per scene, search the largest fixed step at which each scene still
     /// comes to rest with the pile of its automatic step (the same packing, coordination and
@@ -400,7 +407,7 @@ pub struct BenchArgs {
     #[arg(long, value_parser = ["lammps"])]
     pub peer: Option<String>,
     /// The peer's step (s); default: Ballast's step in the same run.
-    #[arg(long, requires = "peer")]
+    #[arg(long, requires = "peer", allow_hyphen_values = true, value_parser = positive_seconds)]
     pub peer_step: Option<f64>,
     /// Where the peer's decks, logs and `comparison.json` go (a folder per scene).
     #[arg(long, default_value = "out/peers", requires = "peer")]
@@ -421,17 +428,18 @@ pub struct BenchArgs {
 #[derive(Debug, Args, Clone, Default)]
 pub struct ColourArgs {
     /// Colours: force (the default), speed or fraction.
-    #[arg(long, value_name = "PRESET", conflicts_with_all = ["red", "green", "blue"])]
+    #[arg(long, value_name = "PRESET", conflicts_with_all = ["red", "green", "blue"],
+          value_parser = colour_preset)]
     pub colour: Option<String>,
     /// The red channel, as in the manual: SOURCE[:LO:HI] with SOURCE force, speed, vertices,
     /// random or constant=V (give all three channels).
-    #[arg(long, value_name = "SPEC", requires_all = ["green", "blue"])]
+    #[arg(long, value_name = "SPEC", requires_all = ["green", "blue"], value_parser = channel)]
     pub red: Option<String>,
     /// The green channel (see --red).
-    #[arg(long, value_name = "SPEC", requires_all = ["red", "blue"])]
+    #[arg(long, value_name = "SPEC", requires_all = ["red", "blue"], value_parser = channel)]
     pub green: Option<String>,
     /// The blue channel (see --red).
-    #[arg(long, value_name = "SPEC", requires_all = ["red", "green"])]
+    #[arg(long, value_name = "SPEC", requires_all = ["red", "green"], value_parser = channel)]
     pub blue: Option<String>,
     /// Do not mark the occupied area (red) and the porosity windows (green).
     #[arg(long)]
@@ -442,14 +450,58 @@ pub struct ColourArgs {
 #[derive(Debug, Args, Clone)]
 pub struct FrameArgs {
     /// Every K-th frame of those between the two times.
-    #[arg(long, default_value_t = 1, value_name = "K")]
+    #[arg(
+        long,
+        default_value_t = 1,
+        value_name = "K",
+        allow_hyphen_values = true
+    )]
     pub increment: usize,
     /// From this model time (s).
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub from: Option<f64>,
     /// To this model time (s).
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub to: Option<f64>,
+}
+
+// a colouring preset's name, checked before anything runs (a picture is drawn at the end)
+fn colour_preset(s: &str) -> Result<String, String> {
+    mbs_io::record::colour::Colouring::preset(s).map(|_| s.to_string())
+}
+
+// a colour channel's spec, checked before anything runs
+fn channel(s: &str) -> Result<String, String> {
+    s.parse::<mbs_io::record::colour::Channel>()
+        .map(|_| s.to_string())
+}
+
+// an integration method's name, checked
+fn method(s: &str) -> Result<String, String> {
+    s.parse::<mbs_core::Method>().map(|_| s.to_string())
+}
+
+// a Jacobian policy's name, checked
+fn jacobian(s: &str) -> Result<String, String> {
+    s.parse::<mbs_core::JacobianPolicy>().map(|_| s.to_string())
+}
+
+// a count of at least 1
+fn at_least_one(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        Ok(n) => Err(format!("{n} is not at least 1")),
+        Err(e) => Err(format!("{s:?} is not a whole number: {e}")),
+    }
+}
+
+// a thread count, 1 to MAX_THREADS
+fn thread_count(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=MAX_THREADS as usize).contains(&n) => Ok(n),
+        Ok(n) => Err(format!("{n} is not in 1..={MAX_THREADS}")),
+        Err(e) => Err(format!("{s:?} is not a whole number: {e}")),
+    }
 }
 
 // a finite ratio of at least 0
@@ -464,15 +516,20 @@ fn non_negative_ratio(s: &str) -> Result<f64, String> {
     }
 }
 
-// a time or interval in seconds: finite and positive
+// a time or interval in seconds: finite, positive, and at most the longest model time
 fn positive_seconds(s: &str) -> Result<f64, String> {
     let t: f64 = s
         .parse()
         .map_err(|e| format!("{s:?} is not a number: {e}"))?;
-    if t.is_finite() && t > 0.0 {
-        Ok(t)
-    } else {
+    if !(t.is_finite() && t > 0.0) {
         Err(format!("{s} s is not a positive finite time"))
+    } else if t > mbs_models::limits::MAX_TIME {
+        Err(format!(
+            "{s} s is longer than the longest model time, {:e} s",
+            mbs_models::limits::MAX_TIME
+        ))
+    } else {
+        Ok(t)
     }
 }
 

@@ -182,8 +182,14 @@ fn bad_usage_exits_with_code_2() {
         "--integrator",
         "rk4",
     ]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("unknown method \"rk4\""));
+    // refused by the command line, naming the option
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("invalid value 'rk4' for '--integrator <METHOD>'")
+            && e.contains("unknown method \"rk4\""),
+        "{e}"
+    );
 }
 
 #[test]

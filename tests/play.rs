@@ -168,6 +168,11 @@ fn play_colours_by_preset_or_by_three_channels_and_refuses_a_bad_channel() {
         "--out",
         &arg(&out),
     ]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("--red: \"heat\""), "{}", stderr(&o));
+    // refused by the command line, before the recording is read
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid value 'heat' for '--red <SPEC>'"),
+        "{}",
+        stderr(&o)
+    );
 }
