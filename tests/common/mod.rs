@@ -1,6 +1,8 @@
 //! Helpers of the end-to-end tests.
 #![allow(dead_code)]
 
+pub mod checkpoint;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
