@@ -168,7 +168,7 @@ pub struct RecordArgs {
           allow_hyphen_values = true, value_parser = positive_seconds)]
     pub record_interval: Option<f64>,
     /// Record a frame every N accepted steps.
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = every_steps)]
     pub record_every: Option<u64>,
     /// Record the contact network too.
     #[arg(long)]
@@ -493,6 +493,11 @@ fn at_least_one(s: &str) -> Result<usize, String> {
         Ok(n) => Err(format!("{n} is not at least 1")),
         Err(e) => Err(format!("{s:?} is not a whole number: {e}")),
     }
+}
+
+// a number of steps of at least 1
+fn every_steps(s: &str) -> Result<u64, String> {
+    at_least_one(s).map(|n| n as u64)
 }
 
 // a thread count, 1 to MAX_THREADS
