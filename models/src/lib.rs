@@ -262,6 +262,10 @@
 //! * `floating`, `planar` and `spherical`, or an axis out of the plane's rules, are errors
 //!   that name the joint and the axis ([`urdf::UrdfImportError::NonPlanarJoint`]).
 //!
+//! Errors name the `[[urdf]]` entry of the model file and the URDF file's line: of the link or
+//! joint at fault, of a tag that is not closed or closes another element, of a number that is
+//! not one, of elements nested deeper than 64 levels (refused before the XML parser recurses).
+//!
 //! Ignored: `joint/limit`, `joint/dynamics` (damping, friction), `joint/mimic`,
 //! `joint/calibration`, `joint/safety_controller`, `link/visual` (geometry and materials),
 //! `robot/material`, collision names, the normal component of joint origins and of the centre
