@@ -33,12 +33,14 @@ fn a_recorded_fill_has_a_frame_on_every_interval_and_its_final_state_last() {
         );
     }
     let last = r.frame(30).unwrap();
-    assert_eq!(last.t, 0.3);
+    // the fill paused after the step that reached 0.3 s: the last frame is its final state
+    let c = mbs_io::checkpoint::read(&out.join("checkpoint.mbs")).unwrap();
+    assert_eq!(last.t, c.state.t);
+    assert!(last.t >= 0.3 && last.t < 0.3 + 2e-4, "{}", last.t);
     assert_eq!(last.id.len(), 100);
     assert!(!last.contacts.is_empty(), "the grains have landed by 0.3 s");
     assert!(last.contacts.iter().all(|c| c.normal_force > 0.0));
     // the checkpoint's final state is the last frame
-    let c = mbs_io::checkpoint::read(&out.join("checkpoint.mbs")).unwrap();
     let nq = c.state.layout[0];
     for (i, p) in last.pose.iter().enumerate() {
         assert_eq!(p[1], c.state.q[nq + 3 * i + 1]);
