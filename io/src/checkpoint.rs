@@ -139,6 +139,17 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Checkpoint, String> {
     }
     let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
     let body = match version {
+        // a version-3 trailer behind an earlier version's number: the number was damaged,
+        // and reading it as version 2 would skip the checksum
+        1 | 2
+            if bytes.len() >= 12 + TRAILER_LEN
+                && &bytes[bytes.len() - TRAILER_LEN..][..8] == TRAILER_MAGIC =>
+        {
+            return Err(format!(
+                "its format version reads {version}, but it ends with the trailer of version \
+                 {CHECKPOINT_VERSION}: the version number is damaged"
+            ));
+        }
         1 | 2 => bytes,
         CHECKPOINT_VERSION => checked_body(bytes)?,
         _ => {
@@ -265,6 +276,11 @@ mod tests {
         cut.extend_from_slice(&good[good.len() - TRAILER_LEN..]);
         let e = from_bytes(&cut).unwrap_err();
         assert!(e.contains("truncated or padded"), "{e}");
+        // the version number lowered to 2, which has no checksum
+        let mut lowered = good.clone();
+        lowered[8..12].copy_from_slice(&2u32.to_le_bytes());
+        let e = from_bytes(&lowered).unwrap_err();
+        assert!(e.contains("the version number is damaged"), "{e}");
         let mut zero = good.clone();
         zero[8..12].copy_from_slice(&0u32.to_le_bytes());
         let e = from_bytes(&zero).unwrap_err();
