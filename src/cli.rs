@@ -72,6 +72,50 @@ pub enum Command {
     /// Run named benchmark scenes and print particle-steps per second, model seconds per wall
     /// second, contacts and Newton iterations per step, and peak memory.
     Bench(BenchArgs),
+    /// Parameter sweeps of a model's chain of stages (a sweep file, *.sweep.toml): plan the
+    /// jobs and write the scripts of GNU parallel and Slurm, run one job, gather the results.
+    #[command(subcommand)]
+    Sweep(SweepCommand),
+}
+
+/// `ballast sweep`.
+#[derive(Debug, Subcommand, Clone)]
+pub enum SweepCommand {
+    /// Check every job of a sweep file (its model with the job's values, compiled with its
+    /// chain) and write into DIR the job list (jobs.tsv), the plan (plan.json), a GNU parallel
+    /// script (parallel.sh) and a Slurm batch script with a job array (slurm.sbatch), whose
+    /// time and memory limits come from a short probe run.
+    Plan {
+        /// The sweep file (.sweep.toml).
+        sweep: PathBuf,
+        /// The sweep's folder.
+        #[arg(long, short, default_value = "out/sweep", value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// Run job INDEX of the sweep planned in DIR into DIR/jobs/NAME/ (what the scripts run): a
+    /// job whose folder holds its complete summary is skipped, an interrupted one continues
+    /// from its last checkpoint.
+    RunOne {
+        /// The sweep's folder.
+        dir: PathBuf,
+        /// The job's index in jobs.tsv (from 0).
+        index: usize,
+    },
+    /// Gather the finished jobs of the sweep in DIR: results.csv (a row per job), stats.csv
+    /// (mean, standard deviation and count over the seeds of each point), plots/ (each output
+    /// against each axis, with error bars), and the jobs that failed or did not run with their
+    /// exit codes and last messages.
+    Gather {
+        /// The sweep's folder.
+        dir: PathBuf,
+    },
+    /// Internal: the probe run of `plan` (the first job's first stage for a short model time),
+    /// in a process of its own for its peak memory; prints its figures as JSON.
+    #[command(hide = true)]
+    Probe {
+        /// The sweep's folder.
+        dir: PathBuf,
+    },
 }
 
 /// Options shared by the integrating commands.

@@ -56,5 +56,6 @@ fn dispatch(cli: &cli::Cli) -> Result<String, commands::Failure> {
         Export(a) => commands::export(a),
         ExportFrames(a) => commands::export_frames(a).map(|s| s.to_string()),
         Bench(a) => commands::bench(a, cli.threads.map(usize::from)),
+        Sweep(c) => commands::sweep(c, cli.quiet),
     }
 }

@@ -10,7 +10,7 @@
 //! * [`crash`]: the temporaries a dead process left, and the kill points of the crash tests;
 //! * [`picture`]: PNG pictures of a world window (polygons, disks, colour ramps);
 //! * [`plot`]: PNG line plots of time series (a plot per column of a series, or columns
-//!   against another);
+//!   against another), with error bars where asked;
 //! * [`plot_set`]: the plots of a series grouped (speeds, porosities, reactions,
 //!   force against displacement), the way `--plots` writes them;
 //! * [`record`]: recordings of the particles' and bodies' motion frame by frame, chunked,
@@ -37,6 +37,8 @@ pub use checkpoint::{Checkpoint, StageRecord};
 pub use crash::{kill_point, remove_stale_temporaries};
 pub use error::IoError;
 pub use picture::{Canvas, Rgb};
-pub use plot::{Curve, PlotSpec, column_label, line_plot_png, plot_series, plot_xy};
+pub use plot::{
+    Curve, PlotSpec, column_label, error_bar_plot_png, line_plot_png, plot_series, plot_xy,
+};
 pub use plot_set::plot_series_set;
 pub use series::Series;

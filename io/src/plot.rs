@@ -51,6 +51,42 @@ pub struct PlotSpec {
 /// constant curve gets a range around its value. A plot without any finite point, or a size
 /// outside 64 to 8192 pixels, is an [`IoError::Plot`] naming `path`.
 pub fn line_plot_png(path: &Path, spec: &PlotSpec, width: u32, height: u32) -> Result<(), IoError> {
+    plot_png(path, spec, None, width, height)
+}
+
+/// Like [`line_plot_png`], with an error bar at every point: `bars[c][k]` is the half length
+/// of the bar at point `k` of curve `c` (in the units of the vertical axis; a bar that is not
+/// finite or not positive is left out), and the vertical range holds the bars. Bars that do
+/// not match the curves point for point are an [`IoError::Plot`] naming `path`.
+pub fn error_bar_plot_png(
+    path: &Path,
+    spec: &PlotSpec,
+    bars: &[Vec<f64>],
+    width: u32,
+    height: u32,
+) -> Result<(), IoError> {
+    let fits = bars.len() == spec.curves.len()
+        && bars
+            .iter()
+            .zip(&spec.curves)
+            .all(|(b, c)| b.len() == c.points.len());
+    if !fits {
+        return Err(IoError::Plot {
+            path: path.to_path_buf(),
+            message: "the error bars do not match the curves point for point".into(),
+        });
+    }
+    plot_png(path, spec, Some(bars), width, height)
+}
+
+// the plot of `spec`, with error bars when there are some
+fn plot_png(
+    path: &Path,
+    spec: &PlotSpec,
+    bars: Option<&[Vec<f64>]>,
+    width: u32,
+    height: u32,
+) -> Result<(), IoError> {
     let fail = |message: String| IoError::Plot {
         path: path.to_path_buf(),
         message,
@@ -60,11 +96,11 @@ pub fn line_plot_png(path: &Path, spec: &PlotSpec, width: u32, height: u32) -> R
             "a plot of {width} × {height} pixels: each side must be 64 to 8192"
         )));
     }
-    let (x_range, y_range) = ranges(&spec.curves)
+    let (x_range, y_range) = ranges(&spec.curves, bars)
         .ok_or_else(|| fail("nothing to plot: no curve has a finite point".into()))?;
     register_the_font().map_err(fail)?;
     let mut rgb = vec![255u8; width as usize * height as usize * 3];
-    draw(&mut rgb, (width, height), spec, x_range, y_range)
+    draw(&mut rgb, (width, height), spec, bars, x_range, y_range)
         .map_err(|e| fail(format!("drawing: {e}")))?;
     let png = encode_png(&rgb, width, height).map_err(fail)?;
     write_atomic(path, &png).map_err(|e| IoError::file("writing", path, e))
@@ -261,8 +297,9 @@ fn register_the_font() -> Result<(), String> {
 
 type Range = (f64, f64);
 
-// the ranges (x, y) of the finite points with a margin, or None without any
-fn ranges(curves: &[Curve]) -> Option<(Range, Range)> {
+// the ranges (x, y) of the finite points and their error bars with a margin, or None without
+// any point
+fn ranges(curves: &[Curve], bars: Option<&[Vec<f64>]>) -> Option<(Range, Range)> {
     let finite = || {
         curves
             .iter()
@@ -276,8 +313,25 @@ fn ranges(curves: &[Curve]) -> Option<(Range, Range)> {
         })
     };
     let x = span(&mut finite().map(|p| p.0))?;
-    let y = span(&mut finite().map(|p| p.1))?;
+    let ends = bar_segments(curves, bars).flat_map(|(_, (_, lo), (_, hi))| [lo, hi]);
+    let y = span(&mut finite().map(|p| p.1).chain(ends))?;
     Some((with_margin(x), with_margin(y)))
+}
+
+// the error bars to draw, as (curve, bottom, top): at finite points, of finite positive length
+fn bar_segments<'a>(
+    curves: &'a [Curve],
+    bars: Option<&'a [Vec<f64>]>,
+) -> impl Iterator<Item = (usize, (f64, f64), (f64, f64))> + 'a {
+    bars.into_iter().flat_map(move |bars| {
+        curves
+            .iter()
+            .zip(bars)
+            .enumerate()
+            .flat_map(|(i, (c, b))| c.points.iter().zip(b).map(move |(p, e)| (i, *p, *e)))
+            .filter(|(_, (x, y), e)| x.is_finite() && y.is_finite() && e.is_finite() && *e > 0.0)
+            .map(|(i, (x, y), e)| (i, (x, y - e), (x, y + e)))
+    })
 }
 
 // a range widened by 5 % on each side; a range of (nearly) one value becomes one around it
@@ -331,6 +385,7 @@ fn draw(
     rgb: &mut [u8],
     size: (u32, u32),
     spec: &PlotSpec,
+    bars: Option<&[Vec<f64>]>,
     x_range: Range,
     y_range: Range,
 ) -> Result<(), Box<dyn std::error::Error>> {
@@ -379,6 +434,20 @@ fn draw(
                 labelled = true;
             }
         }
+    }
+    // each bar a vertical line with a cap at either end, 1 % of the horizontal range wide
+    let cap = 0.01 * (x_range.1 - x_range.0);
+    for (i, (x, lo), (_, hi)) in bar_segments(&spec.curves, bars) {
+        let style = ShapeStyle::from(COLOURS[i % COLOURS.len()]).stroke_width(2);
+        chart.draw_series(
+            [
+                vec![(x, lo), (x, hi)],
+                vec![(x - cap, lo), (x + cap, lo)],
+                vec![(x - cap, hi), (x + cap, hi)],
+            ]
+            .into_iter()
+            .map(|line| PathElement::new(line, style)),
+        )?;
     }
     if spec.curves.len() > 1 {
         chart

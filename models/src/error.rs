@@ -209,10 +209,10 @@ pub enum ModelError {
     },
 }
 
-impl ModelError {
-    /// Where the error is.
-    pub fn location(&self) -> &Location {
-        match self {
+// the location of every variant, by reference or mutably
+macro_rules! located {
+    ($e:expr) => {
+        match $e {
             ModelError::Io { at, .. }
             | ModelError::Syntax { at, .. }
             | ModelError::Version { at, .. }
@@ -231,6 +231,19 @@ impl ModelError {
             | ModelError::Urdf { at, .. }
             | ModelError::Plugin { at, .. } => at,
         }
+    };
+}
+
+impl ModelError {
+    /// Where the error is.
+    pub fn location(&self) -> &Location {
+        located!(self)
+    }
+
+    /// Where the error is, to move it (an error of a model file edited by overrides, read
+    /// back to the file as written).
+    pub(crate) fn location_mut(&mut self) -> &mut Location {
+        located!(self)
     }
 }
 

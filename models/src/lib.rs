@@ -286,6 +286,7 @@ pub mod compile;
 pub mod error;
 pub mod limits;
 pub mod loaded;
+pub mod overrides;
 mod plugin;
 pub mod schema;
 pub mod section;
@@ -300,6 +301,9 @@ pub use error::{Location, ModelError};
 pub use loaded::{
     BodySummary, DofSummary, LoadOptions, LoadedModel, ModelSummary, OutputOptions, RawSection,
     RestoreError, StageSummary,
+};
+pub use overrides::{
+    Overridden, Override, OverrideError, apply_overrides, load_overridden, written_keys,
 };
 pub use schema::{
     AdaptiveSection, Attach, Axis, BodyDampingDef, BodyDef, BodyForceDef, ChainElement, DriveDef,

@@ -33,7 +33,7 @@ pub(crate) enum Node {
 }
 
 impl Node {
-    fn span(&self) -> Range<usize> {
+    pub(crate) fn span(&self) -> Range<usize> {
         match self {
             Node::Table { span, .. } | Node::Array { span, .. } | Node::Leaf { span, .. } => {
                 span.clone()
@@ -52,14 +52,14 @@ impl Node {
         }
     }
 
-    fn item(&self, index: usize) -> Option<&Node> {
+    pub(crate) fn item(&self, index: usize) -> Option<&Node> {
         match self {
             Node::Array { items, .. } => items.get(index),
             _ => None,
         }
     }
 
-    fn as_str(&self) -> Option<&str> {
+    pub(crate) fn as_str(&self) -> Option<&str> {
         match self {
             Node::Leaf {
                 value: Scalar::Str(s),
@@ -180,7 +180,7 @@ impl ElemPath {
 }
 
 /// Sections whose elements are shown with their name: `bodies[2] ("sleeper")`.
-const NAMED: [(&str, &str); 6] = [
+pub(crate) const NAMED: [(&str, &str); 6] = [
     ("bodies", "name"),
     ("joints", "name"),
     ("drives", "name"),

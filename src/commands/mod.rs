@@ -12,6 +12,7 @@ mod modes;
 mod play;
 mod run;
 mod stages;
+mod sweep;
 mod view;
 
 pub use bench::bench;
@@ -23,7 +24,11 @@ pub use geometry::geometry;
 pub use modes::{ModesSummary, modes};
 pub use play::{PlaySummary, play};
 pub use run::{RunSummary, run};
-pub use stages::{StagesSummary, stages};
+pub use stages::{Pictures, StagesSummary, run_chain_with_pictures, stages};
+pub use sweep::{
+    PlanSummary, RunOneSummary, sweep, sweep_context, sweep_gather, sweep_plan, sweep_probe,
+    sweep_run_one,
+};
 pub use view::{ViewSummary, view};
 
 use crate::cli::{ColourArgs, FrameArgs, IntegratorArgs, RecordArgs};
