@@ -8,7 +8,8 @@ fn every_library_model_with_a_ballast_subsystem_fills_without_error_in_a_short_r
     let mut filled = 0;
     for entry in std::fs::read_dir(root().join("models/library")).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") {
+        // a sweep file names a model: `tests/sweep.rs` and its header's test run it
+        if path.extension().is_none_or(|e| e != "toml") || arg(&path).ends_with(".sweep.toml") {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
@@ -48,7 +49,8 @@ fn every_library_model_passes_check() {
     let plugins = plugin_dir();
     for entry in std::fs::read_dir(root().join("models/library")).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") {
+        // a sweep file names a model: `tests/sweep.rs` and its header's test run it
+        if path.extension().is_none_or(|e| e != "toml") || arg(&path).ends_with(".sweep.toml") {
             continue;
         }
         ok(&["check", &arg(&path), "--plugin-dir", &arg(&plugins)]);

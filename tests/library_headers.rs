@@ -14,7 +14,8 @@
 //!   plugin builds its package first, `#   cargo build --release -p PACKAGE && cargo run
 //!   --release -- ARGS` (on one line; the test builds the package in its own profile next to
 //!   the binary, where the plugin search looks, as `cargo build --release` does next to
-//!   `target/release/ballast`). The commands that name the model file run, in order; one on
+//!   `target/release/ballast`). The commands that name the model file run, in order, and so
+//!   do a sweep file's commands on the sweep's folder (`sweep run-one`, `sweep gather`); one on
 //!   their results (`play` of a recording) is left to that command's tests, and the test
 //!   checks that the results it reads were written;
 //! * a block of figures follows a comment line that names a summary `out/.../summary.json`
@@ -162,8 +163,9 @@ fn run_commands(file: &str) -> PathBuf {
                 build_package(package);
             }
             // a command on the model's results (`play` of its recording) is left to that
-            // command's tests: the results it reads must be there
-            Step::Run(args) if !args.contains(&model) => {
+            // command's tests: the results it reads must be there; a sweep's commands on its
+            // folder (`sweep run-one`, `sweep gather`) are the sweep's run and run
+            Step::Run(args) if !args.contains(&model) && args[0] != "sweep" => {
                 let inputs = args
                     .iter()
                     .enumerate()
@@ -288,6 +290,7 @@ header_tests! {
     stratification_test2_fills_and_pours_to_the_figures_its_header_states: "stratification-test2.toml",
     tamping_in_box_runs_its_chain_to_the_figures_its_header_states: "tamping-in-box.toml",
     box_test1_stages_runs_its_chain_to_the_figures_its_header_states: "box-test1-stages.toml",
+    box_test1_sweep_plans_and_runs_its_first_job_to_the_figures_its_header_states: "box-test1.sweep.toml",
 }
 
 #[test]

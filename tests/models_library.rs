@@ -1,5 +1,6 @@
 //! Every model in `models/library` loads and steps with its subsystems (the sections the
-//! command registers), and the model-file crate's complete example does too.
+//! command registers), every job's model of each library sweep (`*.sweep.toml`) too, and the
+//! model-file crate's complete example does as well.
 
 use mbs_ballast::BallastSetup;
 use mbs_core::{ForceInput, Model, Port, Simulation};
@@ -179,6 +180,32 @@ fn build_plugin() -> Result<PathBuf, String> {
     }
 }
 
+// a sweep file (`*.sweep.toml`): not a model, it names one
+fn is_sweep(path: &Path) -> bool {
+    path.to_string_lossy().ends_with(".sweep.toml")
+}
+
+#[test]
+fn every_library_sweep_plans_and_the_model_of_each_of_its_jobs_loads_and_steps() {
+    let cx = ballast_cli::commands::sweep_context();
+    let mut sweeps = 0;
+    for entry in std::fs::read_dir(library()).unwrap() {
+        let path = entry.unwrap().path();
+        if !is_sweep(&path) {
+            continue;
+        }
+        let plan = mbs_sweep::plan(&path, &cx).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!plan.jobs.is_empty());
+        for job in &plan.jobs {
+            let jm = mbs_sweep::plan::job_model(&plan.model, job, plan.last_stage(), &cx)
+                .unwrap_or_else(|e| panic!("{}: job {}: {e}", path.display(), job.name));
+            step_medium(&jm.loaded);
+        }
+        sweeps += 1;
+    }
+    assert!(sweeps >= 1, "no sweep in the library");
+}
+
 #[test]
 fn the_library_has_the_documented_models() {
     for name in [
@@ -199,7 +226,7 @@ fn every_library_model_loads_and_steps() {
     let mut files: Vec<PathBuf> = std::fs::read_dir(library())
         .expect("models/library exists")
         .map(|e| e.expect("a directory entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml") && !is_sweep(p))
         .collect();
     files.sort();
     assert!(files.len() >= 6);
@@ -447,6 +474,7 @@ fn library_models_survive_write_and_reload() {
     for entry in std::fs::read_dir(library()).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "toml")
+            || is_sweep(&path)
             || path
                 .file_name()
                 .is_some_and(|n| n == "hysteretic-plugin.toml")

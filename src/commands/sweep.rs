@@ -4,8 +4,9 @@
 use super::{Failure, Pictures, input, run_chain_with_pictures, sections};
 use crate::cli::SweepCommand;
 use anyhow::anyhow;
-use mbs_models::LoadOptions;
-use mbs_stages::chain::ChainProgress;
+use mbs_models::{LoadOptions, LoadedModel};
+use mbs_stages::chain::{ChainConfig, ChainProgress};
+use mbs_stages::{ChainPlan, StageError};
 use mbs_sweep::{
     Estimate, Gathered, JobOutcome, ProbeFigures, Scripts, SweepContext, SweepError, SweepPlan,
 };
@@ -163,7 +164,10 @@ pub struct RunOneSummary {
 /// folder (`failure.json`, with the exit code and the message) for `gather`.
 pub fn sweep_run_one(dir: &Path, index: usize, quiet: bool) -> Result<RunOneSummary, Failure> {
     let pictures = Pictures::default();
-    let mut runner = |l: &_, p: &_, c: &_| run_chain_with_pictures(l, p, c, &pictures, quiet, None);
+    let mut runner = |l: &LoadedModel, p: &ChainPlan, c: &ChainConfig| {
+        checked_step(l, p)?;
+        run_chain_with_pictures(l, p, c, &pictures, quiet, None)
+    };
     match mbs_sweep::run_one(dir, index, &sweep_context(), &mut runner) {
         Ok(outcome) => {
             let name = match &outcome {
@@ -183,6 +187,21 @@ pub fn sweep_run_one(dir: &Path, index: usize, quiet: bool) -> Result<RunOneSumm
             Err(f)
         }
     }
+}
+
+// the job's step, checked as `ballast stages` checks a chain's: a step that cannot advance the
+// time, or a fixed explicit step above the stable one, is refused before the job runs
+fn checked_step(loaded: &LoadedModel, plan: &ChainPlan) -> Result<(), StageError> {
+    let end: f64 = plan.stages.iter().map(|s| s.duration).sum();
+    let sim = loaded
+        .simulation()
+        .map_err(|e| StageError::Config(e.to_string()))?;
+    sim.check_step(end, false).map_err(|e| {
+        StageError::Config(format!(
+            "{} with the job's values: integrator: {e}",
+            loaded.source_path.display()
+        ))
+    })
 }
 
 /// Gathers the sweep in `dir`.

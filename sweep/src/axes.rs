@@ -187,10 +187,14 @@ pub(crate) fn check(src: &Source, defs: Vec<AxisDef>) -> Result<Vec<Axis>, Sweep
                 }
             }
             (None, None, None) => AxisKind::Listed,
-            _ => {
+            (_, _, seeds) => {
+                let second = match seeds {
+                    Some(_) => "seeds",
+                    None => "range",
+                };
                 return Err(invalid(
-                    src.locate(&here),
-                    "give an axis one of `values`, `range` and `seeds`",
+                    at(second),
+                    "give an axis one of `values`, `range` and `seeds`, not several",
                 ));
             }
         };

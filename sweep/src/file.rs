@@ -118,7 +118,7 @@ fn default_throttle() -> usize {
     10
 }
 fn default_probe_time() -> f64 {
-    0.05
+    0.5
 }
 fn default_checkpoint_every() -> f64 {
     0.05

@@ -80,10 +80,7 @@ pub fn write_plots(
                 });
                 let stats = group.iter().map(|p| p.stats[o]);
                 curves.push(Curve {
-                    label: match label.is_empty() {
-                        true => "mean ± standard deviation over the seeds".to_string(),
-                        false => label,
-                    },
+                    label,
                     points: group
                         .iter()
                         .zip(stats.clone())
@@ -99,9 +96,16 @@ pub fn write_plots(
                 bars.push(stats.map(|s| s.std.unwrap_or(0.0)).collect());
             }
             let axis = &plan.axes[a].name;
+            let seeds = match plan.axes.iter().any(|x| x.seed) {
+                true => format!(
+                    ", mean ± std over {} seeds",
+                    plan.jobs.len() / plan.points.max(1)
+                ),
+                false => String::new(),
+            };
             let spec = PlotSpec {
                 title: format!(
-                    "{}: {} against {}",
+                    "{}: {} against {}{seeds}",
                     plan.name,
                     column_label(name),
                     column_label(axis)

@@ -5,7 +5,7 @@
 use crate::jobs::Job;
 use crate::outputs::SUMMARY_FILE;
 use crate::plan::LOGS_DIR;
-use crate::run_one::{FAILURE_FILE, JobFailure};
+use crate::run_one::{FAILURE_FILE, JobFailure, JobSummary};
 use crate::scripts::{PARALLEL_JOBLOG, SLURM_EXIT_LINE};
 use serde::Serialize;
 use std::collections::HashMap;
@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum State {
-    /// Its folder holds its complete summary.
+    /// Its folder holds its complete summary (of the job: a summary of another job, copied
+    /// there, does not count).
     Done,
     /// It failed and said why (`failure.json`).
     Failed,
@@ -48,7 +49,7 @@ pub struct JobStatus {
 pub struct EngineRecords {
     // the last job log entry of each job: (exit value, signal)
     joblog: HashMap<usize, (i32, i32)>,
-    // the log files of each job, with their modification times
+    // the log files of each job
     logs: HashMap<usize, Vec<PathBuf>>,
 }
 
@@ -82,7 +83,11 @@ impl EngineRecords {
             message: None,
             source: None,
         };
-        if folder.join(SUMMARY_FILE).exists() {
+        if std::fs::read_to_string(folder.join(SUMMARY_FILE))
+            .ok()
+            .and_then(|t| serde_json::from_str::<JobSummary>(&t).ok())
+            .is_some_and(|d| d.complete && d.name == job.name)
+        {
             s.state = State::Done;
             return s;
         }
