@@ -39,11 +39,11 @@ pub fn write_plots(
                 continue;
             }
             let spec = PlotSpec {
-                title: format!("{}: {} against the seed", plan.name, column_label(name)),
-                x_label: column_label(&seed_axis.name),
-                y_label: column_label(name),
+                title: format!("{}: {} against the seed", plan.name, label(name)),
+                x_label: label(&seed_axis.name),
+                y_label: label(name),
                 curves: vec![Curve {
-                    label: column_label(name),
+                    label: label(name),
                     points: seeds.iter().map(|(s, v)| (*s, v[o])).collect(),
                     marks: true,
                 }],
@@ -107,11 +107,11 @@ pub fn write_plots(
                 title: format!(
                     "{}: {} against {}{seeds}",
                     plan.name,
-                    column_label(name),
-                    column_label(axis)
+                    label(name),
+                    label(axis)
                 ),
-                x_label: column_label(axis),
-                y_label: column_label(name),
+                x_label: label(axis),
+                y_label: label(name),
                 curves,
             };
             let path = out.join(format!("{name}-vs-{axis}.png"));
@@ -125,4 +125,9 @@ pub fn write_plots(
         }
     }
     Ok(written)
+}
+
+// the axis label of a column: its unit in parentheses, every `_` a space
+fn label(column: &str) -> String {
+    column_label(column).replace('_', " ")
 }
