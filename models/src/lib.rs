@@ -296,7 +296,7 @@ mod syntax;
 pub mod urdf;
 mod writer;
 
-pub use compile::{load, load_str, load_with, parse_str};
+pub use compile::{load, load_str, load_with, parse_str, read_text};
 pub use error::{Location, ModelError};
 pub use loaded::{
     BodySummary, DofSummary, LoadOptions, LoadedModel, ModelSummary, OutputOptions, RawSection,

@@ -198,18 +198,7 @@ fn hint(key: &str) -> &'static str {
 
 /// Reads the sweep file `path`.
 pub fn read(path: &Path) -> Result<SweepFile, SweepError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        SweepError::File(ModelError::Io {
-            at: Location {
-                file: std::sync::Arc::from(path),
-                line: 1,
-                column: 1,
-                path: String::new(),
-            },
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })
-    })?;
+    let text = mbs_models::read_text(path).map_err(SweepError::File)?;
     parse(&text, path)
 }
 

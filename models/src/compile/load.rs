@@ -19,7 +19,13 @@ pub fn load(path: &Path) -> Result<LoadedModel, ModelError> {
 
 /// Reads and loads a model file.
 pub fn load_with(path: &Path, options: &LoadOptions) -> Result<LoadedModel, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+    load_str(&read_text(path)?, path, options)
+}
+
+/// The text of a file the loader reads (a model file, or another TOML document whose errors
+/// are located as a model file's); one that cannot be read is an error at its line 1.
+pub fn read_text(path: &Path) -> Result<String, ModelError> {
+    std::fs::read_to_string(path).map_err(|e| ModelError::Io {
         at: Location {
             file: Arc::from(path),
             line: 1,
@@ -28,8 +34,7 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<LoadedModel, Mode
         },
         file: path.to_path_buf(),
         message: e.to_string(),
-    })?;
-    load_str(&text, path, options)
+    })
 }
 
 /// Parses the text of a model file, without compiling it; the sections of `registry` are

@@ -23,7 +23,7 @@ mod sections;
 mod stages;
 mod urdf_includes;
 
-pub use load::{load, load_str, load_with, parse_str};
+pub use load::{load, load_str, load_with, parse_str, read_text};
 
 use crate::error::{Location, ModelError};
 use crate::loaded::{LoadOptions, OutputOptions};

@@ -205,18 +205,7 @@ pub fn load_overridden(
     options: &LoadOptions,
     overrides: &[Override],
 ) -> Result<(LoadedModel, Overridden), OverrideError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        OverrideError::Model(Box::new(ModelError::Io {
-            at: Location {
-                file: std::sync::Arc::from(path),
-                line: 1,
-                column: 1,
-                path: String::new(),
-            },
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        }))
-    })?;
+    let text = crate::read_text(path).map_err(|e| OverrideError::Model(Box::new(e)))?;
     let o = apply_overrides(&text, path, overrides)?;
     let loaded = crate::load_str(&o.text, path, options).map_err(|e| o.explain(e))?;
     Ok((loaded, o))
