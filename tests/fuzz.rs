@@ -405,15 +405,15 @@ fn damaged_checkpoints_never_panic_and_every_error_names_the_file_and_the_part()
                         )));
                     }
                 }
-                // a main-system state that decodes must restore, or be refused, without a
-                // panic (the medium's snapshot payload is its subsystem's to check: a resealed
-                // one with unordered broad-phase boxes is not refused yet, and is left out)
-                Ok(c) if k == 0 => {
-                    if loaded.restore(c.state).is_ok() {
+                // a state that decodes must restore and take a step, or be refused, without a
+                // panic: the main system's and the medium's (U1: a resealed medium with
+                // unordered broad-phase boxes panicked in the broad phase)
+                Ok(c) => {
+                    if let Ok(mut sim) = loaded.restore(c.state) {
                         restored.set(restored.get() + 1);
+                        let _ = sim.step();
                     }
                 }
-                Ok(_) => {}
             }
             Ok(())
         })

@@ -191,6 +191,8 @@ pub struct LoadedModel {
     pub stages: Vec<RawStage>,
     // the model in force during each stage
     pub(crate) stage_models: Vec<Arc<Model>>,
+    // the model file's document, to locate what the compiled model cannot
+    pub(crate) source: Arc<Source>,
 }
 
 impl LoadedModel {
@@ -300,12 +302,14 @@ impl LoadedModel {
     }
 
     fn integrator_location(&self) -> Location {
-        Location {
-            file: Arc::from(self.source_path.as_path()),
-            line: 1,
-            column: 1,
-            path: "integrator".into(),
-        }
+        self.locate("integrator")
+    }
+
+    /// The location in the model file of the element at `path`, written like
+    /// `ballast.contact.particle` or `bodies[2].outline`: where its value is written, else
+    /// its deepest written ancestor (the table that lacks it, or the file's start).
+    pub fn locate(&self, path: &str) -> Location {
+        self.source.locate(&ElemPath::root().relative(path))
     }
 
     /// The file with every URDF include replaced by the bodies and joints it imported, and

@@ -119,7 +119,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     };
     check_step(
         &sim,
-        &args.model,
+        &loaded,
         &args.integrator,
         end_time(args.until, &loaded.options),
     )?;

@@ -122,12 +122,13 @@ pub(crate) fn fresh_simulation(loaded: &LoadedModel) -> Result<mbs_core::Simulat
     Ok(sim)
 }
 
-/// Refuses, before a run of `model` to `end_time` (s), a step that cannot advance the time
+/// Refuses, before a run of `loaded` to `end_time` (s), a step that cannot advance the time
 /// or, unless `--allow-unstable-step`, a fixed explicit step above the stable step, naming
-/// where the step came from.
+/// where the step came from: `--step`, or the model file's line of the step or, for an
+/// automatic step too small to run, of the element that makes it so.
 pub(crate) fn check_step(
     sim: &mbs_core::Simulation,
-    model: &Path,
+    loaded: &LoadedModel,
     args: &IntegratorArgs,
     end_time: f64,
 ) -> Result<(), Failure> {
@@ -139,13 +140,19 @@ pub(crate) fn check_step(
                 }
                 _ => "",
             };
-            let key = match sim.options().auto_step {
-                Some(_) => "auto_step",
-                None => "step",
+            let element = match (&e, sim.options().auto_step) {
+                (
+                    mbs_core::CoreError::TooManySteps {
+                        cause: Some(cause), ..
+                    },
+                    Some(_),
+                ) => cause.clone(),
+                (_, Some(_)) => "integrator.auto_step".into(),
+                (_, None) => "integrator.step".into(),
             };
             let source = match args.step {
                 Some(_) => "--step".to_string(),
-                None => format!("{}: integrator.{key}", model.display()),
+                None => loaded.locate(&element).to_string(),
             };
             Failure::Input(anyhow!("{source}: {e}{hint}"))
         })

@@ -139,7 +139,7 @@ pub fn run(args: &RunArgs, quiet: bool) -> Result<RunSummary, Failure> {
     let loaded = input(load(&args.model, &args.integrator))?;
     let mut sim = fresh_simulation(&loaded)?;
     let until = end_time(args.until, &loaded.options);
-    check_step(&sim, &args.model, &args.integrator, until)?;
+    check_step(&sim, &loaded, &args.integrator, until)?;
     let cfg = StageConfig {
         name: "run".into(),
         out_dir: args.out.clone(),

@@ -51,7 +51,7 @@ pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> 
     let chain_end: f64 = plan.stages.iter().map(|s| s.duration).sum();
     check_step(
         &input(loaded.simulation())?,
-        &args.model,
+        &loaded,
         &args.integrator,
         chain_end,
     )?;

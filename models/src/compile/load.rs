@@ -196,5 +196,6 @@ pub fn load_str(text: &str, path: &Path, options: &LoadOptions) -> Result<Loaded
         source_path: path.to_path_buf(),
         stages,
         stage_models,
+        source: src,
     })
 }

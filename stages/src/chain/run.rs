@@ -200,11 +200,11 @@ pub fn run_chain(
             loaded.source_path.display()
         )));
     }
-    let find = |name: &str| {
+    let find = |option: &str, name: &str| {
         plan.position(name).ok_or_else(|| {
             let names: Vec<&str> = plan.stages.iter().map(|s| s.name.as_str()).collect();
             StageError::Config(format!(
-                "no stage is called \"{name}\"; the stages are {}",
+                "{option} {name}: no stage is called \"{name}\"; the stages are {}",
                 names.join(", ")
             ))
         })
@@ -213,8 +213,8 @@ pub fn run_chain(
         (Some(_), Some(_)) => {
             return Err(StageError::Config("give --from or --only, not both".into()));
         }
-        (Some(f), None) => (find(f)?, n - 1),
-        (None, Some(o)) => (find(o)?, find(o)?),
+        (Some(f), None) => (find("--from", f)?, n - 1),
+        (None, Some(o)) => (find("--only", o)?, find("--only", o)?),
         (None, None) => (0, n - 1),
     };
     let mut skipped = Vec::new();

@@ -183,6 +183,54 @@ impl Shape {
         }
     }
 
+    /// Checks a shape read from a checkpoint: it must be exactly what its own vertices (or
+    /// radius) and its sensitivity depth make, so that no damaged bit reaches the contact
+    /// code. Says what differs.
+    pub fn check_saved(&self) -> Result<(), String> {
+        let ratio = self.delta / self.inscribed_radius;
+        if !(ratio.is_finite() && ratio >= 0.0) {
+            return Err(format!(
+                "a sensitivity depth {} m on an inscribed radius {} m",
+                self.delta, self.inscribed_radius
+            ));
+        }
+        let rebuilt = match self.kind {
+            ShapeKind::Disk if self.corners.is_empty() && self.radius > 0.0 => {
+                Shape::disk(self.radius, ratio)
+            }
+            ShapeKind::Disk => {
+                return Err(format!(
+                    "a disk of radius {} m with {} corner vectors",
+                    self.radius,
+                    self.corners.len()
+                ));
+            }
+            ShapeKind::Polygon if self.corners.len().is_multiple_of(3) => {
+                Shape::polygon_in_frame(self.vertices().to_vec(), ratio)
+                    .map_err(|e| format!("its vertices: {e}"))?
+            }
+            ShapeKind::Polygon => {
+                return Err(format!(
+                    "{} corner vectors, not three per vertex",
+                    self.corners.len()
+                ));
+            }
+        };
+        // the depth is rebuilt from the ratio, to round-off; everything else to the bit
+        let depth_matches = (rebuilt.delta - self.delta).abs() <= 1e-12 * self.delta.abs();
+        if depth_matches
+            && rebuilt
+                == (Shape {
+                    delta: rebuilt.delta,
+                    ..self.clone()
+                })
+        {
+            Ok(())
+        } else {
+            Err("its derived data are not those of its vertices".into())
+        }
+    }
+
     /// Number of vertices (0 for a disk).
     #[inline]
     pub fn len(&self) -> usize {

@@ -226,3 +226,21 @@ fn absurd_lengths_and_counts_are_refused_at_their_keys() {
         assert!(e.contains(message), "{to}: {e}");
     }
 }
+
+#[test]
+fn a_heavily_damped_contacts_stable_step_is_positive_and_inverse_to_its_damping() {
+    // at a damping ratio beta >> 1 the explicit limit h omega < 2 / (sqrt(1 + beta^2) + beta)
+    // tends to 1 / beta, so the step halves when the damping doubles; the form
+    // 2 (sqrt(1 + beta^2) - beta) cancels to 0 near beta = 1e9 (U6 of the corpus)
+    let step = |damping: &str| {
+        let section = SECTION
+            .replace("frequency = 100.0", "stiffness = 1e6")
+            .replace("damping_ratio = 0.3", &format!("damping = {damping}"))
+            .replace("friction = 0.5", "friction = 0.0");
+        let sim = load(&model(&section)).unwrap().simulation().unwrap();
+        sim.stable_step().unwrap()
+    };
+    let (h, h2) = (step("5e11"), step("1e12"));
+    assert!(h > 0.0 && h2 > 0.0, "{h} {h2}");
+    assert!((h2 / h - 0.5).abs() < 1e-6, "{h} {h2}");
+}

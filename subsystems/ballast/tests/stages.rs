@@ -125,7 +125,7 @@ fn an_unramped_vibration_starts_with_the_velocity_jump_a_omega_and_a_ramped_one_
     let a_omega = 0.001 * 2.0 * std::f64::consts::PI * 25.0;
     let (rate, jump) = start_of_vibration(0.0);
     assert!((rate - a_omega).abs() < 1e-12 && (jump - a_omega).abs() < 1e-12);
-    let (rate, jump) = start_of_vibration(5.0);
+    let (rate, jump) = start_of_vibration(2.0);
     assert_eq!(rate, 0.0);
     assert_eq!(jump, 0.0);
 }

@@ -9,6 +9,7 @@
 //! and falls over the same time before the stage's end, with no jump at either end.
 
 use crate::hard_box::BoxVibration;
+use crate::limits::{MAX_FREQUENCY, check_length, shown};
 use serde::Deserialize;
 
 /// The direction of the box's vibration.
@@ -45,40 +46,41 @@ pub struct MotionKeys {
 }
 
 impl MotionKeys {
-    /// The horizontal and vertical amplitudes (m), or what is wrong and at which key.
+    /// The horizontal and vertical amplitudes (m), or what is wrong and at which key (the
+    /// key the value was written under: a component's own, else `amplitude`).
     pub fn amplitudes(&self) -> Result<(f64, f64), (&'static str, String)> {
-        let (h, v) = match self.direction {
-            Direction::Horizontal => (self.horizontal_amplitude.or(self.amplitude), None),
-            Direction::Vertical => (None, self.vertical_amplitude.or(self.amplitude)),
-            Direction::Combined => (
-                self.horizontal_amplitude.or(self.amplitude),
-                self.vertical_amplitude.or(self.amplitude),
-            ),
+        let component = |own: Option<f64>, own_key: &'static str| match own {
+            Some(a) => (Some(a), own_key),
+            None => (self.amplitude, "amplitude"),
         };
-        let need = |x: Option<f64>, key: &'static str| match x {
-            Some(a) if a > 0.0 && a.is_finite() => Ok(a),
+        let need = |(x, key): (Option<f64>, &'static str)| match x {
+            Some(a) if a > 0.0 => check_length(a)
+                .map(|()| a)
+                .map_err(|m| (key, format!("the amplitude {m}"))),
             Some(a) => Err((key, format!("the amplitude must be positive, got {a} m"))),
             None => Err((
                 "amplitude",
                 format!("a {:?} vibration needs `amplitude` (m)", self.direction).to_lowercase(),
             )),
         };
+        let h = || component(self.horizontal_amplitude, "horizontal_amplitude");
+        let v = || component(self.vertical_amplitude, "vertical_amplitude");
         match self.direction {
-            Direction::Horizontal => Ok((need(h, "horizontal_amplitude")?, 0.0)),
-            Direction::Vertical => Ok((0.0, need(v, "vertical_amplitude")?)),
-            Direction::Combined => Ok((
-                need(h, "horizontal_amplitude")?,
-                need(v, "vertical_amplitude")?,
-            )),
+            Direction::Horizontal => Ok((need(h())?, 0.0)),
+            Direction::Vertical => Ok((0.0, need(v())?)),
+            Direction::Combined => Ok((need(h())?, need(v())?)),
         }
     }
 
     /// Checks the frequency and the ramp; the key at fault and why.
     pub fn check(&self) -> Result<(), (&'static str, String)> {
-        if !(self.frequency > 0.0 && self.frequency.is_finite()) {
+        if !(self.frequency > 0.0 && self.frequency <= MAX_FREQUENCY) {
             return Err((
                 "frequency",
-                format!("the frequency must be positive, got {} Hz", self.frequency),
+                format!(
+                    "the frequency must be positive and at most {MAX_FREQUENCY:e} Hz, got {} Hz",
+                    self.frequency
+                ),
             ));
         }
         if !(self.ramp_cycles >= 0.0 && self.ramp_cycles.is_finite()) {
@@ -91,6 +93,24 @@ impl MotionKeys {
             ));
         }
         self.amplitudes().map(|_| ())
+    }
+
+    /// Checks that the ramp in and the ramp out fit in a stage of `duration` (s): the ramp
+    /// lasts at most half of it.
+    pub fn check_ramp(&self, duration: f64) -> Result<(), (&'static str, String)> {
+        let ramp = self.ramp_cycles / self.frequency;
+        if ramp > 0.5 * duration {
+            return Err((
+                "ramp_cycles",
+                format!(
+                    "a ramp of {} cycles at {} Hz lasts {} s, more than half the stage's {duration} s (it ramps in and out again)",
+                    shown(self.ramp_cycles),
+                    shown(self.frequency),
+                    shown(ramp)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The box motion of stage `stage` lasting `duration` (s).

@@ -66,6 +66,9 @@ impl StageKind for VibrocompactionKind {
         let duration = cx
             .common
             .required_duration(raw, "how long the box vibrates (s)")?;
+        motion
+            .check_ramp(duration)
+            .map_err(|(key, m)| invalid(raw, key, m))?;
         let v = motion
             .box_vibration(&raw.name, duration)
             .ok_or_else(|| invalid(raw, "", "the vibration does not read"))?;
