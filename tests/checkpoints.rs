@@ -60,7 +60,7 @@ fn a_truncated_padded_or_flipped_checkpoint_is_refused_naming_the_damage() {
 }
 
 #[test]
-fn a_checkpoint_of_another_model_resumes_only_when_forced() {
+fn a_checkpoint_of_another_model_is_refused_listing_what_differs_and_resumes_only_when_forced() {
     let out = filled("checkpoint-other-model");
     // the same box with another friction
     let other = box_test1_edited(
@@ -75,8 +75,21 @@ fn a_checkpoint_of_another_model_resumes_only_when_forced() {
         e.contains("is a state of the model") && e.contains("--force-model-change"),
         "{e}"
     );
+    // the keys that differ, from the record of the model beside the checkpoint
+    let friction = "  ballast.contact.particle.friction: 0.5 then, 0.6 now";
+    assert!(e.contains("What differs:\n") && e.contains(friction), "{e}");
     let o = resume(&other, &out, &["--force-model-change"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains(friction), "{}", stderr(&o));
+    // the checkpoints are now the edited model's: its own resume lists nothing
+    let o = resume(&other, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
+    assert_eq!(
+        record["content"]["sections"]["ballast"]["contact"]["particle"]["friction"],
+        0.6
+    );
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! Crash-consistent output folders: a fill killed at any moment, between any two of its file
 //! operations or at a random time, and resumed, ends with the files of the uninterrupted fill,
 //! bit for bit, and no temporary file left; a resumed fill that had already ended changes
-//! nothing and prints its summary.
+//! nothing and prints its summary. A chain of stages killed at the end of a stage or between
+//! two file operations resumes to the files of the uninterrupted chain.
 
 mod common;
 
@@ -187,5 +188,89 @@ fn a_fill_paused_with_until_and_resumed_further_has_the_bits_of_one_run_to_the_e
     ]);
     for ((name, want), (_, got)) in reference.iter().zip(outputs(&out)) {
         assert!(*want == got, "{name} differs from the uninterrupted fill's");
+    }
+}
+
+// ---- a chain of stages ----
+
+// the three-stage chain (fill, vibrocompaction, run) of the stage tests into `out`
+fn chain_command(out: &Path, resume: bool) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_ballast"));
+    let model = root().join("tests/data/stages/short-chain.toml");
+    c.args(["-q", "stages", &arg(&model), "--out", &arg(out)]);
+    if resume {
+        c.arg("--resume");
+    }
+    c
+}
+
+// what a resumed chain must reproduce: each stage's series, checkpoint and picture bit for
+// bit, and its summary but for what describes the invocation (wall time, steps taken in it,
+// whether it resumed, the files it wrote)
+fn chain_outputs(out: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    for stage in ["01-fill", "02-shake", "03-rest"] {
+        for f in ["series.csv", "checkpoint.mbs", "final.png"] {
+            let name = format!("{stage}/{f}");
+            files.push((
+                name,
+                std::fs::read(out.join(stage).join(f)).unwrap_or_default(),
+            ));
+        }
+        let summary = std::fs::read_to_string(out.join(stage).join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .map(|mut v| {
+                for k in ["wall_seconds", "steps", "rejected", "resumed", "files"] {
+                    v.as_object_mut().map(|o| o.remove(k));
+                }
+                v.to_string().into_bytes()
+            });
+        files.push((format!("{stage}/summary.json"), summary.unwrap_or_default()));
+    }
+    files
+}
+
+#[test]
+fn a_chain_killed_at_the_end_of_any_stage_or_between_file_operations_resumes_to_the_uninterrupted_files()
+ {
+    let whole = scratch("crash-chain-reference");
+    let o = chain_command(&whole, false).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let reference = chain_outputs(&whole);
+    // each stage's end: after its picture and summaries and before its final checkpoint,
+    // and after that checkpoint (the chain's picture of a stage killed there used to be drawn
+    // from a restored state without its contacts); a periodic checkpoint; and atomic writes
+    // spread over the chain's 105
+    let mut cases: Vec<(&str, u32)> = Vec::new();
+    cases.extend([1, 2, 3].map(|n| ("before-final-checkpoint", n)));
+    cases.extend([1, 2, 3].map(|n| ("after-final-checkpoint", n)));
+    cases.push(("between-series-and-checkpoint", 1));
+    cases.push(("after-checkpoint", 2));
+    cases.extend([1, 15, 30, 45, 60, 75, 90, 103].map(|n| ("atomic-before-rename", n)));
+    for (point, n) in cases {
+        let what = format!("chain killed at {point}#{n}");
+        let out = scratch(&format!("crash-chain-{point}-{n}"));
+        let o = chain_command(&out, false)
+            .env("BALLAST_KILL_AT", format!("{point}#{n}"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{what}: the chain was not killed");
+        let o = chain_command(&out, true).output().unwrap();
+        assert!(o.status.success(), "{what}: {}", stderr(&o));
+        for ((name, want), (_, got)) in reference.iter().zip(chain_outputs(&out)) {
+            assert!(
+                *want == got,
+                "{what}: {name} differs from the uninterrupted chain's"
+            );
+        }
+        for stage in ["01-fill", "02-shake", "03-rest"] {
+            let left = temporaries(&out.join(stage));
+            assert!(
+                left.is_empty(),
+                "{what}: temporaries left in {stage}: {left:?}"
+            );
+        }
+        std::fs::remove_dir_all(&out).ok();
     }
 }

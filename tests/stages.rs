@@ -259,6 +259,45 @@ fn a_chain_continues_after_an_edit_of_a_later_stage_and_refuses_one_of_a_stage_a
             && e.contains("--force-model-change"),
         "{e}"
     );
+    // what differs, from the fill's record of its model; the later stage's edit is not listed
+    let friction = "friction: 0.5 then, 0.6 now";
+    assert!(e.contains(friction) && !e.contains("duration"), "{e}");
     let o = only("shake", &["--force-model-change"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("forced      ") && stdout(&o).contains(friction));
+}
+
+#[test]
+fn a_stage_started_from_its_predecessors_checkpoint_records_the_contacts_of_its_start_state() {
+    // a restored state has no contacts until its first step; the stage observes it first
+    let model = root().join("tests/data/stages/short-chain.toml");
+    let dir = scratch("stages-first-row");
+    let m = arg(&model);
+    let d = arg(&dir);
+    ok(&["stages", &m, "--out", &d, "--only", "fill", "-q"]);
+    ok(&["stages", &m, "--out", &d, "--only", "shake", "-q"]);
+    let rows = |stage: &str| -> (Vec<String>, Vec<Vec<f64>>) {
+        let text = std::fs::read_to_string(dir.join(stage).join("series.csv")).unwrap();
+        let mut lines = text.lines();
+        let head = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        (head, rows)
+    };
+    let (head, fill) = rows("01-fill");
+    let (shake_head, shake) = rows("02-shake");
+    let col = |h: &[String], name: &str| h.iter().position(|c| c == name).unwrap();
+    let (last, first) = (fill.last().unwrap(), &shake[0]);
+    assert_eq!(first[0], last[0], "the shake starts where the fill ended");
+    let contacts = first[col(&shake_head, "contacts")];
+    assert!(contacts > 100.0, "{contacts} contacts at the shake's start");
+    assert_eq!(contacts, last[col(&head, "contacts")]);
+    // the bottom carries the medium's weight (N per metre of thickness)
+    let bottom = first[col(&shake_head, "box.bottom_Fw_N")];
+    let settled = last[col(&head, "box.bottom_Fw_N")];
+    assert!(
+        bottom < 0.0 && ((bottom - settled) / settled).abs() < 1e-3,
+        "{bottom} against {settled}"
+    );
 }

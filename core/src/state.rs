@@ -85,6 +85,19 @@ pub enum StateDecodeError {
 }
 
 impl State {
+    /// The hash of the motion alone: the time, the coordinates and the velocities, bit for
+    /// bit ([`crate::Simulation::motion_hash`]); a checkpoint's state can be matched against a
+    /// summary with it without building a simulation.
+    pub fn motion_hash(&self) -> u64 {
+        fnv1a_of(|w| {
+            w.write_all(&self.t.to_le_bytes())?;
+            for x in self.q.iter().chain(&self.v) {
+                w.write_all(&x.to_le_bytes())?;
+            }
+            Ok(())
+        })
+    }
+
     /// Serializes to bytes: magic, version, then postcard (f64 bits exactly).
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut out = Vec::new();

@@ -287,6 +287,7 @@ pub mod error;
 pub mod limits;
 pub mod loaded;
 mod plugin;
+pub mod provenance;
 pub mod schema;
 pub mod section;
 pub mod source;
@@ -301,6 +302,7 @@ pub use loaded::{
     BodySummary, DofSummary, LoadOptions, LoadedModel, ModelSummary, OutputOptions, RawSection,
     RestoreError, StageSummary,
 };
+pub use provenance::{Difference, MODEL_RECORD_FILE, ModelRecord, differences};
 pub use schema::{
     AdaptiveSection, Attach, Axis, BodyDampingDef, BodyDef, BodyForceDef, ChainElement, DriveDef,
     ForceDef, ForceKind, IntegratorSection, JointDef, JointSpringDamperDef, ModelFile,

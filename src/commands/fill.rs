@@ -97,17 +97,24 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
     let stamp = mbs_stages::model_stamp(&loaded);
     if let Some(theirs) = resumed.as_ref().and_then(|c| c.model.as_ref())
         && *theirs != stamp
-        && !args.force_model_change
     {
-        return Err(Failure::Input(anyhow::anyhow!(
-            "--resume: {} is a state of the model \"{}\" (fingerprint {:016x}), not of {} (\"{}\", fingerprint {:016x}): another model, or this file edited since; pass --force-model-change to continue it under this one",
+        let differs = mbs_stages::what_differs(&loaded, None, theirs, out);
+        if !args.force_model_change {
+            return Err(Failure::Input(anyhow::anyhow!(
+                "--resume: {} is a state of the model \"{}\" (fingerprint {:016x}), not of {} (\"{}\", fingerprint {:016x}): another model, or this file edited since; pass --force-model-change to continue it under this one. What differs:\n{differs}",
+                checkpoint_path.display(),
+                theirs.name,
+                theirs.fingerprint,
+                args.model.display(),
+                stamp.name,
+                stamp.fingerprint
+            )));
+        }
+        eprintln!(
+            "warning: --force-model-change: {} continues under {}, which differs from the model it was written under:\n{differs}",
             checkpoint_path.display(),
-            theirs.name,
-            theirs.fingerprint,
-            args.model.display(),
-            stamp.name,
-            stamp.fingerprint
-        )));
+            args.model.display()
+        );
     }
     let mut sim = match &resumed {
         Some(c) => input(
@@ -143,6 +150,12 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         record: recording(&args.record, out)?,
     };
     input(cfg.validate())?;
+    // the model the checkpoints are stamped with, to say what differs if it changes
+    input(
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("creating the output directory {}", out.display())),
+    )?;
+    input(mbs_stages::write_model_record(&loaded, None, out))?;
     let mut progress = Progress::new("fill", sim.time(), cfg.end_time, quiet);
     let start = Instant::now();
     let record = resumed.as_ref().and_then(|c| c.stage.as_ref());
@@ -154,7 +167,7 @@ pub fn fill(args: &FillArgs, quiet: bool) -> Result<FillSummary, Failure> {
         inner: &mut stage,
         at: end_time(args.until, &loaded.options),
     };
-    let mut results = |sim: &Simulation, stage: &dyn Stage, run: &StageRun| {
+    let mut results = |sim: &mut Simulation, stage: &mut dyn Stage, run: &StageRun| {
         let s = fill_summary(sim, &reporter, stage, run, args, &colours, &loaded, start)?;
         summary = Some(s);
         Ok(())

@@ -25,6 +25,9 @@ pub struct StagesSummary {
 impl std::fmt::Display for StagesSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(f, "model       {}", self.report.model)?;
+        for note in &self.report.forced {
+            writeln!(f, "forced      {note}")?;
+        }
         for s in &self.report.skipped {
             writeln!(f, "skipped     {s} (done)")?;
         }

@@ -14,6 +14,7 @@ pub mod chain;
 pub mod error;
 pub mod pause;
 mod plain;
+pub mod provenance;
 pub mod recording;
 pub mod runner;
 pub mod stage;
@@ -24,5 +25,6 @@ pub use chain::{
 pub use error::StageError;
 pub use pause::PausedAt;
 pub use plain::PlainRun;
+pub use provenance::{what_differs, write_model_record};
 pub use runner::{StageConfig, StageRun, model_stamp, run_stage, run_stage_with};
 pub use stage::Stage;

@@ -117,7 +117,7 @@ pub fn run_stage(
 /// The caller's result files of a stage, written by [`run_stage_with`] before its final
 /// checkpoint.
 pub type StageResults<'a> =
-    dyn FnMut(&Simulation, &dyn Stage, &StageRun) -> Result<(), StageError> + 'a;
+    dyn FnMut(&mut Simulation, &mut dyn Stage, &StageRun) -> Result<(), StageError> + 'a;
 
 /// [`run_stage`], with the caller's own result files (a picture, the summaries) written by
 /// `results` after the series and before the final checkpoint: a run killed before that
@@ -170,6 +170,12 @@ pub fn run_stage_with(
         no_step,
     );
     if series.is_empty() {
+        // the first record of a stage is the same whether its start state was restored or
+        // stepped to (Simulation::observe)
+        sim.observe().map_err(|source| StageError::Simulation {
+            source,
+            saved: Err("nothing to save: the stage had not taken a step".into()),
+        })?;
         series.push(row(sim, stage));
     }
     let camera = match &cfg.record {
@@ -234,7 +240,7 @@ pub fn run_stage_with(
         checkpoint,
         recording,
     };
-    results(sim, &*rec.stage, &run)?;
+    results(sim, &mut *rec.stage, &run)?;
     mbs_io::kill_point("before-final-checkpoint");
     checkpoint::write(
         &run.checkpoint,
@@ -242,6 +248,7 @@ pub fn run_stage_with(
         Some(&rec.record()),
         cfg.model.as_ref(),
     )?;
+    mbs_io::kill_point("after-final-checkpoint");
     Ok(run)
 }
 

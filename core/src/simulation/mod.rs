@@ -225,17 +225,35 @@ impl Simulation {
         crate::state::fnv1a_of(|w| self.write_state(w))
     }
 
+    /// Evaluates the contacts and forces at the current state without changing it, so that
+    /// what is read from them (contact counts, reactions on bodies, a picture coloured by
+    /// contact forces) is that of this state. A restored simulation has none until its first
+    /// step, and one that has stepped has those of its last evaluation, which velocity Verlet
+    /// makes with a predicted velocity: a stage that starts observes, so that its first
+    /// record is the same whether its start state was restored or not. The state, the
+    /// integrator's history and so the trajectory are unchanged.
+    pub fn observe(&mut self) -> Result<(), CoreError> {
+        let (q, v) = (self.state.q.clone(), self.state.v.clone());
+        let ctx = self.ctx(self.state.t, self.state.h);
+        let mut f = vec![0.0; q.len()];
+        for s in &mut self.subsystems {
+            s.begin_observation();
+        }
+        let evaluated = self
+            .prepare_all(&ctx, &q, &v)
+            .and_then(|()| self.detect_all(&ctx, &q, &v))
+            .and_then(|()| self.forces(&ctx, &q, &v, &mut f));
+        for s in &mut self.subsystems {
+            s.end_observation();
+        }
+        evaluated
+    }
+
     /// The hash of the motion alone: the time, the coordinates and the velocities, bit for
     /// bit. Unlike [`Simulation::state_hash`] it does not change when the state's format
     /// gains or loses a record, so it compares trajectories across such changes.
     pub fn motion_hash(&self) -> u64 {
-        crate::state::fnv1a_of(|w| {
-            w.write_all(&self.state.t.to_le_bytes())?;
-            for x in self.state.q.iter().chain(&self.state.v) {
-                w.write_all(&x.to_le_bytes())?;
-            }
-            Ok(())
-        })
+        self.state.motion_hash()
     }
 
     /// The step size the options ask for (s): fixed, or from the stiffest subsystem element.

@@ -121,6 +121,17 @@ pub trait Subsystem: Any + Send {
         self.apply_inverse_mass(x, f, a)
     }
 
+    /// Before [`crate::Simulation::observe`] evaluates the contacts and forces at the current
+    /// state: a subsystem whose detection or forces change what it saves (a broad phase's
+    /// boxes, a generator) keeps that part here, to put it back in
+    /// [`Subsystem::end_observation`]. What the evaluation leaves in the workspace (the contact
+    /// set and its forces) stays, to be read. The default keeps nothing.
+    fn begin_observation(&mut self) {}
+
+    /// After [`crate::Simulation::observe`]: puts back what [`Subsystem::begin_observation`]
+    /// kept, so that the state, and so the trajectory, is as before. The default does nothing.
+    fn end_observation(&mut self) {}
+
     /// After an accepted step ending at `x`: commit histories, create or remove bodies. When
     /// the topology changes, [`Subsystem::write_coordinates`] is asked for the new ones.
     fn end_step(

@@ -6,12 +6,14 @@
 //! the model grows to the stage's model (inserted bodies, the stage's parts), the schedule is
 //! switched (the stage's drives run from its start, staged drives it does not name are held,
 //! staged force elements act only in the stages that name them, elements the stage added act
-//! from its start), then the stage's own edits are made. Then [`run_stage`] runs it to its
-//! end time or its criterion.
+//! from its start), then the stage's own edits are made. Then [`run_stage_with`] runs it to its
+//! end time or its criterion, and writes its files and summary before its final checkpoint.
 
 use crate::chain::{ChainPlan, PlannedStage};
 use crate::error::StageError;
-use crate::runner::{StageConfig, StageRun, run_stage};
+use crate::provenance::{what_differs, write_model_record};
+use crate::runner::{StageConfig, StageRun, run_stage_with};
+use crate::stage::Stage;
 use mbs_core::{DriveClock, Ending, ForceSwitch, Simulation};
 use mbs_io::checkpoint::ModelStamp;
 use mbs_io::{IoError, StageRecord, checkpoint};
@@ -30,8 +32,8 @@ pub struct ChainConfig {
     pub from: Option<String>,
     /// Run this stage alone, from the checkpoint of the stage before it.
     pub only: Option<String>,
-    /// Skip the stages whose summary exists and continue an interrupted one from its
-    /// checkpoint.
+    /// Skip the stages that are done (a summary of the state their checkpoint holds) and
+    /// continue an interrupted one from its checkpoint.
     pub resume: bool,
     /// Model time between checkpoints of a stage that does not give its own (s).
     pub checkpoint_every: f64,
@@ -177,6 +179,9 @@ pub struct ChainReport {
     pub stages: Vec<StageSummary>,
     /// The stages skipped because they were done (`resume`).
     pub skipped: Vec<String>,
+    /// The checkpoints continued under another model (`force_model_change`), each with
+    /// what differs.
+    pub forced: Vec<String>,
 }
 
 /// File name of a stage's summary (its presence marks the stage done).
@@ -219,11 +224,7 @@ pub fn run_chain(
     };
     let mut skipped = Vec::new();
     if cfg.resume {
-        while first <= last
-            && stage_dir(cfg, &plan.stages[first])
-                .join(SUMMARY_FILE)
-                .exists()
-        {
+        while first <= last && is_done(cfg, &plan.stages[first])? {
             skipped.push(plan.stages[first].name.clone());
             first += 1;
         }
@@ -232,11 +233,12 @@ pub fn run_chain(
         model: loaded.model.name.clone(),
         stages: Vec::new(),
         skipped,
+        forced: Vec::new(),
     };
     if first > last {
         return Ok(report);
     }
-    let (mut sim, mut record) = starting_state(loaded, plan, cfg, first)?;
+    let (mut sim, mut record) = starting_state(loaded, plan, cfg, first, &mut report.forced)?;
     for k in first..=last {
         if record.is_none() {
             forget_later(plan, cfg, k)?;
@@ -270,6 +272,7 @@ fn starting_state(
     plan: &ChainPlan,
     cfg: &ChainConfig,
     first: usize,
+    forced: &mut Vec<String>,
 ) -> Result<(Simulation, Option<StageRecord>), StageError> {
     let st = &plan.stages[first];
     let own = stage_dir(cfg, st).join(CHECKPOINT_FILE);
@@ -277,7 +280,7 @@ fn starting_state(
         && let Some(c) = checkpoint::read_if_present(&own)?
         && let Some(r) = c.stage.clone().filter(|r| r.name == st.name)
     {
-        check_stamp(loaded, cfg, &c, first, &own)?;
+        forced.extend(check_stamp(loaded, cfg, &c, first, &own)?);
         let sim = restore(loaded, &st.model, c.state, &own)?;
         return Ok((sim, Some(r)));
     }
@@ -308,7 +311,7 @@ fn starting_state(
             prev.name
         )));
     }
-    check_stamp(loaded, cfg, &c, first - 1, &path)?;
+    forced.extend(check_stamp(loaded, cfg, &c, first - 1, &path)?);
     Ok((restore(loaded, &prev.model, c.state, &path)?, None))
 }
 
@@ -329,23 +332,30 @@ fn check_stamp(
     c: &checkpoint::Checkpoint,
     k: usize,
     path: &Path,
-) -> Result<(), StageError> {
+) -> Result<Option<String>, StageError> {
     let want = stage_stamp(loaded, k);
-    match &c.model {
-        Some(theirs) if *theirs != want && !cfg.force_model_change => {
-            Err(StageError::Config(format!(
-                "{} is a state of the model \"{}\" (fingerprint {:016x}), not of {} through its stage \"{}\" (\"{}\", fingerprint {:016x}): another model, or this file edited in a stage already run; pass --force-model-change to continue it under this one",
-                path.display(),
-                theirs.name,
-                theirs.fingerprint,
-                loaded.source_path.display(),
-                loaded.stages.get(k).map_or("?", |s| s.name.as_str()),
-                want.name,
-                want.fingerprint
-            )))
-        }
-        _ => Ok(()),
+    let Some(theirs) = c.model.as_ref().filter(|theirs| **theirs != want) else {
+        return Ok(None);
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let differs = what_differs(loaded, Some(k), theirs, dir);
+    let stage = loaded.stages.get(k).map_or("?", |s| s.name.as_str());
+    if cfg.force_model_change {
+        return Ok(Some(format!(
+            "{} continues under {} through its stage \"{stage}\", which differs from the model it was written under:\n{differs}",
+            path.display(),
+            loaded.source_path.display(),
+        )));
     }
+    Err(StageError::Config(format!(
+        "{} is a state of the model \"{}\" (fingerprint {:016x}), not of {} through its stage \"{stage}\" (\"{}\", fingerprint {:016x}): another model, or this file edited in a stage already run; pass --force-model-change to continue it under this one. What differs:\n{differs}",
+        path.display(),
+        theirs.name,
+        theirs.fingerprint,
+        loaded.source_path.display(),
+        want.name,
+        want.fingerprint
+    )))
 }
 
 fn restore(
@@ -466,55 +476,97 @@ fn run_one(
             st.name
         )));
     }
+    // the model its checkpoints are stamped with, to say what differs if it changes
+    std::fs::create_dir_all(&dir).map_err(|e| IoError::file("creating", &dir, e))?;
+    write_model_record(loaded, Some(k), &dir)?;
     let mut stage = st.plan.stage(sim)?;
     let wall = Instant::now();
     let count = plan.stages.len();
     let progress = &mut *hooks.progress;
-    let run: StageRun = run_stage(sim, stage.as_mut(), &scfg, record.as_ref(), &mut |t| {
-        progress(&ChainProgress {
-            stage: &st.name,
-            index: k,
-            count,
-            start,
-            end: scfg.end_time,
-            t,
-        })
-    })?;
-    stage.finish(sim)?;
-    let mut files = vec![run.checkpoint.clone(), run.series.clone()];
-    files.extend(run.recording.clone());
-    let areas = stage.areas(sim);
-    if let Some(png) = (hooks.picture)(sim, &st.name, &areas).map_err(StageError::Config)? {
-        let p = dir.join("final.png");
-        mbs_io::write_atomic(&p, &png).map_err(|e| IoError::file("writing", &p, e))?;
-        files.push(p);
-    }
-    files.extend((hooks.plots)(&run.series, &dir.join(PLOTS_DIR)).map_err(StageError::Config)?);
-    files.extend(stage.write_files(sim, &dir)?);
-    files.push(dir.join(SUMMARY_FILE));
-    files.push(dir.join("summary.txt"));
-    let summary = StageSummary {
-        number: k + 1,
-        name: st.name.clone(),
-        kind: st.kind.clone(),
-        started_at_s: start,
-        ended_at_s: sim.time(),
-        stopped: match &run.outcome.ending {
-            Ending::EndTime => format!("at its end time t = {:.6} s", sim.time()),
-            Ending::Stopped(reason) => reason.clone(),
-        },
-        steps: run.outcome.stats.steps,
-        rejected: run.outcome.stats.rejected,
-        wall_seconds: wall.elapsed().as_secs_f64(),
-        resumed: run.resumed,
-        motion_hash: format!("{:016x}", sim.motion_hash()),
-        results: stage.results(sim),
-        files,
+    let (picture, plots) = (&mut hooks.picture, &mut hooks.plots);
+    let mut summary = None;
+    // the stage's files and summary at its end, before its final checkpoint (see
+    // `run_stage_with`): a chain killed before that checkpoint reruns the stage's end from
+    // the checkpoint before, one killed after it finds the stage done
+    let mut results = |sim: &mut Simulation, stage: &mut dyn Stage, run: &StageRun| {
+        // a stage resumed at its end (its summary lost) has not stepped since the restore:
+        // its picture and counts are those of its state's contacts
+        if run.resumed && run.outcome.stats.steps == 0 {
+            sim.observe().map_err(|source| StageError::Simulation {
+                source,
+                saved: Err("nothing to save: the stage had not taken a step".into()),
+            })?;
+        }
+        stage.finish(sim)?;
+        let mut files = vec![run.checkpoint.clone(), run.series.clone()];
+        files.extend(run.recording.clone());
+        let areas = stage.areas(sim);
+        if let Some(png) = picture(sim, &st.name, &areas).map_err(StageError::Config)? {
+            let p = dir.join("final.png");
+            mbs_io::write_atomic(&p, &png).map_err(|e| IoError::file("writing", &p, e))?;
+            files.push(p);
+        }
+        files.extend(plots(&run.series, &dir.join(PLOTS_DIR)).map_err(StageError::Config)?);
+        files.extend(stage.write_files(sim, &dir)?);
+        files.push(dir.join(SUMMARY_FILE));
+        files.push(dir.join("summary.txt"));
+        let s = StageSummary {
+            number: k + 1,
+            name: st.name.clone(),
+            kind: st.kind.clone(),
+            started_at_s: start,
+            ended_at_s: sim.time(),
+            stopped: match &run.outcome.ending {
+                Ending::EndTime => format!("at its end time t = {:.6} s", sim.time()),
+                Ending::Stopped(reason) => reason.clone(),
+            },
+            steps: run.outcome.stats.steps,
+            rejected: run.outcome.stats.rejected,
+            wall_seconds: wall.elapsed().as_secs_f64(),
+            resumed: run.resumed,
+            motion_hash: format!("{:016x}", sim.motion_hash()),
+            results: stage.results(sim),
+            files,
+        };
+        let txt = dir.join("summary.txt");
+        mbs_io::write_atomic(&txt, s.to_string().as_bytes())
+            .map_err(|e| IoError::file("writing", &txt, e))?;
+        mbs_io::write_json(&dir.join(SUMMARY_FILE), &s)?;
+        summary = Some(s);
+        Ok(())
     };
-    // the text first: the JSON summary marks the stage done
-    let txt = dir.join("summary.txt");
-    mbs_io::write_atomic(&txt, summary.to_string().as_bytes())
-        .map_err(|e| IoError::file("writing", &txt, e))?;
-    mbs_io::write_json(&dir.join(SUMMARY_FILE), &summary)?;
-    Ok(summary)
+    run_stage_with(
+        sim,
+        stage.as_mut(),
+        &scfg,
+        record.as_ref(),
+        &mut |t| {
+            progress(&ChainProgress {
+                stage: &st.name,
+                index: k,
+                count,
+                start,
+                end: scfg.end_time,
+                t,
+            })
+        },
+        &mut results,
+    )?;
+    summary.ok_or_else(|| StageError::Config(format!("stage \"{}\" wrote no summary", st.name)))
+}
+
+// Whether stage `st` is done: its summary is that of the state its checkpoint holds. The
+// summary is written before the stage's final checkpoint, so a summary beside an earlier
+// checkpoint (a chain killed between the two) is not.
+fn is_done(cfg: &ChainConfig, st: &PlannedStage) -> Result<bool, StageError> {
+    let dir = stage_dir(cfg, st);
+    let Ok(text) = std::fs::read_to_string(dir.join(SUMMARY_FILE)) else {
+        return Ok(false);
+    };
+    let summary: Option<serde_json::Value> = serde_json::from_str(&text).ok();
+    let Some(hash) = summary.as_ref().and_then(|v| v["motion_hash"].as_str()) else {
+        return Ok(false);
+    };
+    Ok(checkpoint::read_if_present(&dir.join(CHECKPOINT_FILE))?
+        .is_some_and(|c| format!("{:016x}", c.state.motion_hash()) == hash))
 }

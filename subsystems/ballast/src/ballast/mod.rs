@@ -46,6 +46,7 @@ mod detect;
 mod energy;
 mod jacobian;
 mod loads;
+mod observation;
 mod parallel;
 mod particles;
 mod poses;
@@ -85,6 +86,7 @@ struct MediumModel {
 }
 
 /// What a checkpoint holds beside the particle records (see `snapshot.rs`).
+#[derive(Clone)]
 struct MediumState {
     /// The subsystem's seeded generator.
     rng: Rng,
@@ -129,6 +131,8 @@ pub struct Ballast {
     pub worst_check: [f64; 3],
     /// Wall time spent in each phase so far (workspace, not state: never saved or hashed).
     pub phase_times: PhaseTimes,
+    // what an observation of the state keeps, to put back after it (observation.rs)
+    observing: Option<observation::Kept>,
 }
 
 /// Wall time spent in the phases of the contact computation, accumulated over a run (s).
@@ -185,6 +189,7 @@ impl Ballast {
             tracked: 0,
             worst_check: [0.0; 3],
             phase_times: PhaseTimes::default(),
+            observing: None,
         })
     }
 

@@ -145,6 +145,14 @@ impl Subsystem for Ballast {
         self.current_max_frequency()
     }
 
+    fn begin_observation(&mut self) {
+        Ballast::begin_observation(self);
+    }
+
+    fn end_observation(&mut self) {
+        Ballast::end_observation(self);
+    }
+
     fn stiffest_element(&self) -> Option<String> {
         self.stable_frequency_and_source()
             .map(|(_, source)| format!("ballast.{source}"))
