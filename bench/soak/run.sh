@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The soak run of issue 16: the 10,000-pentagon fill to 1 s with a checkpoint every 0.01 s,
-# once uninterrupted and once killed (SIGKILL) at 20 seeded random moments and resumed after
-# each, then the two folders' series, checkpoint and picture compared byte for byte and the
+# once uninterrupted and once killed (SIGKILL) at 20 seeded random moments of its run and
+# resumed after each, then the two folders' series, checkpoint and picture compared byte for byte and the
 # killed folder searched for leftover temporaries. Usage: bench/soak/run.sh [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -16,12 +16,19 @@ start=$(date +%s.%N)
 fill "$out/uninterrupted" > "$out/uninterrupted.txt"
 wall=$(echo "$(date +%s.%N) - $start" | bc)
 echo "uninterrupted: ${wall} s wall"
-# seeded delays of 3 to 3 + wall/10 s: twenty of them cover about the whole run, each one
-# past the start (generation or restore) of its process
+# the start of a process (loading the model, reading and restoring a checkpoint): a resume of
+# the finished fill, which changes no file
+start=$(date +%s.%N)
+fill "$out/uninterrupted" --resume > /dev/null
+startup=$(echo "$(date +%s.%N) - $start" | bc)
+echo "start of a process: ${startup} s wall"
+# seeded delays of the start plus 1.5 to 4.5 % of the run: the twenty kills use about 60 % of
+# it, so that every one lands while the fill runs, at a different point of a step, a
+# checkpoint or a start
 RANDOM=16
 for k in $(seq 1 "$kills"); do
   r=$((RANDOM % 1000))
-  delay=$(echo "scale=3; 3 + $wall * $r / 10000" | bc)
+  delay=$(echo "scale=3; $startup + $wall * (500 + $r) / 33333" | bc)
   resume=()
   [ -f "$out/killed/checkpoint.mbs" ] && resume=(--resume)
   # the program itself in the background, so that the kill reaches it and not a subshell
