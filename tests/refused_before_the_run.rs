@@ -45,7 +45,7 @@ fn the_models_own_fixed_step_above_the_stable_one_is_refused_naming_the_file_and
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains(&format!("{}: integrator.step: the step", model.display())),
+        e.contains(&format!("{}:25:8: integrator.step: the step", model.display())),
         "{e}"
     );
     // check shows it beside the stable step before anything runs
@@ -134,7 +134,7 @@ fn an_automatic_step_too_small_to_run_is_refused_naming_the_stiffest_input() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     for part in [
-        "integrator.auto_step: the step 3.031e-12 s would take",
+        "viscous.toml:58:11: ballast.ground_layer.damping: the step 3.031e-12 s would take",
         "more than 1e9",
         "the stiffest element is ballast.ground_layer.damping",
     ] {
