@@ -45,7 +45,10 @@ fn the_models_own_fixed_step_above_the_stable_one_is_refused_naming_the_file_and
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains(&format!("{}:25:8: integrator.step: the step", model.display())),
+        e.contains(&format!(
+            "{}:25:8: integrator.step: the step",
+            model.display()
+        )),
         "{e}"
     );
     // check shows it beside the stable step before anything runs
