@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The soak run of issue 16: the 10,000-pentagon fill to 1 s with a checkpoint every 0.01 s,
 # once uninterrupted and once killed (SIGKILL) at 20 seeded random moments of its run and
-# resumed after each, then the two folders' series, checkpoint and picture compared byte for byte and the
-# killed folder searched for leftover temporaries. Usage: bench/soak/run.sh [OUT_DIR]
+# resumed after each, then the two folders' series, checkpoint and picture compared byte for
+# byte and the killed folder searched for leftover temporaries. Usage: bench/soak/run.sh [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${1:-out/soak}
@@ -39,7 +39,9 @@ for k in $(seq 1 "$kills"); do
   if kill -9 "$pid" 2>/dev/null; then
     wait "$pid" 2>/dev/null || true
     t=$(ls -la "$out/killed" 2>/dev/null | grep -c tmp- || true)
-    echo "kill $k after ${delay} s (temporaries left by the kill: $t)"
+    # how far the fill had come: the time of its series' last row
+    at=$(tail -n 1 "$out/killed/fill.csv" 2>/dev/null | cut -d, -f1 || true)
+    echo "kill $k after ${delay} s, the series at t = ${at:-none} s (temporaries left by the kill: $t)"
   else
     wait "$pid" || true
     echo "kill $k: the run had ended after ${delay} s"
