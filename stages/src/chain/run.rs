@@ -184,7 +184,8 @@ pub struct ChainReport {
     pub forced: Vec<String>,
 }
 
-/// File name of a stage's summary (its presence marks the stage done).
+/// File name of a stage's summary (it marks the stage done when it holds the motion hash of
+/// the state in the stage's checkpoint).
 pub const SUMMARY_FILE: &str = "summary.json";
 /// File name of a stage's checkpoint.
 pub const CHECKPOINT_FILE: &str = "checkpoint.mbs";
