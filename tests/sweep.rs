@@ -314,3 +314,37 @@ fn the_sweep_functions_write_what_the_binary_writes() {
         );
     }
 }
+
+#[test]
+fn a_job_whose_step_is_unstable_is_refused_before_it_runs_at_the_sweep_files_line() {
+    let text = std::fs::read_to_string(sweep_file()).unwrap();
+    let model = arg(&root().join("tests/data/sweep/fill50.toml"));
+    let dir = scratch("sweep-unstable");
+    let file = dir.join("unstable.sweep.toml");
+    let bad = text.replace("model = \"fill50.toml\"", &format!("model = {model:?}"))
+        + "\n[[axes]]\nname = \"step_s\"\nkey = \"integrator.step\"\nvalues = [1.0e-4, 1.0e-2]\n";
+    std::fs::write(&file, &bad).unwrap();
+    let out = dir.join("out");
+    // the plan compiles every job and checks the step of the first (its probe's); the stable
+    // step needs the job's medium, which a job makes when it starts
+    ok(&["sweep", "plan", &arg(&file), "--out", &arg(&out)]);
+    // job 2: 15 Hz, a step of 0.01 s, seed 1
+    let o = run_one(&out, 2, &[]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    let (line, column) = bad
+        .lines()
+        .enumerate()
+        .find_map(|(i, l)| l.find("1.0e-2]").map(|c| (i + 1, c + 1)))
+        .unwrap();
+    let at = format!(
+        "error: {}:{line}:{column}: axes[2].values[1]: integrator.step = 0.01 is refused by",
+        arg(&file)
+    );
+    assert!(e.starts_with(&at) && e.contains("stable"), "{at} in\n{e}");
+    // it left its failure, and ran nothing
+    let job = job_dir(&out, 2);
+    assert!(arg(&job).ends_with("frequency_Hz-15_seed-1_step_s-0.01"));
+    assert_eq!(json(&job.join("failure.json"))["exit_code"], 1);
+    assert!(!job.join("01-fill").exists());
+}

@@ -288,6 +288,7 @@ pub mod limits;
 pub mod loaded;
 pub mod overrides;
 mod plugin;
+pub mod provenance;
 pub mod schema;
 pub mod section;
 pub mod source;
@@ -303,8 +304,9 @@ pub use loaded::{
     RestoreError, StageSummary,
 };
 pub use overrides::{
-    Overridden, Override, OverrideError, apply_overrides, load_overridden, written_keys,
+    Overridden, Override, OverrideError, Refusal, apply_overrides, load_overridden, written_keys,
 };
+pub use provenance::{Difference, MODEL_RECORD_FILE, ModelRecord, differences};
 pub use schema::{
     AdaptiveSection, Attach, Axis, BodyDampingDef, BodyDef, BodyForceDef, ChainElement, DriveDef,
     ForceDef, ForceKind, IntegratorSection, JointDef, JointSpringDamperDef, ModelFile,

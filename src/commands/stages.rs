@@ -27,6 +27,9 @@ pub struct StagesSummary {
 impl std::fmt::Display for StagesSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(f, "model       {}", self.report.model)?;
+        for note in &self.report.forced {
+            writeln!(f, "forced      {note}")?;
+        }
         for s in &self.report.skipped {
             writeln!(f, "skipped     {s} (done)")?;
         }
@@ -129,7 +132,7 @@ pub fn stages(args: &StagesArgs, quiet: bool) -> Result<StagesSummary, Failure> 
     let chain_end: f64 = plan.stages.iter().map(|s| s.duration).sum();
     check_step(
         &input(loaded.simulation())?,
-        &args.model,
+        &loaded,
         &args.integrator,
         chain_end,
     )?;

@@ -92,6 +92,8 @@ pub struct JobModel {
     pub loaded: LoadedModel,
     /// Its chain, cut after the sweep's last stage.
     pub chain: ChainPlan,
+    /// The model file's text with the overrides, to read errors of it back.
+    pub edited: mbs_models::Overridden,
 }
 
 /// Plans the sweep of the file `path`: reads it, compiles its model and chain, compiles every
@@ -238,7 +240,11 @@ pub fn job_model(
     let mut chain =
         compile_chain(&loaded, &cx.kinds).map_err(|e| SweepError::Override(edited.explain(e)))?;
     chain.stages.truncate(last + 1);
-    Ok(JobModel { loaded, chain })
+    Ok(JobModel {
+        loaded,
+        chain,
+        edited,
+    })
 }
 
 // the names of the stages up to `last`, quoted

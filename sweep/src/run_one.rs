@@ -9,8 +9,8 @@
 
 use crate::error::{SweepError, folder};
 use crate::outputs::{SUMMARY_FILE, extract, read_json};
-use crate::plan::{SweepContext, SweepPlan, job_model, read_plan};
-use mbs_models::LoadedModel;
+use crate::plan::{JobModel, SweepContext, SweepPlan, job_model, read_plan};
+use mbs_models::{LoadedModel, ModelError};
 use mbs_stages::chain::{ChainConfig, ChainReport};
 use mbs_stages::{ChainPlan, StageError};
 use serde::{Deserialize, Serialize};
@@ -111,6 +111,7 @@ pub fn run_one(
         return Ok(JobOutcome::Skipped(done));
     }
     remove_if_present(&job_dir.join(FAILURE_FILE))?;
+    check_step(&jm)?;
     let cfg = ChainConfig {
         out: job_dir.clone(),
         from: None,
@@ -191,7 +192,8 @@ pub struct ProbeRun {
 }
 
 /// Runs the first `slurm.probe_time` seconds of model time of the first job's first stage of
-/// the sweep in `dir`, in `dir/probe/`, and says how long it took.
+/// the sweep in `dir`, in `dir/probe/`, and says how long it took; the job's step is checked
+/// first, as `run_one` checks it.
 pub fn probe(
     dir: &Path,
     cx: &SweepContext,
@@ -201,6 +203,7 @@ pub fn probe(
     let plan = read_plan(dir)?;
     let job = job_of(&plan, dir, 0)?;
     let mut jm = job_model(&plan.model, job, plan.last_stage(), cx)?;
+    check_step(&jm)?;
     jm.chain.stages.truncate(1);
     let first = &mut jm.chain.stages[0];
     first.duration = first.duration.min(plan.slurm.probe_time);
@@ -232,6 +235,29 @@ pub fn probe(
         setup_seconds,
         run_seconds,
         model_seconds,
+    })
+}
+
+// the job's step, checked at its simulation's start as `ballast stages` checks a chain's: a
+// step that cannot advance the time, or a fixed explicit step above the stable one, is
+// refused before the job runs, located at the element that sets the step (the sweep file's
+// line when a job's value sets it)
+fn check_step(jm: &JobModel) -> Result<(), SweepError> {
+    let end: f64 = jm.chain.stages.iter().map(|s| s.duration).sum();
+    let sim = jm
+        .loaded
+        .simulation()
+        .map_err(|e| SweepError::Override(jm.edited.explain(e)))?;
+    sim.check_step(end, false).map_err(|e| {
+        let element = match (&e, sim.options().auto_step) {
+            (mbs_core::CoreError::TooManySteps { cause: Some(c), .. }, Some(_)) => c.clone(),
+            (_, Some(_)) => "integrator.auto_step".to_string(),
+            (_, None) => "integrator.step".to_string(),
+        };
+        SweepError::Override(jm.edited.explain(ModelError::InvalidValue {
+            at: jm.loaded.locate(&element),
+            message: e.to_string(),
+        }))
     })
 }
 
