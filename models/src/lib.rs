@@ -286,6 +286,7 @@ pub mod compile;
 pub mod error;
 pub mod limits;
 pub mod loaded;
+pub mod overrides;
 mod plugin;
 pub mod provenance;
 pub mod schema;
@@ -296,11 +297,14 @@ mod syntax;
 pub mod urdf;
 mod writer;
 
-pub use compile::{load, load_str, load_with, parse_str};
+pub use compile::{load, load_str, load_with, parse_str, read_text};
 pub use error::{Location, ModelError};
 pub use loaded::{
     BodySummary, DofSummary, LoadOptions, LoadedModel, ModelSummary, OutputOptions, RawSection,
     RestoreError, StageSummary,
+};
+pub use overrides::{
+    Overridden, Override, OverrideError, Refusal, apply_overrides, load_overridden, written_keys,
 };
 pub use provenance::{Difference, MODEL_RECORD_FILE, ModelRecord, differences};
 pub use schema::{
