@@ -212,7 +212,8 @@ const UNITS: [(&str, &str); 25] = [
     ("rad_s", "rad/s"),
     ("deg_s", "deg/s"),
     ("m_s", "m/s"),
-    ("N_m", "N m"),
+    // the project writes a stiffness (force per displacement) as `_N_m`, as `m_s` is m/s
+    ("N_m", "N/m"),
     ("m2", "m^2"),
     ("m3", "m^3"),
     ("mm", "mm"),

@@ -239,6 +239,7 @@ fn units_in_column_names_become_readable_labels() {
         ("frequency_Hz", "frequency (Hz)"),
         ("area_m2", "area (m^2)"),
         ("acceleration_m_s2", "acceleration (m/s^2)"),
+        ("secant_stiffness_N_m", "secant stiffness (N/m)"),
         ("min_corner_angle_deg", "min corner angle (deg)"),
         ("contacts", "contacts"),
         ("coordination", "coordination"),
