@@ -172,10 +172,7 @@ pub fn run_stage_with(
     if series.is_empty() {
         // the first record of a stage is the same whether its start state was restored or
         // stepped to (Simulation::observe)
-        sim.observe().map_err(|source| StageError::Simulation {
-            source,
-            saved: Err("nothing to save: the stage had not taken a step".into()),
-        })?;
+        observe(sim)?;
         series.push(row(sim, stage));
     }
     let camera = match &cfg.record {
@@ -250,6 +247,15 @@ pub fn run_stage_with(
     )?;
     mbs_io::kill_point("after-final-checkpoint");
     Ok(run)
+}
+
+/// [`Simulation::observe`] for a stage that has not stepped: a failure has no newer state
+/// to save than the stage's start.
+pub(crate) fn observe(sim: &mut Simulation) -> Result<(), StageError> {
+    sim.observe().map_err(|source| StageError::Simulation {
+        source,
+        saved: Err("nothing to save: the stage had not taken a step".into()),
+    })
 }
 
 // why the integration of a stage stopped short

@@ -493,10 +493,7 @@ fn run_one(
         // a stage resumed at its end (its summary lost) has not stepped since the restore:
         // its picture and counts are those of its state's contacts
         if run.resumed && run.outcome.stats.steps == 0 {
-            sim.observe().map_err(|source| StageError::Simulation {
-                source,
-                saved: Err("nothing to save: the stage had not taken a step".into()),
-            })?;
+            crate::runner::observe(sim)?;
         }
         stage.finish(sim)?;
         let mut files = vec![run.checkpoint.clone(), run.series.clone()];
