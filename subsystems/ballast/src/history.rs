@@ -16,6 +16,22 @@ use crate::ballast::{BodyRef, Committed, ContactKey};
 /// No history entry (a contact new in this step).
 pub const NO_SLOT: u32 = u32::MAX;
 
+// what a rebuilt list is filled with before its entries are placed (every one is overwritten)
+const PLACEHOLDER: Entry = Entry {
+    group: 0,
+    key: ContactKey {
+        vertex_body: 0,
+        vertex: 0,
+        edge_body: 0,
+    },
+    bodies: (BodyRef::Particle(0), BodyRef::Particle(0)),
+    committed: Committed {
+        s: 0.0,
+        edge: 0,
+        stamp: 0,
+    },
+};
+
 /// One committed history: its group, the contact's key and bodies, and the value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Entry {
@@ -73,37 +89,45 @@ impl CommittedHistory {
         &self.entries
     }
 
-    /// Replaces every entry by the items `0..count` that `entry` gives, grouped for `groups`
-    /// groups; the entries of a group keep the order of their items. Items whose group is out
-    /// of range are dropped.
+    /// Replaces every entry by the items `0..count` that carry one, grouped for `groups`
+    /// groups: `group_of(k)` is item k's group when it carries an entry, and `entry(k)` the
+    /// entry itself; the entries of a group keep the order of their items. Items whose group
+    /// is out of range are dropped.
     ///
-    /// A counting sort straight from the items (`entry` is called twice per item: once to
-    /// count its group, once to place it), so that no sorting scratch is allocated: the
-    /// entries of a dense medium weigh megabytes.
-    pub fn rebuild(&mut self, groups: usize, count: usize, entry: impl Fn(usize) -> Option<Entry>) {
-        let kept = |k| entry(k).filter(|e| (e.group as usize) < groups);
+    /// A counting sort straight from the items, so that no sorting scratch is allocated (the
+    /// entries of a dense medium weigh megabytes): the cheap `group_of` is called twice per
+    /// item (to count, then to place), the entry, with its identity to look up, once per
+    /// entry.
+    pub fn rebuild(
+        &mut self,
+        groups: usize,
+        count: usize,
+        group_of: impl Fn(usize) -> Option<u32>,
+        entry: impl Fn(usize) -> Entry,
+    ) {
+        let kept = |k| group_of(k).filter(|&g| (g as usize) < groups);
         let start = &mut self.start;
         start.clear();
         start.resize(groups + 1, 0);
-        let mut any = None;
-        for e in (0..count).filter_map(kept) {
-            start[e.group as usize + 1] += 1;
-            any.get_or_insert(e);
+        for g in (0..count).filter_map(kept) {
+            start[g as usize + 1] += 1;
         }
         for g in 0..groups {
             start[g + 1] += start[g];
         }
         let total = start[groups] as usize;
         crate::buffers::clear_with_room(&mut self.entries, total);
-        if let Some(any) = any {
-            self.entries.resize(total, any);
-        }
+        self.entries.resize(total, PLACEHOLDER);
         // start[g] runs from the start of g's entries to their end while they are placed, and
         // is then where g + 1's start: shifted by one, the groups' starts again
-        for e in (0..count).filter_map(kept) {
-            let at = &mut start[e.group as usize];
-            self.entries[*at as usize] = e;
-            *at += 1;
+        for k in 0..count {
+            if let Some(g) = kept(k) {
+                let at = &mut start[g as usize];
+                let e = entry(k);
+                debug_assert_eq!(e.group, g, "an item's entry is in the group it named");
+                self.entries[*at as usize] = e;
+                *at += 1;
+            }
         }
         start.copy_within(0..groups, 1);
         start[0] = 0;
@@ -181,7 +205,12 @@ impl CommittedHistory {
             })
             .collect();
         let mut h = Self::default();
-        h.rebuild(groups, pending.len(), |k| Some(pending[k]));
+        h.rebuild(
+            groups,
+            pending.len(),
+            |k| Some(pending[k].group),
+            |k| pending[k],
+        );
         h
     }
 }
@@ -226,7 +255,7 @@ mod tests {
             entry(4, key(4, 2, u64::MAX), committed(4.0)),
         ];
         let mut h = CommittedHistory::default();
-        h.rebuild(5, pending.len(), |k| Some(pending[k]));
+        h.rebuild(5, pending.len(), |k| Some(pending[k].group), |k| pending[k]);
         assert_eq!(h.len(), 4);
         for p in &pending {
             let slot = h.find(p.group as usize, &p.key);
@@ -247,7 +276,7 @@ mod tests {
             entry(1, key(2, 0, 3), committed(2.0)),
         ];
         let mut h = CommittedHistory::default();
-        h.rebuild(2, pending.len(), |k| Some(pending[k]));
+        h.rebuild(2, pending.len(), |k| Some(pending[k].group), |k| pending[k]);
         let slots = [h.find(0, &key(1, 0, 2)), h.find(1, &key(2, 0, 3))];
         // a new contact (no slot) or a missing one: no overwrite
         assert!(!h.overwrite(2, |k| Some((
@@ -274,7 +303,7 @@ mod tests {
             entry(1, key(1, 0, 5), committed(3.0)),
         ];
         let mut h = CommittedHistory::default();
-        h.rebuild(2, pending.len(), |k| Some(pending[k]));
+        h.rebuild(2, pending.len(), |k| Some(pending[k].group), |k| pending[k]);
         assert_eq!(h.find(0, &key(0, 0, 3)), 0);
         assert_eq!(h.find(1, &key(5, 0, 1)), 1);
         assert_eq!(h.find(1, &key(1, 0, 5)), 2);

@@ -71,6 +71,12 @@ pub trait ContactLaw: Send + Sync {
     fn name(&self) -> &str;
     /// Forces and derivatives at one contact.
     fn evaluate(&self, k: &PairConstants, x: &LawInput) -> LawOutput;
+    /// This law as the built-in one, if it is: the force loop then calls it directly, so that
+    /// it is inlined and the derivatives the forces do not need are never computed (the same
+    /// arithmetic, so the same bits). Other laws keep the default.
+    fn as_builtin(&self) -> Option<&LinearViscoelasticCoulomb> {
+        None
+    }
 }
 
 /// Linear spring-dashpot normal force with the no-adhesion clamp, and Coulomb friction with a
@@ -88,6 +94,10 @@ pub struct LinearViscoelasticCoulomb;
 impl ContactLaw for LinearViscoelasticCoulomb {
     fn name(&self) -> &str {
         "linear viscoelastic + Coulomb with sticking"
+    }
+
+    fn as_builtin(&self) -> Option<&LinearViscoelasticCoulomb> {
+        Some(self)
     }
 
     #[inline]

@@ -60,7 +60,8 @@ impl Ballast {
     }
 
     fn check_depths(&self, env: &dyn Contactable, sanity: &mut Sanity) {
-        let shapes = &self.particles.shapes;
+        // the bounding radii from the hot array: the shapes' records are large and cold
+        let hot = &self.particles.hot;
         let mut deepest: Option<(usize, f64)> = None;
         for (k, (c, r)) in self
             .frozen
@@ -72,7 +73,7 @@ impl Ballast {
             let size = [c.v, c.e]
                 .iter()
                 .filter_map(|b| match b {
-                    BodyRef::Particle(i) => Some(shapes[*i as usize].radius),
+                    BodyRef::Particle(i) => Some(hot[*i as usize].radius),
                     BodyRef::Body(_) => None,
                 })
                 .fold(f64::INFINITY, f64::min);
@@ -112,10 +113,10 @@ impl Ballast {
     ) {
         let params = &self.model.params;
         let interior = params.interior();
-        let shapes = &self.particles.shapes;
+        let hot = &self.particles.hot;
         let mut largest = 0.0f64;
         let mut top = f64::NEG_INFINITY;
-        for (i, s) in shapes.iter().enumerate() {
+        for (i, s) in hot.iter().enumerate() {
             largest = largest.max(s.radius);
             top = top.max(x.q[3 * i + 1] + s.radius);
         }
@@ -139,11 +140,17 @@ impl Ballast {
         let speed_limit = SPEED_FACTOR * (fall + 2.0 * bodies + feed);
         let (mut fastest, mut fastest_speed) = (0, 0.0);
         let mut farthest: Option<(usize, f64, &'static str)> = None;
-        for (i, s) in shapes.iter().enumerate() {
+        for (i, s) in hot.iter().enumerate() {
             let (u, w) = (x.q[3 * i], x.q[3 * i + 1]);
-            let speed = x.v[3 * i].hypot(x.v[3 * i + 1]) + x.v[3 * i + 2].abs() * s.radius;
-            if speed > fastest_speed {
-                (fastest, fastest_speed) = (i, speed);
+            let (vu, vw, spin) = (x.v[3 * i], x.v[3 * i + 1], x.v[3 * i + 2].abs() * s.radius);
+            // hypot is the costly part of this loop: only a particle whose bound could beat
+            // the fastest so far pays for it (the bound is never below the speed, so the
+            // fastest particle and its speed are those of the plain loop)
+            if speed_bound(vu, vw) + spin > fastest_speed {
+                let speed = vu.hypot(vw) + spin;
+                if speed > fastest_speed {
+                    (fastest, fastest_speed) = (i, speed);
+                }
             }
             for (beyond, side) in [
                 (interior.u_lo - u, "left of the interior"),
@@ -224,5 +231,44 @@ impl Ballast {
                  `ballast.contact.{key}` is given)"
             )
         }
+    }
+}
+
+/// An upper bound of `u.hypot(w)` as computed (correctly rounded within one ulp): the sum of
+/// the magnitudes is at least the true hypotenuse, and the factor covers both roundings; the
+/// absolute term covers subnormal speeds.
+#[inline]
+fn speed_bound(u: f64, w: f64) -> f64 {
+    (u.abs() + w.abs()) * (1.0 + 1e-15) + 1e-300
+}
+
+#[cfg(test)]
+mod tests {
+    use super::speed_bound;
+
+    #[test]
+    fn the_speed_bound_is_never_below_the_computed_hypotenuse() {
+        // a seeded walk over magnitudes from subnormal to huge, with one component tiny
+        let mut z: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            z
+        };
+        for _ in 0..200_000 {
+            let (a, b) = (next(), next());
+            let u = f64::from_bits(a >> 2) * if a & 1 == 0 { 1.0 } else { -1.0 };
+            let w = match b % 3 {
+                0 => u * 1e-9,
+                1 => f64::from_bits(b >> 2),
+                _ => u,
+            };
+            if u.is_finite() && w.is_finite() && u.hypot(w).is_finite() {
+                assert!(speed_bound(u, w) >= u.hypot(w), "{u:e} {w:e}");
+            }
+        }
+        assert!(speed_bound(0.0, 0.0) > 0.0);
+        assert_eq!(speed_bound(3.0, 0.0).max(3.0), speed_bound(3.0, 0.0));
     }
 }

@@ -89,16 +89,17 @@ pub(super) fn evaluate<S: Scalar>(
     h: f64,
 ) -> (S, S, LawOutput) {
     let (rate, slip) = rates(f, tv, te);
-    let out = law.evaluate(
-        k,
-        &LawInput {
-            penetration: f.delta.val(),
-            penetration_rate: rate.val(),
-            slip_rate: slip.val(),
-            history,
-            h,
-        },
-    );
+    let input = LawInput {
+        penetration: f.delta.val(),
+        penetration_rate: rate.val(),
+        slip_rate: slip.val(),
+        history,
+        h,
+    };
+    let out = match law.as_builtin() {
+        Some(builtin) => builtin.evaluate(k, &input),
+        None => law.evaluate(k, &input),
+    };
     (rate, slip, out)
 }
 

@@ -296,3 +296,55 @@ fn history_stiffness_is_the_sticking_springs_part_of_the_velocity_jacobian() {
     history_stiffness(&law, &k, &g, &pv, &pe, &tv, &te, 1.0, 0.0, &mut s);
     assert!(s.iter().all(|&x| x == 0.0));
 }
+
+// A law that is not the built-in one (the same formulas behind the trait, as a plugged-in law
+// would be) takes the general path: its forces are the built-in fast path's, to the bit, in
+// stick and in slip
+#[test]
+fn another_law_takes_the_general_path_and_the_built_in_fast_path_gives_its_bits() {
+    struct Wrapped(LinearViscoelasticCoulomb);
+    impl crate::law::ContactLaw for Wrapped {
+        fn name(&self) -> &str {
+            "wrapped"
+        }
+        fn evaluate(&self, k: &PairConstants, x: &crate::law::LawInput) -> crate::law::LawOutput {
+            self.0.evaluate(k, x)
+        }
+    }
+    let (builtin, wrapped) = (
+        LinearViscoelasticCoulomb,
+        Wrapped(LinearViscoelasticCoulomb),
+    );
+    assert!(crate::law::ContactLaw::as_builtin(&wrapped).is_none());
+    assert!(crate::law::ContactLaw::as_builtin(&builtin).is_some());
+    let g = Geometry::VertexEdge {
+        rho: Vec2::new(0.02, -0.03),
+        q: Vec2::new(-0.05, 0.04),
+        n: Vec2::new(0.0, 1.0),
+    };
+    let pv = Pose::new(0.01, 0.0699, 0.0);
+    let pe = Pose::new(0.0, 0.0, 0.0);
+    for (slip, history, sticks) in [(1e-4, 1e-7, true), (0.5, 1e-3, false)] {
+        let tv = Twist {
+            vel: Vec2::new(slip, -0.1),
+            omega: 0.3,
+        };
+        let at = |law: &dyn crate::law::ContactLaw| {
+            forces(
+                law,
+                &constants(),
+                &g,
+                &pv,
+                &pe,
+                &tv,
+                &Twist::default(),
+                history,
+                1e-4,
+            )
+        };
+        let (a, b) = (at(&builtin), at(&wrapped));
+        assert!(a.law.normal > 0.0);
+        assert_eq!(a.law.sticking, sticks);
+        assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    }
+}

@@ -57,7 +57,10 @@ impl Ballast {
         }
     }
 
-    // the contact record of a narrow-phase point between particles a and b
+    // the contact record of a narrow-phase point between particles a and b (inlined: built
+    // out of line, the record was written to the stack in pieces and read back whole, a
+    // store-forwarding stall per contact that cost a tenth of the detection)
+    #[inline(always)]
     fn particle_contact(&self, a: usize, b: usize, cp: &ContactPoint, q: &[f64]) -> Contact {
         let (vi, ei) = match cp.vertex_side {
             Side::A => (a, b),

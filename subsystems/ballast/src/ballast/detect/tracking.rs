@@ -213,14 +213,24 @@ impl Ballast {
             committed(k).map(|(c, entry)| (c.slot, entry))
         });
         if !same_contacts {
-            history.rebuild(self.len(), contacts.len(), |k| {
-                committed(k).map(|(c, entry)| Entry {
-                    group: group(c) as u32,
-                    key: this.contact_key(c),
-                    bodies: (c.v, c.e),
-                    committed: entry,
-                })
-            });
+            history.rebuild(
+                self.len(),
+                contacts.len(),
+                |k| (results[k].law.normal > 0.0).then(|| group(&contacts[k]) as u32),
+                |k| {
+                    let c = &contacts[k];
+                    Entry {
+                        group: group(c) as u32,
+                        key: this.contact_key(c),
+                        bodies: (c.v, c.e),
+                        committed: Committed {
+                            s: results[k].law.history,
+                            edge: c.edge,
+                            stamp,
+                        },
+                    }
+                },
+            );
         }
         debug_assert!(
             history.all_committed_at(stamp),
