@@ -27,6 +27,7 @@ pub const COINCIDENT_FRACTION: f64 = 1e-14;
 /// Appends the contact between disks `a` at `pa` and `b` at `pb`, if they overlap.
 ///
 /// The disks are centred at their frame origins; the sensitivity depths are not used.
+#[inline]
 pub fn collide(
     a: &Shape,
     pa: &Frame,

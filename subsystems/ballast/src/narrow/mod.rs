@@ -142,7 +142,13 @@ pub fn collide_framed(
     delta_b: f64,
     out: &mut Vec<ContactPoint>,
 ) {
-    COLLIDE_TABLE[slot(a.kind)][slot(b.kind)](a, fa, b, fb, delta_a, delta_b, out);
+    // two disks, the commonest pair of a disk medium, are called directly so that the few
+    // lines are inlined into the pair loop; the others through the table
+    if a.kind == ShapeKind::Disk && b.kind == ShapeKind::Disk {
+        disk_disk::collide(a, fa, b, fb, delta_a, delta_b, out);
+    } else {
+        COLLIDE_TABLE[slot(a.kind)][slot(b.kind)](a, fa, b, fb, delta_a, delta_b, out);
+    }
 }
 
 /// A pose with its rotation's sine and cosine evaluated once.
