@@ -144,27 +144,39 @@ fn the_peer_refuses_polygon_scenes_before_running_them() {
     );
 }
 
+// The sticking spring's limit binds under velocity Verlet (0.825 against the normal spring's
+// 0.961 at beta 0.4), so a softer one lengthens its step, up to the normal limit (0.961 /
+// 0.825 = 1.165); under symplectic Euler both springs have the oscillator's limit and the
+// normal one binds already, so the step stays.
 #[test]
-fn a_softer_tangential_spring_lengthens_the_automatic_step_and_reaches_the_peers_deck() {
+fn a_softer_tangential_spring_lengthens_velocity_verlets_step_and_reaches_the_peers_deck() {
     assert!(lammps_installed());
-    let (_, stiff) = bench("bench-ratio-1", &[SCENE], &["--time", "0.005"]);
-    let peers = scratch("bench-ratio-peer");
-    let (_, soft) = bench(
-        "bench-ratio-27",
-        &[SCENE],
-        &[
-            "--time",
-            "0.005",
-            "--tangential-ratio",
-            "0.2857",
-            "--peer",
-            "lammps",
-            "--peer-dir",
-            &arg(&peers),
-        ],
+    let step_of = |dir: &str, extra: &[&str]| {
+        let mut args = vec!["--time", "0.005"];
+        args.extend_from_slice(extra);
+        f(&bench(dir, &[SCENE], &args).1[0]["step"])
+    };
+    let vv = ["--integrator", "velocity-verlet"];
+    let ratio = ["--tangential-ratio", "0.2857"];
+    let (vv1, vv27) = (
+        step_of("bench-ratio-vv-1", &vv),
+        step_of("bench-ratio-vv-27", &[vv, ratio].concat()),
     );
-    let (h1, h27) = (f(&stiff[0]["step"]), f(&soft[0]["step"]));
-    assert!(h27 > 1.2 * h1, "steps {h1} and {h27}");
+    assert!(
+        (vv27 / vv1 - 1.165).abs() < 0.01,
+        "velocity Verlet: steps {vv1} and {vv27}"
+    );
+    let peers = scratch("bench-ratio-peer");
+    let se1 = step_of("bench-ratio-1", &[]);
+    let se27 = step_of(
+        "bench-ratio-27",
+        &[
+            &ratio[..],
+            &["--peer", "lammps", "--peer-dir", &arg(&peers)],
+        ]
+        .concat(),
+    );
+    assert_eq!(se1, se27, "symplectic Euler: steps {se1} and {se27}");
     // LAMMPS gets K_t = 0.2857 K_n
     let deck = std::fs::read_to_string(peers.join(SCENE).join("in.lammps")).unwrap();
     let words: Vec<&str> = deck

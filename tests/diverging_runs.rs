@@ -54,7 +54,7 @@ fn a_step_three_times_the_stable_one_stops_with_exit_3_naming_the_particle_and_t
     for part in [
         "particle ",
         "speed",
-        "the step 1.000e-3 s is 3.00x the stable step 3.329e-4 s",
+        "the step 1.000e-3 s is 3.12x the stable step 3.207e-4 s",
         "failure-state.mbs",
     ] {
         assert!(e.contains(part), "{part:?} is not in: {e}");
@@ -78,7 +78,7 @@ fn a_step_three_times_the_stable_one_stops_with_exit_3_naming_the_particle_and_t
 #[test]
 fn a_step_150_times_the_stable_one_stops_in_its_first_steps_with_a_sane_state() {
     let (e, out) = forced_fill("diverge-150x", "5e-2");
-    assert!(e.contains("150.20x the stable step"), "{e}");
+    assert!(e.contains("155.92x the stable step"), "{e}");
     let (fastest, t) = saved_speed(&out.join("failure-state.mbs"));
     assert!(t <= 0.1, "it ran to t = {t} s");
     assert!(

@@ -62,7 +62,7 @@ fn a_recorded_fill_exports_vtk_files_that_vtk_reads_with_a_cell_per_particle_at_
     ]);
     assert!(
         // (the fill paused after the step that reached 0.3 s)
-        text.contains("exported    4 frames from t = 0.0000 s to 0.3001 s"),
+        text.contains("exported    4 frames from t = 0.0000 s to 0.3002 s"),
         "{text}"
     );
     let read = check("check_vtk.py", &dir);

@@ -40,6 +40,10 @@ const RUN: &str = "cargo run --release -- ";
 /// The prefix of a command that builds a package first.
 const BUILD: &str = "cargo build --release -p ";
 
+/// The indentation of a line that goes on with the remark of the figure above it (a figure's
+/// own line is indented by three spaces).
+const CONTINUED: &str = "          ";
+
 /// One command of a header.
 #[derive(Debug)]
 enum Step {
@@ -121,8 +125,19 @@ fn header(file: &str) -> Header {
                 }
                 // blank comment lines may stand between the summary's line and its figures
                 None if figures.is_empty() && l.trim().is_empty() => continue,
+                // a figure's remark may go on in a line indented under it
+                None if !figures.is_empty() && l.starts_with(CONTINUED) => continue,
                 None => h.blocks.extend(block.take()),
             }
+        }
+        // a figure outside a block would be checked against nothing (the tamping header's
+        // figures were, while its summary's line did not end with `:`)
+        if let Some(f) = figure(line, l).filter(|_| !l.starts_with(CONTINUED)) {
+            panic!(
+                "{file}:{line}: the figure {} is not in a block: the line naming its summary \
+                 must end with `:`",
+                f.key
+            );
         }
         let trimmed = l.trim();
         if trimmed.starts_with("cargo ") {
@@ -330,8 +345,13 @@ fn the_box_test1_chain_runs_to_its_end_with_the_figures_of_a_ballast_bed() {
             .as_f64()
             .unwrap_or_else(|| panic!("{stage}: {key} in {}", s["results"]))
     };
-    // the fill comes to rest; its eigenfrequencies lie between the 25 Hz vibration and the
-    // 400 Hz contacts, as the manual asks
+    // The figures of one packing of 100 coarse grains scatter widely from packing to packing:
+    // over the seeds 1 to 6 (docs/stages.md, "Over seeds") the lowest eigenfrequency is
+    // 12.9 to 40.0 Hz, the vertical stiffness 1.0e6 to 8.5e6 N/m and the peak lateral
+    // resistance 1.2 to 12.5 kN. The claims below hold for every one of them but the first
+    // two, which hold for 5 of the 6 and are this packing's: the fill comes to rest (seed 6
+    // still rattles at 6 s), and its eigenfrequencies lie between the 25 Hz vibration and the
+    // 400 Hz contacts, as the manual asks (seed 3's lowest is 12.9 Hz)
     assert_eq!(stage_summary(&dir, "01-fill")["results"]["at_rest"], true);
     let modes = &stage_summary(&dir, "02-modes")["results"];
     assert_eq!(
@@ -341,10 +361,14 @@ fn the_box_test1_chain_runs_to_its_end_with_the_figures_of_a_ballast_bed() {
     );
     assert_eq!(modes["analysis"]["modes"].as_array().unwrap().len(), 20);
     assert!(dir.join("02-modes/frequencies.csv").exists());
-    // both vibrations compact the medium
+    // the vertical vibration compacts the loose fill (by 3 to 6 % over the seeds); the
+    // combined one, which starts dense, keeps it compacted: its level moves by less than 2 %
+    // (-0.8 to +3.3 %) and the porosity stays below the fill's
+    assert!(r("03-vertical", "shrinkage") > 0.01);
+    assert!(r("03-vertical", "porosity_end") < r("03-vertical", "porosity_start"));
+    assert!(r("04-combined", "shrinkage") > -0.02);
+    assert!(r("04-combined", "porosity_end") < r("03-vertical", "porosity_start"));
     for v in ["03-vertical", "04-combined"] {
-        assert!(r(v, "shrinkage") > 0.0, "{v}");
-        assert!(r(v, "porosity_end") < r(v, "porosity_start"), "{v}");
         assert!(
             (r(v, "peak_acceleration_vertical_g") - 2.515).abs() < 1e-3,
             "{v}"
@@ -361,11 +385,13 @@ fn the_box_test1_chain_runs_to_its_end_with_the_figures_of_a_ballast_bed() {
     // (5e7 N/m per metre), softer by the coarse test1 grains
     let k = r("07-press", "secant_stiffness_N_m");
     assert!((1e6..1e8).contains(&k), "vertical stiffness {k} N/m");
-    // the lateral resistance of the pressed sleeper is at least its base friction
+    // the pressed sleeper meets a lateral resistance of the order of its base friction: the
+    // 26 cm sleeper rests on one or two grains of up to 20 cm, which roll under it or are
+    // pushed along, so the resistance is 0.15 to 1.5 times mu (W + F_v) over the seeds
     let (w, fv, mu) = (115.0 * 9.81, 20_000.0, 0.4);
     let peak = r("09-push", "peak_resistance_N");
     assert!(
-        peak > 0.9 * mu * (w + fv) && peak < 3.0 * mu * (w + fv),
+        peak > 0.1 * mu * (w + fv) && peak < 3.0 * mu * (w + fv),
         "peak {peak} N"
     );
     assert!(dir.join("09-push/force-displacement.csv").exists());

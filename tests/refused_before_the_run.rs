@@ -30,7 +30,7 @@ fn a_fixed_step_three_times_the_stable_one_is_refused_naming_the_option_and_the_
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     for part in [
-        "--step: the step 1.000e-3 s is 3.00x the explicit stable step 3.329e-4 s",
+        "--step: the step 1.000e-3 s is 3.12x the explicit stable step 3.207e-4 s",
         "--allow-unstable-step",
     ] {
         assert!(e.contains(part), "{part:?} in {e}");
@@ -122,7 +122,8 @@ fn resuming_a_fill_without_a_checkpoint_is_refused_naming_the_missing_file() {
 
 #[test]
 fn an_automatic_step_too_small_to_run_is_refused_naming_the_stiffest_input() {
-    // a ground layer a hundred billion times too viscous: the automatic step falls to 3e-12 s
+    // a ground layer a hundred billion times too viscous: the automatic step falls to 1.5e-12 s
+    // (velocity Verlet is stable to h lambda = 1 on a viscous rate)
     let model = box_test1_edited(
         &scratch("too-many-steps"),
         "viscous.toml",
@@ -137,7 +138,7 @@ fn an_automatic_step_too_small_to_run_is_refused_naming_the_stiffest_input() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     for part in [
-        "viscous.toml:58:11: ballast.ground_layer.damping: the step 3.031e-12 s would take",
+        "viscous.toml:58:11: ballast.ground_layer.damping: the step 1.516e-12 s would take",
         "more than 1e9",
         "the stiffest element is ballast.ground_layer.damping",
     ] {

@@ -4,6 +4,7 @@
 //!   contact;
 //! * [`multistep`]: implicit Euler, BDF2 and Park's method, solved by Newton iterations;
 //! * [`step_control`]: one accepted step, halving on failure, the adaptive step;
+//! * [`stability`]: where an explicit method stops being stable on a damped linear mode;
 //! * [`history`]: the past points of the multistep formulas and their interpolation.
 //!
 //! The implicit methods are linear multistep formulas applied to both `q' = v` and `v' = a`:
@@ -27,6 +28,7 @@ use serde::{Deserialize, Serialize};
 pub mod explicit;
 pub mod history;
 pub mod multistep;
+pub mod stability;
 pub mod step_control;
 
 /// An integration method.

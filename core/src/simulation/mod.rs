@@ -263,7 +263,7 @@ impl Simulation {
             let w = self
                 .subsystems
                 .iter()
-                .filter_map(|s| s.max_frequency())
+                .filter_map(|s| s.max_frequency(self.options.method))
                 .fold(0.0, f64::max);
             if w > 0.0 {
                 return safety * 2.0 / w;
@@ -278,7 +278,7 @@ impl Simulation {
         let w = self
             .subsystems
             .iter()
-            .filter_map(|s| s.max_frequency())
+            .filter_map(|s| s.max_frequency(self.options.method))
             .fold(0.0, f64::max);
         (w > 0.0).then(|| 2.0 / w)
     }
@@ -296,9 +296,11 @@ impl Simulation {
         let steps = (t - self.state.t) / step;
         if steps > MAX_STEPS {
             // the element that sets the frequency, when the step is the automatic one
-            let cause = o
-                .auto_step
-                .and_then(|_| self.subsystems.iter().find_map(|s| s.stiffest_element()));
+            let cause = o.auto_step.and_then(|_| {
+                self.subsystems
+                    .iter()
+                    .find_map(|s| s.stiffest_element(self.options.method))
+            });
             return Err(CoreError::TooManySteps {
                 step,
                 steps,

@@ -79,7 +79,10 @@ impl Simulation {
 
     // what most likely makes a run diverge at step `h` (s)
     fn likely_cause(&self, h: f64, hint: Option<&str>) -> String {
-        let stiffest = self.subsystems.iter().find_map(|s| s.stiffest_element());
+        let stiffest = self
+            .subsystems
+            .iter()
+            .find_map(|s| s.stiffest_element(self.options.method));
         let stable = self
             .stable_step()
             .filter(|_| self.options.method.is_explicit());

@@ -154,15 +154,18 @@ pub trait Subsystem: Any + Send {
         Sanity::default()
     }
 
-    /// The largest natural frequency of the subsystem's stiffest element (rad/s), used to pick
-    /// a stable explicit step.
-    fn max_frequency(&self) -> Option<f64> {
+    /// The frequency `omega` (rad/s) of the subsystem's stiffest element such that `2 / omega`
+    /// is the stable step of the explicit `method` (its natural frequency scaled by
+    /// `2 / x_crit`, with `x_crit` the method's critical `h omega` for the element's damping:
+    /// [`Method::critical_x`](crate::Method::critical_x)), used to pick a stable explicit step.
+    /// Implicit methods ask too, for the step the messages compare with.
+    fn max_frequency(&self, _method: crate::Method) -> Option<f64> {
         None
     }
 
-    /// The model input that sets [`Subsystem::max_frequency`] (its key, as an error names it
-    /// when the step it gives is too small to run), if the subsystem can tell.
-    fn stiffest_element(&self) -> Option<String> {
+    /// The model input that sets [`Subsystem::max_frequency`] for `method` (its key, as an
+    /// error names it when the step it gives is too small to run), if the subsystem can tell.
+    fn stiffest_element(&self, _method: crate::Method) -> Option<String> {
         None
     }
 

@@ -143,7 +143,7 @@ impl Subsystem for Beads {
     ) -> Result<(), CoreError> {
         Ok(())
     }
-    fn max_frequency(&self) -> Option<f64> {
+    fn max_frequency(&self, _method: mbs_core::Method) -> Option<f64> {
         Some(K.sqrt())
     }
     fn kinetic_energy(&self, x: Coords<'_>) -> f64 {

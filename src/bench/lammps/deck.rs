@@ -111,7 +111,9 @@ pub fn data_file(b: &Ballast, q: &[f64], name: &str) -> Result<String, DeckError
 
 /// The input script: the data file `data`, the matched law, gravity `g` (m/s^2, downwards),
 /// `steps` steps of `dt` (s), velocity Verlet on disks, then the final positions to
-/// `final.dump`.
+/// `final.dump`, to the bit (LAMMPS's default `%g` keeps six digits, 1 um on a pile 0.1 m
+/// high: as much as a contact's overlap, so that a count of touching pairs from the dumped
+/// positions missed or added contacts).
 pub fn input_script(
     b: &Ballast,
     law: &MatchedLaw,
@@ -164,6 +166,6 @@ pub fn input_script(
          thermo {thermo}\n\
          timestep {dt:.17e}\n\
          run {steps}\n\
-         write_dump all custom final.dump id x y vx vy modify sort id\n"
+         write_dump all custom final.dump id x y vx vy modify sort id format float %.17g\n"
     ))
 }

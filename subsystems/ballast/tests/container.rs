@@ -272,11 +272,12 @@ fn the_box_models_fill_exactly_as_before() {
         .map(|p| [p.x, p.y])
         .collect();
     assert_eq!(v, [[-0.7, -0.2], [0.7, -0.2], [0.7, 0.0], [-0.7, 0.0]]);
-    // the motion of a short fill, to the bit: the hash `ballast fill box-test1.toml --until
-    // 0.3` printed before containers existed
+    // the motion of a short fill to 0.3 s, to the bit (pinned before containers existed,
+    // c62b8d148b828e22, and again when the automatic step became velocity Verlet's own, 0.963
+    // times the step before)
     let mut sim = m.simulation().unwrap();
     fill(&mut sim, 0.3, &mut ()).unwrap();
-    assert_eq!(format!("{:016x}", sim.motion_hash()), "c62b8d148b828e22");
+    assert_eq!(format!("{:016x}", sim.motion_hash()), "6a977d8cbcf1a185");
     // the .blt-based box model still reads its box from the .blt file
     let m = mbs_models::load_with(&library().join("box-from-blt.toml"), &options()).unwrap();
     let setup = m.section::<BallastSetup>().unwrap();

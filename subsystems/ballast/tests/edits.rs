@@ -145,7 +145,7 @@ fn restored(model: Arc<Model>, bytes: &[u8]) -> Simulation {
 
 #[test]
 fn a_sleeper_placed_on_a_filling_medium_settles_on_it_and_checkpoints_around_the_edit_agree() {
-    let (t_edit, t_end) = (0.2, 0.5);
+    let (t_edit, t_end) = (0.2, 0.7);
     // uninterrupted: fill, edit, go on
     let mut whole = filling();
     whole.run_until(t_edit, &mut ()).unwrap();
@@ -173,7 +173,7 @@ fn a_sleeper_placed_on_a_filling_medium_settles_on_it_and_checkpoints_around_the
     );
     let reaction = b.body_reactions(whole.model().bodies.len())[sleeper.0];
     eprintln!("the medium pushes it up with {:?} N", reaction.force);
-    // 0.3 s after it was placed it has come to rest on the grains, which carry its weight
+    // 0.5 s after it was placed it has come to rest on the grains, which carry its weight
     let weight = 9.0 * 9.81;
     assert!(
         (reaction.force.y - weight).abs() < 0.05 * weight,

@@ -450,3 +450,40 @@ fn a_particle_whose_box_is_refreshed_onto_a_wall_touches_it_in_the_same_detectio
     assert_eq!(b.contacts().len(), 1, "the disk touches the floor");
     assert_eq!(b.contacts()[0].e, mbs_ballast::ballast::BodyRef::Body(0));
 }
+
+// regression: a grain of the feeding's column knocked upwards by the medium below drifted
+// without gravity for ever (the track bed's fill never came to rest)
+#[test]
+fn a_particle_above_the_drop_height_that_a_contact_turns_upwards_falls_back_under_gravity() {
+    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
+    p.feeding = Some(FeedingConfig {
+        drop_height: 0.5,
+        feed_speed: 0.8,
+    });
+    // as it leaves a contact below it: above the drop height, moving up and sideways
+    let hit = particle(
+        regular(5, 0.01),
+        2600.0,
+        Vec2::new(0.0, 0.6),
+        0.0,
+        Vec2::new(0.3, 0.2),
+        0.0,
+    );
+    let mut sim = scene(
+        false,
+        Vec2::new(0.0, -9.81),
+        p,
+        vec![hit],
+        options(Method::VelocityVerlet, 1e-4),
+    );
+    sim.run_until(0.1, &mut ()).unwrap();
+    assert!(ballast(&sim).info()[0].fed, "gravity is on");
+    // it rises 2 mm and comes back down, at 0.2 - 9.81 t but for the step and a half before
+    // gravity acted (velocity Verlet averages a step's two accelerations)
+    let expect = 0.2 - 9.81 * (0.1 - 1.5e-4);
+    assert!(
+        (sim.state().v[1] - expect).abs() < 1e-9,
+        "{} vs {expect}",
+        sim.state().v[1]
+    );
+}

@@ -101,8 +101,10 @@ fn run_small(
 
 #[test]
 fn every_parallel_path_of_the_subsystem_gives_the_bits_of_one_thread_for_every_method() {
+    // the explicit runs last until the thrown rows have hit each other (symplectic Euler's
+    // step is 1.6 times velocity Verlet's: fewer steps for the same time)
     let runs = [
-        (Method::SymplecticEuler, JacobianPolicy::BlockDiagonal, 120),
+        (Method::SymplecticEuler, JacobianPolicy::BlockDiagonal, 82),
         (Method::VelocityVerlet, JacobianPolicy::BlockDiagonal, 120),
         (Method::ImplicitEuler, JacobianPolicy::Full, 160),
         (Method::Bdf2, JacobianPolicy::BlockDiagonal, 160),

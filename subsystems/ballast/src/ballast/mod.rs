@@ -21,7 +21,7 @@
 //! | `loads.rs` | the force sums, accelerations, body reactions and contact measures |
 //! | `energy.rs` | the potential energy: the particles' weight and the contacts' springs |
 //! | `jacobian.rs` | the blocks of the loads' Jacobian |
-//! | `stable_step.rs` | the explicit stable frequency |
+//! | `stable_step.rs` | the explicit methods' stable frequencies |
 //! | `sanity.rs` | the physical checks of every step: depths, speeds, leaving the container |
 //! | `snapshot.rs` | save, stream and restore |
 //! | `parallel.rs` | [`PARALLEL_MIN`] and the chunked loops |
@@ -116,8 +116,8 @@ pub struct Ballast {
     poses: PoseCache,
     frozen: ContactSet,
     work: DetectWorkspace,
-    // the explicit stable frequency (rad/s), computed when the particles change
-    max_frequency: Option<Option<f64>>,
+    // the explicit methods' stable frequencies (rad/s), computed when the particles change
+    max_frequency: Option<stable_step::StableFrequencies>,
     // from how many items the loops run on all threads (results never depend on it)
     parallel: Parallelism,
     // diagnostics: never saved, never read by the computation

@@ -151,10 +151,13 @@ impl Particles {
         self.next_id += 1;
     }
 
-    /// Switches gravity on for the particles that are at or below `drop_height` (m) at `q`.
-    pub(super) fn feed_below(&mut self, q: &[f64], drop_height: f64) {
+    /// Switches gravity on for the particles that are at or below `drop_height` (m) at `q`,
+    /// and for those that a contact has turned upwards at the velocities `v` (a grain knocked
+    /// up out of the feeding's column would otherwise drift without gravity for ever, and the
+    /// medium would never be at rest).
+    pub(super) fn feed_below(&mut self, q: &[f64], v: &[f64], drop_height: f64) {
         for i in 0..self.shapes.len() {
-            if !self.info[i].fed && q[3 * i + 1] <= drop_height {
+            if !self.info[i].fed && (q[3 * i + 1] <= drop_height || v[3 * i + 1] > 0.0) {
                 self.info[i].fed = true;
                 self.hot[i].fed = true;
             }

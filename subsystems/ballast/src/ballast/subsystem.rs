@@ -4,8 +4,8 @@
 use super::Ballast;
 use super::loads::Sums;
 use mbs_core::{
-    BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, Sanity, SnapshotStream,
-    StepContext, Subsystem, SubsystemSnapshot, Vec2,
+    BodyLoads, Contactable, Coords, CoreError, JacobianSink, KrmCoeffs, Method, Sanity,
+    SnapshotStream, StepContext, Subsystem, SubsystemSnapshot, Vec2,
 };
 
 impl Subsystem for Ballast {
@@ -132,7 +132,7 @@ impl Subsystem for Ballast {
     ) -> Result<(), CoreError> {
         self.commit_histories();
         if let Some(drop) = self.model.params.drop_level() {
-            self.particles.feed_below(x.q, drop);
+            self.particles.feed_below(x.q, x.v, drop);
         }
         Ok(())
     }
@@ -141,8 +141,8 @@ impl Subsystem for Ballast {
         self.physics_findings(ctx, x, env)
     }
 
-    fn max_frequency(&self) -> Option<f64> {
-        self.current_max_frequency()
+    fn max_frequency(&self, method: Method) -> Option<f64> {
+        self.current_max_frequency(method).map(|(w, _)| w)
     }
 
     fn begin_observation(&mut self) {
@@ -153,8 +153,8 @@ impl Subsystem for Ballast {
         Ballast::end_observation(self);
     }
 
-    fn stiffest_element(&self) -> Option<String> {
-        self.stable_frequency_and_source()
+    fn stiffest_element(&self, method: Method) -> Option<String> {
+        self.current_max_frequency(method)
             .map(|(_, source)| format!("ballast.{source}"))
     }
 
