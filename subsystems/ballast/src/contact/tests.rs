@@ -210,16 +210,20 @@ fn disk_jacobians_match_finite_differences() {
     );
 }
 
-#[test]
-fn contact_forces_obey_newtons_third_law_with_moments_about_each_centre() {
-    let law = LinearViscoelasticCoulomb;
+// a vertex 0.1 mm below a level edge, both bodies unrotated
+fn pressed_vertex() -> (Geometry, Pose<f64>, Pose<f64>) {
     let g = Geometry::VertexEdge {
         rho: Vec2::new(0.02, -0.03),
         q: Vec2::new(-0.05, 0.04),
         n: Vec2::new(0.0, 1.0),
     };
-    let pv = Pose::new(0.01, 0.0699, 0.0);
-    let pe = Pose::new(0.0, 0.0, 0.0);
+    (g, Pose::new(0.01, 0.0699, 0.0), Pose::new(0.0, 0.0, 0.0))
+}
+
+#[test]
+fn contact_forces_obey_newtons_third_law_with_moments_about_each_centre() {
+    let law = LinearViscoelasticCoulomb;
+    let (g, pv, pe) = pressed_vertex();
     let f = forces(
         &law,
         &constants(),
@@ -317,13 +321,7 @@ fn another_law_takes_the_general_path_and_the_built_in_fast_path_gives_its_bits(
     );
     assert!(crate::law::ContactLaw::as_builtin(&wrapped).is_none());
     assert!(crate::law::ContactLaw::as_builtin(&builtin).is_some());
-    let g = Geometry::VertexEdge {
-        rho: Vec2::new(0.02, -0.03),
-        q: Vec2::new(-0.05, 0.04),
-        n: Vec2::new(0.0, 1.0),
-    };
-    let pv = Pose::new(0.01, 0.0699, 0.0);
-    let pe = Pose::new(0.0, 0.0, 0.0);
+    let (g, pv, pe) = pressed_vertex();
     for (slip, history, sticks) in [(1e-4, 1e-7, true), (0.5, 1e-3, false)] {
         let tv = Twist {
             vel: Vec2::new(slip, -0.1),
