@@ -22,8 +22,11 @@
 
 use super::Ballast;
 use super::contacts::{BodyRef, PairType};
+use super::particles::HotParticle;
 use crate::config::SurfaceRole;
+use crate::container::Interior;
 use mbs_core::{Contactable, Coords, Sanity, Seen, StepContext, Unphysical};
+use rayon::prelude::*;
 
 /// The deepest a contact may be, over the smaller particle's bounding radius.
 pub const DEPTH_LIMIT: f64 = 1.0;
@@ -113,13 +116,21 @@ impl Ballast {
     ) {
         let params = &self.model.params;
         let interior = params.interior();
+        // one pass over the particles, in chunks on all threads for a large medium, joined in
+        // particle order so that every figure is the single-threaded pass's
+        let n = self.len();
         let hot = &self.particles.hot;
-        let mut largest = 0.0f64;
-        let mut top = f64::NEG_INFINITY;
-        for (i, s) in hot.iter().enumerate() {
-            largest = largest.max(s.radius);
-            top = top.max(x.q[3 * i + 1] + s.radius);
-        }
+        let scan = |range: std::ops::Range<usize>| MotionScan::of(hot, x, &interior, range);
+        let m = if self.parallel.parallel(n) {
+            let chunk = self.parallel.min_chunk(8192);
+            (0..n.div_ceil(chunk))
+                .into_par_iter()
+                .map(|c| scan(c * chunk..((c + 1) * chunk).min(n)))
+                .reduce(MotionScan::default, MotionScan::then)
+        } else {
+            scan(0..n)
+        };
+        let (largest, top) = (m.largest, m.top);
         let margin = (interior.u_hi - interior.u_lo)
             .max(interior.top - interior.bottom)
             .max(MARGIN_DIAMETERS * 2.0 * largest);
@@ -138,30 +149,7 @@ impl Ballast {
         let feed = params.feeding.as_ref().map_or(0.0, |f| f.feed_speed.abs());
         let fall = (2.0 * ctx.gravity.norm() * height).sqrt();
         let speed_limit = SPEED_FACTOR * (fall + 2.0 * bodies + feed);
-        let (mut fastest, mut fastest_speed) = (0, 0.0);
-        let mut farthest: Option<(usize, f64, &'static str)> = None;
-        for (i, s) in hot.iter().enumerate() {
-            let (u, w) = (x.q[3 * i], x.q[3 * i + 1]);
-            let (vu, vw, spin) = (x.v[3 * i], x.v[3 * i + 1], x.v[3 * i + 2].abs() * s.radius);
-            // hypot is the costly part of this loop: only a particle whose bound could beat
-            // the fastest so far pays for it (the bound is never below the speed, so the
-            // fastest particle and its speed are those of the plain loop)
-            if speed_bound(vu, vw) + spin > fastest_speed {
-                let speed = vu.hypot(vw) + spin;
-                if speed > fastest_speed {
-                    (fastest, fastest_speed) = (i, speed);
-                }
-            }
-            for (beyond, side) in [
-                (interior.u_lo - u, "left of the interior"),
-                (u - interior.u_hi, "right of the interior"),
-                (interior.bottom - w, "below the floor"),
-            ] {
-                if beyond > 0.0 && farthest.is_none_or(|(_, b, _)| beyond > b) {
-                    farthest = Some((i, beyond, side));
-                }
-            }
-        }
+        let ((fastest, fastest_speed), farthest) = (m.fastest, m.farthest);
         if speed_limit > 0.0 {
             each[1].consider(Unphysical {
                 element: self.name_of(BodyRef::Particle(fastest as u32), env),
@@ -234,21 +222,158 @@ impl Ballast {
     }
 }
 
-/// An upper bound of `u.hypot(w)` as computed (correctly rounded within one ulp): the sum of
-/// the magnitudes is at least the true hypotenuse, and the factor covers both roundings; the
-/// absolute term covers subnormal speeds.
+/// What the motion checks need of a run of particles: the largest bounding radius, the highest
+/// particle top, the fastest particle and the one farthest outside the interior, each the first
+/// in particle order on a tie.
+#[derive(Clone, Copy)]
+struct MotionScan {
+    /// Largest bounding radius (m).
+    largest: f64,
+    /// Highest `w + radius` (m).
+    top: f64,
+    /// The fastest particle and the speed of its fastest point (m/s); (0, 0) when none moves.
+    fastest: (usize, f64),
+    /// The particle farthest outside the interior, how far (m) and on which side.
+    farthest: Option<(usize, f64, &'static str)>,
+}
+
+impl Default for MotionScan {
+    fn default() -> Self {
+        MotionScan {
+            largest: 0.0,
+            top: f64::NEG_INFINITY,
+            fastest: (0, 0.0),
+            farthest: None,
+        }
+    }
+}
+
+impl MotionScan {
+    // the particles `range` of the hot records `hot` at `x`
+    fn of(
+        hot: &[HotParticle],
+        x: Coords<'_>,
+        interior: &Interior,
+        range: std::ops::Range<usize>,
+    ) -> Self {
+        let mut m = MotionScan::default();
+        for i in range {
+            let r = hot[i].radius;
+            let (u, w) = (x.q[3 * i], x.q[3 * i + 1]);
+            m.largest = m.largest.max(r);
+            m.top = m.top.max(w + r);
+            let (vu, vw, spin) = (x.v[3 * i], x.v[3 * i + 1], x.v[3 * i + 2].abs() * r);
+            // hypot is the costly part of this loop: only a particle that may beat the
+            // fastest so far pays for it
+            if may_exceed(vu, vw, spin, m.fastest.1) {
+                let speed = vu.hypot(vw) + spin;
+                if speed > m.fastest.1 {
+                    m.fastest = (i, speed);
+                }
+            }
+            for (beyond, side) in [
+                (interior.u_lo - u, "left of the interior"),
+                (u - interior.u_hi, "right of the interior"),
+                (interior.bottom - w, "below the floor"),
+            ] {
+                if beyond > 0.0 && m.farthest.is_none_or(|(_, b, _)| beyond > b) {
+                    m.farthest = Some((i, beyond, side));
+                }
+            }
+        }
+        m
+    }
+
+    // this run's scan followed by the next run's, as one pass over both would find
+    fn then(self, next: MotionScan) -> MotionScan {
+        MotionScan {
+            largest: self.largest.max(next.largest),
+            top: self.top.max(next.top),
+            fastest: if next.fastest.1 > self.fastest.1 {
+                next.fastest
+            } else {
+                self.fastest
+            },
+            farthest: match (self.farthest, next.farthest) {
+                (Some(a), Some(b)) if b.1 > a.1 => Some(b),
+                (None, b) => b,
+                (a, _) => a,
+            },
+        }
+    }
+}
+
+/// Whether `u.hypot(w) + spin`, as computed, may exceed `best` (m/s, >= 0): never false when it
+/// does. A test on squares with room for every rounding (of the hypotenuse, within one ulp, of
+/// the sum with `spin`, of the squares), and true outright below 1e-150 m/s, where the squares
+/// lose their digits.
 #[inline]
-fn speed_bound(u: f64, w: f64) -> f64 {
-    (u.abs() + w.abs()) * (1.0 + 1e-15) + 1e-300
+fn may_exceed(u: f64, w: f64, spin: f64, best: f64) -> bool {
+    let room = best - spin - best * 1e-15;
+    if !(room > 1e-150) {
+        return true;
+    }
+    u * u + w * w > room * room * (1.0 - 1e-14)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::speed_bound;
+    use super::{Coords, HotParticle, Interior, MotionScan, may_exceed};
+
+    // the scan in chunks of any size, joined in order, finds what one pass finds, ties and
+    // particles outside the interior included
+    #[test]
+    fn a_motion_scan_in_chunks_joined_in_order_is_the_single_pass() {
+        let n = 500;
+        let hot: Vec<HotParticle> = (0..n)
+            .map(|i| HotParticle {
+                radius: 0.01 + 0.001 * (i % 7) as f64,
+                disk: i % 2 == 0,
+                fed: true,
+            })
+            .collect();
+        let (mut q, mut v) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+        for i in 0..n {
+            let k = (i * 37 % 101) as f64;
+            q[3 * i] = -0.6 + 1.2 * k / 100.0;
+            q[3 * i + 1] = -0.05 + 0.5 * ((i * 53 % 97) as f64) / 96.0;
+            v[3 * i] = 0.01 * k;
+            v[3 * i + 1] = -0.02 * k;
+            v[3 * i + 2] = (i % 3) as f64;
+            // a tie: every particle whose k is 100 moves at 5 m/s, the fastest
+            if k == 100.0 {
+                (v[3 * i], v[3 * i + 1], v[3 * i + 2]) = (3.0, -4.0, 0.0);
+            }
+        }
+        let interior = Interior {
+            centre: 0.0,
+            u_lo: -0.5,
+            u_hi: 0.5,
+            bottom: 0.0,
+            top: 2.0,
+        };
+        let x = Coords { q: &q, v: &v };
+        let one = MotionScan::of(&hot, x, &interior, 0..n);
+        assert_eq!(
+            one.fastest,
+            (30, 5.0),
+            "the first of the tied: 30, 131, 232, ..."
+        );
+        assert!(one.farthest.is_some());
+        for chunk in [1, 7, 64, 499] {
+            let joined = (0..n.div_ceil(chunk))
+                .map(|c| MotionScan::of(&hot, x, &interior, c * chunk..((c + 1) * chunk).min(n)))
+                .fold(MotionScan::default(), MotionScan::then);
+            assert_eq!(joined.fastest, one.fastest, "{chunk}");
+            assert_eq!(joined.farthest, one.farthest, "{chunk}");
+            assert_eq!(joined.largest.to_bits(), one.largest.to_bits());
+            assert_eq!(joined.top.to_bits(), one.top.to_bits());
+        }
+    }
 
     #[test]
-    fn the_speed_bound_is_never_below_the_computed_hypotenuse() {
-        // a seeded walk over magnitudes from subnormal to huge, with one component tiny
+    fn the_speed_filter_never_skips_a_particle_that_is_faster() {
+        // a seeded walk over speeds from subnormal to huge, spins and bests near the speed
         let mut z: u64 = 0x9e37_79b9_7f4a_7c15;
         let mut next = || {
             z ^= z << 13;
@@ -256,19 +381,43 @@ mod tests {
             z ^= z << 17;
             z
         };
-        for _ in 0..200_000 {
-            let (a, b) = (next(), next());
+        let mut checked = 0;
+        for _ in 0..400_000 {
+            let (a, b, c) = (next(), next(), next());
             let u = f64::from_bits(a >> 2) * if a & 1 == 0 { 1.0 } else { -1.0 };
             let w = match b % 3 {
                 0 => u * 1e-9,
                 1 => f64::from_bits(b >> 2),
                 _ => u,
             };
-            if u.is_finite() && w.is_finite() && u.hypot(w).is_finite() {
-                assert!(speed_bound(u, w) >= u.hypot(w), "{u:e} {w:e}");
+            let spin = match c % 3 {
+                0 => 0.0,
+                1 => u.abs() * 1e3,
+                _ => u.abs() * (c % 1000) as f64 * 1e-3,
+            };
+            let speed = u.hypot(w) + spin;
+            if !speed.is_finite() {
+                continue;
+            }
+            // a best just below, at and just above the speed
+            for best in [
+                speed * (1.0 - 1e-15),
+                speed,
+                speed * (1.0 + 1e-15),
+                speed * 0.5,
+            ] {
+                if speed > best {
+                    assert!(
+                        may_exceed(u, w, spin, best),
+                        "{u:e} {w:e} {spin:e} {best:e}"
+                    );
+                    checked += 1;
+                }
             }
         }
-        assert!(speed_bound(0.0, 0.0) > 0.0);
-        assert_eq!(speed_bound(3.0, 0.0).max(3.0), speed_bound(3.0, 0.0));
+        assert!(checked > 100_000);
+        // and it does skip a clearly slower particle
+        assert!(!may_exceed(0.3, 0.4, 0.1, 1.0));
+        assert!(may_exceed(0.3, 0.4, 0.1, 0.55));
     }
 }
