@@ -213,21 +213,18 @@ impl Ballast {
             committed(k).map(|(c, entry)| (c.slot, entry))
         });
         if !same_contacts {
+            // the cheap group first; the identity only for the entries it places
             history.rebuild(
                 self.len(),
                 contacts.len(),
-                |k| (results[k].law.normal > 0.0).then(|| group(&contacts[k]) as u32),
+                |k| committed(k).map(|(c, _)| group(c) as u32),
                 |k| {
-                    let c = &contacts[k];
+                    let (c, entry) = committed(k).expect("rebuild asks only for a counted item");
                     Entry {
                         group: group(c) as u32,
                         key: this.contact_key(c),
                         bodies: (c.v, c.e),
-                        committed: Committed {
-                            s: results[k].law.history,
-                            edge: c.edge,
-                            stamp,
-                        },
+                        committed: entry,
                     }
                 },
             );
