@@ -410,7 +410,8 @@ pub struct BenchArgs {
     /// Jacobian policy of implicit methods.
     #[arg(long, default_value = "block-diagonal", value_parser = jacobian)]
     pub jacobian: String,
-    /// Step (s) for implicit methods (explicit ones use the automatic stable step).
+    /// A fixed step (s) for any method (default: an explicit method takes its automatic
+    /// stable step at safety 0.5, an implicit one 1e-4 s).
     #[arg(long, allow_hyphen_values = true, value_parser = positive_seconds)]
     pub step: Option<f64>,
     /// Runs of each scene and thread count: the figures are the fastest run's (the machine's
