@@ -57,7 +57,7 @@ fn check_summarizes_library_models() {
         "infill       Rectangle: 100 particles",
         "integrator: velocity-verlet",
         "step automatic (safety 0.5;",
-        "explicit stable step 3.207e-4 s, 0.50 of it",
+        "explicit stable step 3.207e-4 s, 0.50 of it (symplectic-euler's: 5.097e-4 s)",
     ] {
         assert!(out.contains(line), "check lacks {line:?}:\n{out}");
     }

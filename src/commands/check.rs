@@ -3,6 +3,7 @@
 
 use super::{Failure, input, load};
 use crate::cli::IntegratorArgs;
+use mbs_core::Method;
 use std::path::{Path, PathBuf};
 
 /// `ballast check`: the summary text of the model and of each of its sections.
@@ -56,8 +57,20 @@ fn step_line(sim: &mbs_core::Simulation) -> String {
         (None, true) => "fixed".into(),
         (None, false) => "fixed, implicit method".into(),
     };
+    // the other explicit method's stable step, which may be the better choice: symplectic
+    // Euler's is 1.59 times velocity Verlet's on the library's box
+    let other = match o.method {
+        Method::SymplecticEuler => Some(Method::VelocityVerlet),
+        Method::VelocityVerlet => Some(Method::SymplecticEuler),
+        _ => None,
+    };
+    let beside = other
+        .and_then(|m| sim.stable_step_of(m).map(|h| (m, h)))
+        .map_or(String::new(), |(m, h)| {
+            format!(" ({}'s: {h:.3e} s)", m.name())
+        });
     format!(
-        "step: {chosen:.3e} s ({how}); explicit stable step {stable:.3e} s, {:.2} of it\n",
+        "step: {chosen:.3e} s ({how}); explicit stable step {stable:.3e} s, {:.2} of it{beside}\n",
         chosen / stable
     )
 }

@@ -275,10 +275,16 @@ impl Simulation {
     /// The explicit stable step (s): `2 / omega_max` of the stiffest subsystem element, the
     /// automatic step at safety 1; `None` when no subsystem names a frequency.
     pub fn stable_step(&self) -> Option<f64> {
+        self.stable_step_of(self.options.method)
+    }
+
+    /// [`Simulation::stable_step`] were the run to use `method` (what `check` compares the
+    /// explicit methods with).
+    pub fn stable_step_of(&self, method: crate::Method) -> Option<f64> {
         let w = self
             .subsystems
             .iter()
-            .filter_map(|s| s.max_frequency(self.options.method))
+            .filter_map(|s| s.max_frequency(method))
             .fold(0.0, f64::max);
         (w > 0.0).then(|| 2.0 / w)
     }
