@@ -114,8 +114,9 @@ fn overlapping_placement_is_rejected_naming_the_pair() {
     assert_eq!(r, Err(BallastError::Overlap { a: 0, b: 1 }));
 }
 
-#[test]
-fn a_particle_above_the_drop_height_falls_at_the_feed_speed_then_under_gravity() {
+// one pentagon 0.6 m up, above a feeding's drop height of 0.5 m (feed speed 0.8 m/s), moving
+// at `velocity` (m/s), under gravity, with velocity Verlet at 0.1 ms
+fn one_above_the_drop_height(velocity: Vec2) -> Simulation {
     let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
     p.feeding = Some(FeedingConfig {
         drop_height: 0.5,
@@ -126,16 +127,21 @@ fn a_particle_above_the_drop_height_falls_at_the_feed_speed_then_under_gravity()
         2600.0,
         Vec2::new(0.0, 0.6),
         0.0,
-        Vec2::new(0.0, -0.8),
+        velocity,
         0.0,
     );
-    let mut sim = scene(
+    scene(
         false,
         Vec2::new(0.0, -9.81),
         p,
         vec![one],
         options(Method::VelocityVerlet, 1e-4),
-    );
+    )
+}
+
+#[test]
+fn a_particle_above_the_drop_height_falls_at_the_feed_speed_then_under_gravity() {
+    let mut sim = one_above_the_drop_height(Vec2::new(0.0, -0.8));
     // above the drop height: constant speed, no gravity
     sim.run_until(0.1, &mut ()).unwrap();
     assert!(
@@ -455,27 +461,8 @@ fn a_particle_whose_box_is_refreshed_onto_a_wall_touches_it_in_the_same_detectio
 // without gravity for ever (the track bed's fill never came to rest)
 #[test]
 fn a_particle_above_the_drop_height_that_a_contact_turns_upwards_falls_back_under_gravity() {
-    let mut p = params(PairConfig::automatic(100.0, 0.3, 0.5));
-    p.feeding = Some(FeedingConfig {
-        drop_height: 0.5,
-        feed_speed: 0.8,
-    });
     // as it leaves a contact below it: above the drop height, moving up and sideways
-    let hit = particle(
-        regular(5, 0.01),
-        2600.0,
-        Vec2::new(0.0, 0.6),
-        0.0,
-        Vec2::new(0.3, 0.2),
-        0.0,
-    );
-    let mut sim = scene(
-        false,
-        Vec2::new(0.0, -9.81),
-        p,
-        vec![hit],
-        options(Method::VelocityVerlet, 1e-4),
-    );
+    let mut sim = one_above_the_drop_height(Vec2::new(0.3, 0.2));
     sim.run_until(0.1, &mut ()).unwrap();
     assert!(ballast(&sim).info()[0].fed, "gravity is on");
     // it rises 2 mm and comes back down, at 0.2 - 9.81 t but for the step and a half before
